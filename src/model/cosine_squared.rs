@@ -1,0 +1,51 @@
+//! The attractive cosine-squared potential, paper eq. 19 (LAMMPS `pair cosine/squared` without
+//! `wca`, `lammps-formulas.md` §9.1):
+//!
+//! U(r) = −ε for r ≤ σ;  −ε cos²(π(r − σ) / (2(rc − σ))) for σ < r < rc;  0 for r ≥ rc.
+
+use std::f64::consts::PI;
+
+/// Parameters of U_CS with the derived constants LAMMPS precomputes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CosineSquared {
+    /// Well depth ε_CS (J).
+    pub eps: f64,
+    /// Activation distance σ (m): below it the potential is flat.
+    pub sigma: f64,
+    /// Cutoff rc_CS (m), > σ.
+    pub rc: f64,
+    /// rc − σ (m).
+    w: f64,
+}
+
+impl CosineSquared {
+    /// U_CS with depth `eps` (J), flat core up to `sigma` (m) and cutoff `rc` (m) > `sigma`.
+    pub fn new(eps: f64, sigma: f64, rc: f64) -> Self {
+        assert!(rc > sigma, "cosine/squared needs rc > sigma (rc = {rc}, sigma = {sigma})");
+        Self { eps, sigma, rc, w: rc - sigma }
+    }
+
+    /// −(1/r) dU/dr (N/m) at distance `r` < rc: the factor that multiplies x_ij in the force on i.
+    #[inline(always)]
+    pub fn fpair(&self, r: f64) -> f64 {
+        if r <= self.sigma {
+            return 0.0;
+        }
+        let force_cos = -(PI * self.eps / (2.0 * self.w)) * (PI * (r - self.sigma) / self.w).sin();
+        force_cos / r
+    }
+
+    /// U(r) (J) for r < rc.
+    pub fn energy(&self, r: f64) -> f64 {
+        if r <= self.sigma {
+            return -self.eps;
+        }
+        let c = (PI * (r - self.sigma) / (2.0 * self.w)).cos();
+        -self.eps * c * c
+    }
+
+    /// The largest |d²U/dr²| (J/m²): π²ε / (2w²), reached where the force vanishes (r = σ⁺, rc).
+    pub fn max_curvature(&self) -> f64 {
+        PI * PI * self.eps / (2.0 * self.w * self.w)
+    }
+}

@@ -1,0 +1,33 @@
+//! Density summation of `pair sph/rhosum` (`lammps-formulas.md` §6): every N steps the fluid
+//! density is overwritten by ρ_i = m_i W_Q(0) + Σ_j m_j W_Q(r_ij) over fluid neighbours, with
+//! the quartic kernel. Walls keep their continuity density.
+
+use rayon::prelude::*;
+
+use super::kernel::Kernel;
+use super::neighbours::NeighbourList;
+use super::particles::{Kind, Particles};
+
+/// Replaces ρ of every fluid particle with its kernel sum over fluid neighbours.
+pub fn apply(kernel: &Kernel, list: &NeighbourList, p: &mut Particles) {
+    let hsq = kernel.h * kernel.h;
+    let (x, mass, kind) = (&p.x, &p.mass, &p.kind);
+    p.rho.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, rho)| {
+        if kind[i] != Kind::Fluid {
+            return;
+        }
+        let mut sum = mass[i] * kernel.quartic_self();
+        for &entry in list.neighbours(i) {
+            let (j, shift) = list.decode(entry);
+            if kind[j] != Kind::Fluid {
+                continue;
+            }
+            let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
+            let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+            if rsq < hsq {
+                sum += mass[j] * kernel.quartic(rsq);
+            }
+        }
+        *rho = sum;
+    });
+}

@@ -1,0 +1,89 @@
+//! The elastic part of the model: U_CS (paper eq. 19, [`CosineSquared`]) plus U_Soft
+//! (eq. 20, [`Soft`]), added over the short elastic neighbour lists (LAMMPS
+//! `hybrid/overlay ... cosine/squared ... soft`). Fluid–fluid pairs always; fluid–wall pairs
+//! when the scene anchors the sample to its walls.
+
+use rayon::prelude::*;
+
+use super::cosine_squared::CosineSquared;
+use super::neighbours::NeighbourList;
+use super::soft::Soft;
+
+/// The combined elastic pair potential.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Elastic {
+    pub cs: CosineSquared,
+    pub soft: Soft,
+    /// Whether fluid–wall pairs feel the potential (anchoring the sample to its walls).
+    pub walls: bool,
+}
+
+impl Elastic {
+    /// The larger of the two cutoffs (m).
+    pub fn cutoff(&self) -> f64 {
+        self.cs.rc.max(self.soft.rc)
+    }
+
+    /// The largest curvature |U''| of the two terms summed (J/m²): an upper bound for the
+    /// stiffness of one elastic bond.
+    pub fn max_curvature(&self) -> f64 {
+        self.cs.max_curvature() + self.soft.max_curvature()
+    }
+
+    /// Adds the elastic pair forces (N) to `f`.
+    pub fn add_forces(&self, x: &[[f64; 3]], list: &NeighbourList, f: &mut [[f64; 3]]) {
+        let (cs_sq, soft_sq) = (self.cs.rc * self.cs.rc, self.soft.rc * self.soft.rc);
+        f.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, fi)| {
+            let xi = x[i];
+            let mut acc = [0.0; 3];
+            for &entry in list.elastic_neighbours(i) {
+                let (j, shift) = list.decode(entry);
+                let dx = [xi[0] - x[j][0] - shift[0], xi[1] - x[j][1] - shift[1], xi[2] - x[j][2] - shift[2]];
+                let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                if rsq >= cs_sq && rsq >= soft_sq {
+                    continue;
+                }
+                let r = rsq.sqrt();
+                let mut fpair = 0.0;
+                if rsq < cs_sq {
+                    fpair += self.cs.fpair(r);
+                }
+                if rsq < soft_sq {
+                    fpair += self.soft.fpair(r);
+                }
+                acc[0] += fpair * dx[0];
+                acc[1] += fpair * dx[1];
+                acc[2] += fpair * dx[2];
+            }
+            fi[0] += acc[0];
+            fi[1] += acc[1];
+            fi[2] += acc[2];
+        });
+    }
+
+    /// Total elastic energy Σ_pairs (U_CS + U_Soft) (J).
+    pub fn energy(&self, x: &[[f64; 3]], list: &NeighbourList) -> f64 {
+        let (cs_sq, soft_sq) = (self.cs.rc * self.cs.rc, self.soft.rc * self.soft.rc);
+        let per_particle: Vec<f64> = (0..x.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut u = 0.0;
+                for &entry in list.elastic_neighbours(i) {
+                    let (j, shift) = list.decode(entry);
+                    let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
+                    let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                    let r = rsq.sqrt();
+                    if rsq < cs_sq {
+                        u += self.cs.energy(r);
+                    }
+                    if rsq < soft_sq {
+                        u += self.soft.energy(r);
+                    }
+                }
+                u
+            })
+            .collect();
+        // Each pair is listed from both sides.
+        0.5 * per_particle.iter().sum::<f64>()
+    }
+}

@@ -1,0 +1,103 @@
+//! SPH kernels exactly as LAMMPS evaluates them (`lammps-formulas.md` §1).
+//!
+//! In LAMMPS, `h` is the kernel *support radius* (the pair cutoff), not a textbook smoothing
+//! length. All gradients use the Lucy kernel; only the density summation of `sph/rhosum` uses
+//! the quartic-in-r² kernel.
+
+use std::f64::consts::PI;
+
+/// 315/(4π): the 3D Lucy gradient constant as LAMMPS writes it.
+const LUCY_GRAD_3D: f64 = 25.066_903_536_973_515;
+/// 105/(16π): the 3D Lucy normalisation constant.
+const LUCY_NORM_3D: f64 = 105.0 / (16.0 * PI);
+/// 3465/(512π): the 3D quartic normalisation constant as LAMMPS writes it.
+const QUARTIC_NORM_3D: f64 = 2.154_187_022_708_661_5;
+
+/// The 3D Lucy and quartic kernels for one support radius, with the reciprocals precomputed.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernel {
+    /// Support radius (m).
+    pub h: f64,
+    ih: f64,
+    ihsq: f64,
+}
+
+impl Kernel {
+    /// A kernel of support radius `h` (m).
+    pub fn new(h: f64) -> Self {
+        let ih = 1.0 / h;
+        Self { h, ih, ihsq: ih * ih }
+    }
+
+    /// Lucy kernel W(r) (1/m³): 105/(16π h³) (1 + 3q)(1 − q)³, q = r/h < 1.
+    pub fn lucy(&self, r: f64) -> f64 {
+        if r >= self.h {
+            return 0.0;
+        }
+        let q = r * self.ih;
+        LUCY_NORM_3D * self.ihsq * self.ih * (1.0 + 3.0 * q) * (1.0 - q).powi(3)
+    }
+
+    /// (1/r) dW/dr of the Lucy kernel (1/m⁵), LAMMPS's `wfd`, for 0 ≤ r < h.
+    ///
+    /// The multiplication order is the one in `pair_sph_taitwater*.cpp`, so that results match
+    /// LAMMPS to the last bit.
+    #[inline(always)]
+    pub fn lucy_wfd(&self, r: f64) -> f64 {
+        let w = self.h - r;
+        (((((-LUCY_GRAD_3D * w) * w) * self.ihsq) * self.ihsq) * self.ihsq) * self.ih
+    }
+
+    /// Quartic kernel of `sph/rhosum` (1/m³): 3465/(512π h³) (1 − r²/h²)⁴ for r² < h².
+    #[inline(always)]
+    pub fn quartic(&self, rsq: f64) -> f64 {
+        let mut u = 1.0 - rsq * self.ihsq;
+        u *= u;
+        u *= u;
+        QUARTIC_NORM_3D * u * self.ihsq * self.ih
+    }
+
+    /// The quartic kernel at r = 0 as LAMMPS computes the self term: C/(h·h·h) (1/m³).
+    pub fn quartic_self(&self) -> f64 {
+        QUARTIC_NORM_3D / (self.h * self.h * self.h)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫ f(r) 4π r² dr over [0, h] by composite Simpson with n (even) intervals.
+    fn radial_integral(h: f64, n: usize, f: impl Fn(f64) -> f64) -> f64 {
+        let dr = h / n as f64;
+        let g = |r: f64| 4.0 * PI * r * r * f(r);
+        let mut s = g(0.0) + g(h);
+        for k in 1..n {
+            s += if k % 2 == 1 { 4.0 } else { 2.0 } * g(k as f64 * dr);
+        }
+        s * dr / 3.0
+    }
+
+    #[test]
+    fn kernels_are_normalised() {
+        let k = Kernel::new(4.875e-4);
+        // Both integrands are polynomials of degree ≤ 10 in r: Simpson with 2000 intervals
+        // is exact to ~1e-13, so 1e-12 is round-off, not discretisation.
+        let lucy = radial_integral(k.h, 2000, |r| k.lucy(r));
+        let quartic = radial_integral(k.h, 2000, |r| k.quartic(r * r));
+        assert!((lucy - 1.0).abs() < 1e-12, "Lucy integrates to {lucy}");
+        assert!((quartic - 1.0).abs() < 1e-12, "quartic integrates to {quartic}");
+        assert_eq!(k.quartic(0.0), k.quartic_self());
+    }
+
+    #[test]
+    fn wfd_is_the_radial_derivative_over_r() {
+        let k = Kernel::new(1.3);
+        for &r in &[0.1, 0.4, 0.77, 1.2] {
+            let d = 1e-6;
+            let fd = (k.lucy(r + d) - k.lucy(r - d)) / (2.0 * d);
+            // Central difference error ~ d² W''' ~ 1e-12 relative to |W'| ~ 0.1–1.
+            assert!((fd / r - k.lucy_wfd(r)).abs() < 1e-8 * k.lucy_wfd(r).abs().max(1.0));
+        }
+    }
+}

@@ -1,0 +1,433 @@
+//! Verlet neighbour lists built from a cell list, with periodic images along any subset of axes.
+//!
+//! Each particle gets its own *full* list (every neighbour, both directions), so the pair loops
+//! write only to particle i and run in parallel with results that do not depend on the thread
+//! count. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
+//! moved more than half the skin since the last build (LAMMPS `neigh_modify check yes`), so
+//! no pair inside the cutoff is ever missed. At each build the particles are wrapped into the
+//! periodic box and sorted by cell, so that neighbours are close in memory.
+//!
+//! Wall–wall pairs are never listed (LAMMPS `neigh_modify exclude`): walls only need density,
+//! pressure and the force the fluid exerts on them.
+
+use rayon::prelude::*;
+
+use super::particles::{Kind, Particles};
+
+/// The simulation box: its bounds (m) and which axes are periodic.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Domain {
+    /// Lower corner (m).
+    pub lo: [f64; 3],
+    /// Upper corner (m).
+    pub hi: [f64; 3],
+    /// Periodic axes. Along the others the box only bounds the sample (particles may leave it).
+    pub periodic: [bool; 3],
+}
+
+impl Domain {
+    /// Edge lengths (m).
+    pub fn length(&self) -> [f64; 3] {
+        std::array::from_fn(|a| self.hi[a] - self.lo[a])
+    }
+
+    /// The unwrapped position of a particle (m).
+    pub fn unwrap(&self, x: [f64; 3], image: [i32; 3]) -> [f64; 3] {
+        let l = self.length();
+        std::array::from_fn(|a| x[a] + image[a] as f64 * l[a])
+    }
+}
+
+/// Which pairs the lists hold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ListSpec {
+    /// SPH cutoff h (m).
+    pub cutoff: f64,
+    /// Cutoff of the elastic pair terms (m) and whether fluid–wall pairs take part; `None`:
+    /// no elastic list is built at all.
+    pub elastic: Option<(f64, bool)>,
+    /// Verlet skin (m).
+    pub skin: f64,
+}
+
+/// Bits of a list entry that hold the neighbour index; the top 5 bits hold the image shift.
+const INDEX_BITS: u32 = 27;
+const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
+/// The shift code of "no periodic image".
+const NO_SHIFT: u32 = 13;
+
+/// Neighbour lists in compressed-row form.
+#[derive(Clone, Debug)]
+pub struct NeighbourList {
+    spec: ListSpec,
+    offsets: Vec<u32>,
+    entries: Vec<u32>,
+    elastic_offsets: Vec<u32>,
+    elastic_entries: Vec<u32>,
+    /// Image shift (m) for each of the 27 shift codes.
+    shifts: [[f64; 3]; 27],
+    x_at_build: Vec<[f64; 3]>,
+    builds: u64,
+}
+
+/// An error in how the box and the cutoffs fit together.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DomainTooSmall {
+    pub axis: usize,
+    pub length: f64,
+    pub needed: f64,
+}
+
+impl std::fmt::Display for DomainTooSmall {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "periodic box length along axis {} is {:.4e} m, below cutoff + skin = {:.4e} m",
+            self.axis, self.length, self.needed
+        )
+    }
+}
+
+impl std::error::Error for DomainTooSmall {}
+
+impl NeighbourList {
+    /// Wraps and sorts `particles` and builds the lists.
+    pub fn new(spec: ListSpec, domain: &Domain, particles: &mut Particles) -> Result<Self, DomainTooSmall> {
+        let reach = spec.cutoff.max(spec.elastic.map_or(0.0, |e| e.0)) + spec.skin;
+        let l = domain.length();
+        for a in 0..3 {
+            if domain.periodic[a] && l[a] < reach {
+                return Err(DomainTooSmall { axis: a, length: l[a], needed: reach });
+            }
+        }
+        let shifts = std::array::from_fn(|code| {
+            let s = [code % 3, code / 3 % 3, code / 9].map(|c| c as f64 - 1.0);
+            std::array::from_fn(|a| s[a] * l[a])
+        });
+        let mut list = Self {
+            spec,
+            offsets: Vec::new(),
+            entries: Vec::new(),
+            elastic_offsets: Vec::new(),
+            elastic_entries: Vec::new(),
+            shifts,
+            x_at_build: Vec::new(),
+            builds: 0,
+        };
+        list.rebuild(domain, particles);
+        Ok(list)
+    }
+
+    /// How many times the lists were built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Whether a particle moved more than half the skin since the last build.
+    pub fn is_stale(&self, x: &[[f64; 3]]) -> bool {
+        let limit = 0.25 * self.spec.skin * self.spec.skin;
+        x.par_iter().zip(&self.x_at_build).any(|(x, x0)| {
+            let d = [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]];
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > limit
+        })
+    }
+
+    /// The SPH neighbours of particle `i` (entries to [`NeighbourList::decode`]).
+    #[inline(always)]
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// The elastic neighbours of particle `i` (within the elastic cutoff + skin).
+    #[inline(always)]
+    pub fn elastic_neighbours(&self, i: usize) -> &[u32] {
+        if self.elastic_offsets.is_empty() {
+            return &[];
+        }
+        &self.elastic_entries[self.elastic_offsets[i] as usize..self.elastic_offsets[i + 1] as usize]
+    }
+
+    /// The neighbour index and the periodic shift (m) to subtract from x_i − x_j.
+    #[inline(always)]
+    pub fn decode(&self, entry: u32) -> (usize, &[f64; 3]) {
+        ((entry & INDEX_MASK) as usize, &self.shifts[(entry >> INDEX_BITS) as usize])
+    }
+
+    /// Mean number of SPH list entries per particle (within cutoff + skin).
+    pub fn mean_entries(&self) -> f64 {
+        self.entries.len() as f64 / (self.offsets.len().max(2) - 1) as f64
+    }
+
+    /// Wraps positions into the periodic box, sorts particles by cell and rebuilds the lists.
+    pub fn rebuild(&mut self, domain: &Domain, p: &mut Particles) {
+        assert!(p.len() < INDEX_MASK as usize, "too many particles for 27-bit neighbour indices");
+        wrap(domain, p);
+        let grid = Grid::new(domain, &p.x, self.spec.cutoff.max(self.spec.elastic.map_or(0.0, |e| e.0)) + self.spec.skin);
+        let cell: Vec<usize> = p.x.iter().map(|x| grid.cell_of(x)).collect();
+        let mut start = vec![0u32; grid.cells() + 1];
+        for &c in &cell {
+            start[c + 1] += 1;
+        }
+        for c in 0..grid.cells() {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; p.len()];
+        for (i, &c) in cell.iter().enumerate() {
+            order[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        p.permute(&order);
+        let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
+
+        let main_sq = (self.spec.cutoff + self.spec.skin).powi(2);
+        let elastic = self.spec.elastic.map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
+        const CHUNK: usize = 1024;
+        let n = p.len();
+        let parts: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut out = ChunkLists::default();
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let xi = p.x[i];
+                    let wall_i = p.kind[i].is_wall();
+                    grid.for_each_neighbour_cell(cell[i], |nc, code| {
+                        let s = &self.shifts[code as usize];
+                        for j in start[nc] as usize..start[nc + 1] as usize {
+                            if (j == i && code == NO_SHIFT) || (wall_i && p.kind[j].is_wall()) {
+                                continue;
+                            }
+                            let xj = p.x[j];
+                            let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
+                            let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                            let entry = j as u32 | (code << INDEX_BITS);
+                            if rsq < main_sq {
+                                out.entries.push(entry);
+                            }
+                            if let Some((esq, walls)) = elastic {
+                                let both_fluid = p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
+                                if rsq < esq && (walls || both_fluid) {
+                                    out.elastic_entries.push(entry);
+                                }
+                            }
+                        }
+                    });
+                    out.counts.push(out.entries.len() as u32);
+                    out.elastic_counts.push(out.elastic_entries.len() as u32);
+                }
+                out
+            })
+            .collect();
+        self.offsets.clear();
+        self.entries.clear();
+        self.elastic_offsets.clear();
+        self.elastic_entries.clear();
+        self.offsets.push(0);
+        if elastic.is_some() {
+            self.elastic_offsets.push(0);
+        }
+        for part in parts {
+            let (base, ebase) = (self.entries.len() as u32, self.elastic_entries.len() as u32);
+            self.offsets.extend(part.counts.iter().map(|c| base + c));
+            self.entries.extend_from_slice(&part.entries);
+            if elastic.is_some() {
+                self.elastic_offsets.extend(part.elastic_counts.iter().map(|c| ebase + c));
+                self.elastic_entries.extend_from_slice(&part.elastic_entries);
+            }
+        }
+        self.x_at_build.clone_from(&p.x);
+        self.builds += 1;
+    }
+}
+
+#[derive(Default)]
+struct ChunkLists {
+    counts: Vec<u32>,
+    entries: Vec<u32>,
+    elastic_counts: Vec<u32>,
+    elastic_entries: Vec<u32>,
+}
+
+/// Moves periodic coordinates into [lo, hi) and counts the images crossed.
+fn wrap(domain: &Domain, p: &mut Particles) {
+    let l = domain.length();
+    for (x, image) in p.x.iter_mut().zip(p.image.iter_mut()) {
+        for a in 0..3 {
+            if domain.periodic[a] {
+                let k = ((x[a] - domain.lo[a]) / l[a]).floor();
+                if k != 0.0 {
+                    x[a] -= k * l[a];
+                    image[a] += k as i32;
+                }
+                // Round-off can leave x exactly at hi after subtracting.
+                if x[a] >= domain.hi[a] {
+                    x[a] -= l[a];
+                    image[a] += 1;
+                }
+            }
+        }
+    }
+}
+
+/// A regular grid of cells at least `reach` wide: periodic axes span the box, the others the
+/// particles' current extent.
+struct Grid {
+    lo: [f64; 3],
+    inv_size: [f64; 3],
+    n: [usize; 3],
+    periodic: [bool; 3],
+}
+
+impl Grid {
+    fn new(domain: &Domain, x: &[[f64; 3]], reach: f64) -> Self {
+        let mut lo = domain.lo;
+        let mut hi = domain.hi;
+        for a in 0..3 {
+            if !domain.periodic[a] {
+                lo[a] = x.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min);
+                hi[a] = x.iter().map(|p| p[a]).fold(f64::NEG_INFINITY, f64::max);
+                if !(hi[a] > lo[a]) {
+                    hi[a] = lo[a] + reach;
+                }
+            }
+        }
+        let n: [usize; 3] = std::array::from_fn(|a| (((hi[a] - lo[a]) / reach).floor() as usize).max(1));
+        Self {
+            lo,
+            inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),
+            n,
+            periodic: domain.periodic,
+        }
+    }
+
+    fn cells(&self) -> usize {
+        self.n[0] * self.n[1] * self.n[2]
+    }
+
+    fn cell_of(&self, x: &[f64; 3]) -> usize {
+        let c: [usize; 3] = std::array::from_fn(|a| {
+            let k = ((x[a] - self.lo[a]) * self.inv_size[a]).floor();
+            (k.max(0.0) as usize).min(self.n[a] - 1)
+        });
+        c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
+    }
+
+    /// Calls `f(cell, shift code)` for the 27 cells around `cell`, with the periodic image
+    /// each one stands for; cells beyond a non-periodic edge are skipped.
+    fn for_each_neighbour_cell(&self, cell: usize, mut f: impl FnMut(usize, u32)) {
+        let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
+        for dz in -1i64..=1 {
+            let Some((z, sz)) = self.step(2, c[2], dz) else { continue };
+            for dy in -1i64..=1 {
+                let Some((y, sy)) = self.step(1, c[1], dy) else { continue };
+                for dx in -1i64..=1 {
+                    let Some((x, sx)) = self.step(0, c[0], dx) else { continue };
+                    let code = (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1);
+                    f(x + self.n[0] * (y + self.n[1] * z), code as u32);
+                }
+            }
+        }
+    }
+
+    /// The neighbouring cell index along one axis and the image it lies in (−1, 0, +1).
+    fn step(&self, axis: usize, c: usize, d: i64) -> Option<(usize, i64)> {
+        let n = self.n[axis] as i64;
+        let k = c as i64 + d;
+        if (0..n).contains(&k) {
+            Some((k as usize, 0))
+        } else if self.periodic[axis] {
+            // Passing the upper edge reaches the image one box length up: x_j + L.
+            Some((k.rem_euclid(n) as usize, if k >= n { 1 } else { -1 }))
+        } else {
+            None
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use std::collections::BTreeSet;
+
+    /// All (i, id_j, image) pairs within `cut` by brute force over the images −1, 0, +1.
+    fn brute_force(domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
+        let l = domain.length();
+        let mut set = BTreeSet::new();
+        for i in 0..p.len() {
+            for j in 0..p.len() {
+                if p.kind[i].is_wall() && p.kind[j].is_wall() {
+                    continue;
+                }
+                for s in images(domain) {
+                    if i == j && s == [0, 0, 0] {
+                        continue;
+                    }
+                    let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a] as f64 * l[a]);
+                    if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
+                        set.insert((p.id[i], p.id[j], s));
+                    }
+                }
+            }
+        }
+        set
+    }
+
+    fn images(domain: &Domain) -> Vec<[i64; 3]> {
+        let r = |a: usize| if domain.periodic[a] { -1..=1 } else { 0..=0 };
+        let mut v = Vec::new();
+        for z in r(2) {
+            for y in r(1) {
+                for x in r(0) {
+                    v.push([x, y, z]);
+                }
+            }
+        }
+        v
+    }
+
+    fn listed(list: &NeighbourList, domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
+        let l = domain.length();
+        let mut set = BTreeSet::new();
+        for i in 0..p.len() {
+            for &e in list.neighbours(i) {
+                let (j, s) = list.decode(e);
+                let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
+                if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
+                    let img = std::array::from_fn(|a| if l[a] > 0.0 { (s[a] / l[a]).round() as i64 } else { 0 });
+                    assert!(set.insert((p.id[i], p.id[j], img)), "pair listed twice");
+                }
+            }
+        }
+        set
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn lists_hold_exactly_the_pairs_within_the_cutoff(
+            seed in any::<u64>(),
+            n in 2usize..160,
+            periodic in any::<[bool; 3]>(),
+            lengths in prop::array::uniform3(1.0f64..4.0),
+            cut in 0.3f64..0.9,
+        ) {
+            use rand::{Rng, SeedableRng};
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let domain = Domain { lo: [-0.5, 0.0, 1.0], hi: [-0.5 + lengths[0], lengths[1], 1.0 + lengths[2]], periodic };
+            let mut p = Particles::default();
+            for _ in 0..n {
+                // Some particles start outside the box (they moved since the last build).
+                let x = std::array::from_fn(|a| domain.lo[a] + rng.random_range(-0.3..1.3) * lengths[a]);
+                let kind = if rng.random_bool(0.3) { Kind::Wall } else { Kind::Fluid };
+                p.push(kind, x, 1.0, 1.0);
+            }
+            let spec = ListSpec { cutoff: cut, elastic: None, skin: 0.1 * cut };
+            if let Ok(list) = NeighbourList::new(spec, &domain, &mut p) {
+                prop_assert_eq!(listed(&list, &domain, &p, cut), brute_force(&domain, &p, cut));
+            } else {
+                prop_assert!((0..3).any(|a| periodic[a] && lengths[a] < 1.1 * cut));
+            }
+        }
+    }
+}

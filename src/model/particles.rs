@@ -1,0 +1,113 @@
+//! Particles as a structure of arrays (LAMMPS `atom_style sph`: x, v, vest, f, ρ, ρ̇, E, Ė).
+
+/// What a particle is, which decides how the integrator treats it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kind {
+    /// Integrated by `fix sph`.
+    Fluid,
+    /// A fixed wall particle (`fix sph/stationary`): only ρ and E evolve.
+    Wall,
+    /// A wall particle on the prescribed path of [`crate::model::Motion`].
+    Driven,
+}
+
+impl Kind {
+    /// Whether the particle is a wall (fixed or driven).
+    pub fn is_wall(self) -> bool {
+        self != Kind::Fluid
+    }
+}
+
+/// All particles of a system. Index order changes when the neighbour list sorts particles by
+/// cell; `id` is the stable identity (creation order).
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Stable identity: the index at creation.
+    pub id: Vec<u32>,
+    pub kind: Vec<Kind>,
+    /// Mass (kg).
+    pub mass: Vec<f64>,
+    /// Position (m), wrapped into the periodic box at neighbour-list builds.
+    pub x: Vec<[f64; 3]>,
+    /// Periodic image counts: the unwrapped position is x + image · box length.
+    pub image: Vec<[i32; 3]>,
+    /// Velocity (m/s).
+    pub v: Vec<[f64; 3]>,
+    /// Extrapolated velocity `vest` (m/s): what every velocity-dependent SPH term uses.
+    pub vest: Vec<[f64; 3]>,
+    /// Force (N).
+    pub f: Vec<[f64; 3]>,
+    /// Density (kg/m³).
+    pub rho: Vec<f64>,
+    /// Density rate (kg/(m³ s)).
+    pub drho: Vec<f64>,
+    /// Internal energy of the particle (J): extensive, as LAMMPS's `esph`.
+    pub e: Vec<f64>,
+    /// Internal-energy rate (W).
+    pub de: Vec<f64>,
+    /// Position of a driven-wall particle at t = 0 (m); the path is added to it.
+    pub x_ref: Vec<[f64; 3]>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Adds a particle at rest at `x` (m) with mass (kg) and density (kg/m³).
+    pub fn push(&mut self, kind: Kind, x: [f64; 3], mass: f64, rho: f64) {
+        self.id.push(self.x.len() as u32);
+        self.kind.push(kind);
+        self.mass.push(mass);
+        self.x.push(x);
+        self.image.push([0; 3]);
+        self.v.push([0.0; 3]);
+        self.vest.push([0.0; 3]);
+        self.f.push([0.0; 3]);
+        self.rho.push(rho);
+        self.drho.push(0.0);
+        self.e.push(0.0);
+        self.de.push(0.0);
+        self.x_ref.push(x);
+    }
+
+    /// Reorders every array so that new index k holds the particle that was at `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            *v = order.iter().map(|&i| v[i as usize]).collect();
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.kind, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.x, order);
+        apply(&mut self.image, order);
+        apply(&mut self.v, order);
+        apply(&mut self.vest, order);
+        apply(&mut self.f, order);
+        apply(&mut self.rho, order);
+        apply(&mut self.drho, order);
+        apply(&mut self.e, order);
+        apply(&mut self.de, order);
+        apply(&mut self.x_ref, order);
+    }
+
+    /// Indices of the particles of one kind.
+    pub fn of_kind(&self, kind: Kind) -> impl Iterator<Item = usize> + '_ {
+        (0..self.len()).filter(move |&i| self.kind[i] == kind)
+    }
+
+    /// The current index of every id: `index[id] = i`.
+    pub fn index_by_id(&self) -> Vec<usize> {
+        let mut index = vec![0; self.len()];
+        for (i, &id) in self.id.iter().enumerate() {
+            index[id as usize] = i;
+        }
+        index
+    }
+}

@@ -1,0 +1,36 @@
+//! The repulsive soft potential, paper eq. 20 (LAMMPS `pair soft`, `lammps-formulas.md` §9.2):
+//!
+//! U(r) = A (1 + cos(π r / rc)) for r < rc, with A = ε_Soft.
+
+use std::f64::consts::PI;
+
+/// Parameters of U_Soft.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Soft {
+    /// Prefactor ε_Soft = A (J).
+    pub eps: f64,
+    /// Cutoff rc_Soft (m).
+    pub rc: f64,
+}
+
+impl Soft {
+    /// −(1/r) dU/dr (N/m) for r < rc (0 at r = 0, as LAMMPS guards it).
+    #[inline(always)]
+    pub fn fpair(&self, r: f64) -> f64 {
+        if r > 0.0 {
+            self.eps * (PI * r / self.rc).sin() * PI / self.rc / r
+        } else {
+            0.0
+        }
+    }
+
+    /// U(r) (J) for r < rc.
+    pub fn energy(&self, r: f64) -> f64 {
+        self.eps * (1.0 + (PI * r / self.rc).cos())
+    }
+
+    /// The largest |d²U/dr²| (J/m²): A π² / rc², at r = 0 and r = rc.
+    pub fn max_curvature(&self) -> f64 {
+        self.eps * PI * PI / (self.rc * self.rc)
+    }
+}

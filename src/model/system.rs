@@ -1,0 +1,176 @@
+//! A particle system and its time step: what every scene builds, steps and samples.
+//!
+//! The force call is composed from what the model has: the SPH pass is monomorphised for the
+//! viscosity, the elastic pass runs only when there is an elastic potential, the body-force
+//! pass only when there is a body force, the density summation only on its steps.
+
+use super::density_sum;
+use super::elastic::Elastic;
+use super::eos::Tait;
+use super::integrator;
+use super::kernel::Kernel;
+use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
+use super::particles::{Kind, Particles};
+use super::sph::{self, Hot};
+use super::viscosity::{Artificial, Morris};
+use super::walls::Motion;
+
+/// Which SPH viscosity the fluid has.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ViscosityModel {
+    /// Morris laminar viscosity, dynamic viscosity μ (Pa s).
+    Morris { mu: f64 },
+    /// Monaghan artificial viscosity, dissipation factor α (–).
+    Artificial { alpha: f64 },
+}
+
+/// The physical model: one fluid (and its walls, which share ρ0 and c0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Model {
+    pub eos: Tait,
+    /// SPH support radius, LAMMPS `h` (m).
+    pub h: f64,
+    pub viscosity: ViscosityModel,
+    /// The elastic pair potential; `None` when ε_CS = 0 (no elastic pass at all).
+    pub elastic: Option<Elastic>,
+    /// Body acceleration on fluid particles (m/s²).
+    pub body_force: [f64; 3],
+    /// Density summation every this many steps (LAMMPS `sph/rhosum N`); 0: never.
+    pub density_sum_every: u64,
+}
+
+/// Particles, their box, the model and the clock.
+pub struct System {
+    pub particles: Particles,
+    pub domain: Domain,
+    pub model: Model,
+    /// Path of the driven wall particles.
+    pub motion: Motion,
+    /// Time step (s).
+    pub dt: f64,
+    step: u64,
+    kernel: Kernel,
+    list: NeighbourList,
+    hot: Vec<Hot>,
+}
+
+impl System {
+    /// Sets up a system at t = 0 as LAMMPS's `run` setup does: vest = v for fluid, driven
+    /// walls on their path, neighbour lists built, forces of step 0 computed. `skin` (m) is
+    /// the Verlet skin.
+    pub fn new(
+        mut particles: Particles,
+        domain: Domain,
+        model: Model,
+        motion: Motion,
+        dt: f64,
+        skin: f64,
+    ) -> Result<Self, DomainTooSmall> {
+        let spec = ListSpec { cutoff: model.h, elastic: model.elastic.map(|e| (e.cutoff(), e.walls)), skin };
+        for i in 0..particles.len() {
+            match particles.kind[i] {
+                Kind::Fluid => particles.vest[i] = particles.v[i],
+                Kind::Driven => {
+                    let d = motion.displacement(0.0);
+                    particles.x[i] = std::array::from_fn(|a| particles.x_ref[i][a] + d[a]);
+                    particles.v[i] = motion.velocity(0.0);
+                    particles.vest[i] = particles.v[i];
+                }
+                Kind::Wall => {}
+            }
+        }
+        let list = NeighbourList::new(spec, &domain, &mut particles)?;
+        let mut system = Self {
+            hot: vec![Hot::default(); particles.len()],
+            particles,
+            domain,
+            model,
+            motion,
+            dt,
+            step: 0,
+            kernel: Kernel::new(model.h),
+            list,
+        };
+        system.compute_forces();
+        Ok(system)
+    }
+
+    /// Steps taken since t = 0.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// The neighbour lists (for their statistics and for samplers that need neighbours).
+    pub fn list(&self) -> &NeighbourList {
+        &self.list
+    }
+
+    /// One velocity-Verlet step of `fix sph`.
+    pub fn step(&mut self) {
+        let t_next = (self.step + 1) as f64 * self.dt;
+        integrator::initial_integrate(&mut self.particles, self.dt, &self.motion, t_next, self.domain.length());
+        self.step += 1;
+        if self.list.is_stale(&self.particles.x) {
+            self.list.rebuild(&self.domain, &mut self.particles);
+        }
+        self.compute_forces();
+        integrator::final_integrate(&mut self.particles, self.dt);
+    }
+
+    /// Total force (N) on the particles of one kind: for a wall, the force the fluid exerts
+    /// on it.
+    pub fn force_on(&self, kind: Kind) -> [f64; 3] {
+        let mut sum = [0.0; 3];
+        for i in self.particles.of_kind(kind) {
+            for a in 0..3 {
+                sum[a] += self.particles.f[i][a];
+            }
+        }
+        sum
+    }
+
+    /// Elastic energy of the current configuration (J); 0 without an elastic potential.
+    pub fn elastic_energy(&self) -> f64 {
+        self.model.elastic.map_or(0.0, |e| e.energy(&self.particles.x, &self.list))
+    }
+
+    /// f, ρ̇ and Ė of every particle at the current positions (LAMMPS's force call).
+    fn compute_forces(&mut self) {
+        let m = &self.model;
+        let p = &mut self.particles;
+        if m.density_sum_every > 0 && self.step % m.density_sum_every == 0 {
+            density_sum::apply(&self.kernel, &self.list, p);
+        }
+        for (i, hot) in self.hot.iter_mut().enumerate() {
+            *hot = Hot { x: p.x[i], pfac: m.eos.pressure_over_rho_sq(p.rho[i]), vest: p.vest[i], rho: p.rho[i] };
+        }
+        let (hot, mass, list, kernel) = (&self.hot, &p.mass, &self.list, &self.kernel);
+        match m.viscosity {
+            ViscosityModel::Morris { mu } => {
+                sph::pair_forces(kernel, &Morris { mu }, hot, mass, list, &mut p.f, &mut p.drho, &mut p.de)
+            }
+            ViscosityModel::Artificial { alpha } => {
+                let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
+                sph::pair_forces(kernel, &visc, hot, mass, list, &mut p.f, &mut p.drho, &mut p.de)
+            }
+        }
+        if let Some(elastic) = &m.elastic {
+            elastic.add_forces(&p.x, list, &mut p.f);
+        }
+        if m.body_force != [0.0; 3] {
+            let g = m.body_force;
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    for a in 0..3 {
+                        p.f[i][a] += p.mass[i] * g[a];
+                    }
+                }
+            }
+        }
+    }
+}

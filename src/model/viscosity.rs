@@ -1,0 +1,87 @@
+//! The two SPH viscosities of the paper, as LAMMPS computes them.
+//!
+//! * [`Morris`]: `pair sph/taitwater/morris` (`lammps-formulas.md` §4), the laminar viscosity
+//!   of Morris, Fox & Zhu (1997) with dynamic viscosity μ; the viscous force acts along v_ij.
+//! * [`Artificial`]: `pair sph/taitwater` (§3), Monaghan's artificial viscosity, paper eq. 16,
+//!   with the dissipation factor α; paper eq. 17 relates it to μ = α c h ρ / (2(n + 2)).
+//!
+//! Both include the symmetric pressure term −m_i m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W, so one call
+//! gives the whole SPH pair force. The pair loop is generic over this trait, so the choice
+//! costs nothing in the inner loop.
+
+/// Everything a viscosity needs to know about one pair (i, j), seen from i.
+#[derive(Clone, Copy, Debug)]
+pub struct SphPair {
+    /// x_i − x_j (m).
+    pub dx: [f64; 3],
+    /// vest_i − vest_j (m/s).
+    pub dv: [f64; 3],
+    /// |x_i − x_j|² (m²).
+    pub rsq: f64,
+    /// dv · dx (m²/s).
+    pub s: f64,
+    /// (1/r) dW/dr of the Lucy kernel (1/m⁵).
+    pub wfd: f64,
+    /// m_i m_j (kg²).
+    pub mm: f64,
+    /// p_i/ρ_i² + p_j/ρ_j² (Pa m⁶/kg²).
+    pub pfac: f64,
+    /// ρ_i, ρ_j (kg/m³).
+    pub rho_i: f64,
+    pub rho_j: f64,
+}
+
+/// A viscous SPH pair law.
+pub trait Viscosity: Sync + Send {
+    /// The pressure + viscous force on i from j (N) and the energy rate it gives i (W),
+    /// ΔE = −½ (work rate of the pair force), which j receives too.
+    fn pair(&self, p: &SphPair) -> ([f64; 3], f64);
+}
+
+/// Morris laminar viscosity, dynamic viscosity `mu` (Pa s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Morris {
+    pub mu: f64,
+}
+
+impl Viscosity for Morris {
+    #[inline(always)]
+    fn pair(&self, p: &SphPair) -> ([f64; 3], f64) {
+        let fvisc = 2.0 * self.mu / (p.rho_i * p.rho_j) * (p.mm * p.wfd);
+        let fpair = -p.mm * p.pfac * p.wfd;
+        let f = std::array::from_fn(|a| fpair * p.dx[a] + fvisc * p.dv[a]);
+        let dvsq = p.dv[0] * p.dv[0] + p.dv[1] * p.dv[1] + p.dv[2] * p.dv[2];
+        (f, -0.5 * (fpair * p.s + fvisc * dvsq))
+    }
+}
+
+/// Monaghan artificial viscosity with dissipation factor `alpha` (–), reference sound speed
+/// `c0` (m/s) and LAMMPS cutoff `h` (m); it acts only on approaching pairs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Artificial {
+    pub alpha: f64,
+    pub c0: f64,
+    pub h: f64,
+}
+
+impl Artificial {
+    /// Dynamic viscosity (Pa s) that paper eq. 17 assigns to α in `dims` dimensions at
+    /// density `rho` (kg/m³): μ = α c h ρ / (2(n + 2)).
+    pub fn equivalent_mu(&self, rho: f64, dims: u32) -> f64 {
+        self.alpha * self.c0 * self.h * rho / (2.0 * (dims as f64 + 2.0))
+    }
+}
+
+impl Viscosity for Artificial {
+    #[inline(always)]
+    fn pair(&self, p: &SphPair) -> ([f64; 3], f64) {
+        let pi_ij = if p.s < 0.0 {
+            let mu = self.h * p.s / (p.rsq + 0.01 * self.h * self.h);
+            -self.alpha * (self.c0 + self.c0) * mu / (p.rho_i + p.rho_j)
+        } else {
+            0.0
+        };
+        let fpair = -p.mm * (p.pfac + pi_ij) * p.wfd;
+        (p.dx.map(|d| fpair * d), -0.5 * fpair * p.s)
+    }
+}
