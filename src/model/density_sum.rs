@@ -12,22 +12,26 @@ use super::particles::{Kind, Particles};
 pub fn apply(kernel: &Kernel, list: &NeighbourList, p: &mut Particles) {
     let hsq = kernel.h * kernel.h;
     let (x, mass, kind) = (&p.x, &p.mass, &p.kind);
-    p.rho.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, rho)| {
-        if kind[i] != Kind::Fluid {
-            return;
-        }
-        let mut sum = mass[i] * kernel.quartic_self();
-        for &entry in list.neighbours(i) {
-            let (j, shift) = list.decode(entry);
-            if kind[j] != Kind::Fluid {
-                continue;
+    p.rho
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, rho)| {
+            if kind[i] != Kind::Fluid {
+                return;
             }
-            let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
-            let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-            if rsq < hsq {
-                sum += mass[j] * kernel.quartic(rsq);
+            let mut sum = mass[i] * kernel.quartic_self();
+            for &entry in list.neighbours(i) {
+                let (j, shift) = list.decode(entry);
+                if kind[j] != Kind::Fluid {
+                    continue;
+                }
+                let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
+                let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                if rsq < hsq {
+                    sum += mass[j] * kernel.quartic(rsq);
+                }
             }
-        }
-        *rho = sum;
-    });
+            *rho = sum;
+        });
 }

@@ -33,32 +33,39 @@ impl Elastic {
     /// Adds the elastic pair forces (N) to `f`.
     pub fn add_forces(&self, x: &[[f64; 3]], list: &NeighbourList, f: &mut [[f64; 3]]) {
         let (cs_sq, soft_sq) = (self.cs.rc * self.cs.rc, self.soft.rc * self.soft.rc);
-        f.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, fi)| {
-            let xi = x[i];
-            let mut acc = [0.0; 3];
-            for &entry in list.elastic_neighbours(i) {
-                let (j, shift) = list.decode(entry);
-                let dx = [xi[0] - x[j][0] - shift[0], xi[1] - x[j][1] - shift[1], xi[2] - x[j][2] - shift[2]];
-                let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                if rsq >= cs_sq && rsq >= soft_sq {
-                    continue;
+        f.par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, fi)| {
+                let xi = x[i];
+                let mut acc = [0.0; 3];
+                for &entry in list.elastic_neighbours(i) {
+                    let (j, shift) = list.decode(entry);
+                    let dx = [
+                        xi[0] - x[j][0] - shift[0],
+                        xi[1] - x[j][1] - shift[1],
+                        xi[2] - x[j][2] - shift[2],
+                    ];
+                    let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                    if rsq >= cs_sq && rsq >= soft_sq {
+                        continue;
+                    }
+                    let r = rsq.sqrt();
+                    let mut fpair = 0.0;
+                    if rsq < cs_sq {
+                        fpair += self.cs.fpair(r);
+                    }
+                    if rsq < soft_sq {
+                        fpair += self.soft.fpair(r);
+                    }
+                    acc[0] += fpair * dx[0];
+                    acc[1] += fpair * dx[1];
+                    acc[2] += fpair * dx[2];
                 }
-                let r = rsq.sqrt();
-                let mut fpair = 0.0;
-                if rsq < cs_sq {
-                    fpair += self.cs.fpair(r);
-                }
-                if rsq < soft_sq {
-                    fpair += self.soft.fpair(r);
-                }
-                acc[0] += fpair * dx[0];
-                acc[1] += fpair * dx[1];
-                acc[2] += fpair * dx[2];
-            }
-            fi[0] += acc[0];
-            fi[1] += acc[1];
-            fi[2] += acc[2];
-        });
+                fi[0] += acc[0];
+                fi[1] += acc[1];
+                fi[2] += acc[2];
+            });
     }
 
     /// Total elastic energy Σ_pairs (U_CS + U_Soft) (J).

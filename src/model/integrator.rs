@@ -11,7 +11,13 @@ use super::walls::Motion;
 /// First half of a step, before the force call: half-step ρ and E for everyone; for fluid the
 /// predictor vest, the half kick and the drift; driven walls jump to their path at `t_next` (s).
 /// `box_len` (m) undoes the periodic wrapping of driven walls.
-pub fn initial_integrate(p: &mut Particles, dt: f64, motion: &Motion, t_next: f64, box_len: [f64; 3]) {
+pub fn initial_integrate(
+    p: &mut Particles,
+    dt: f64,
+    motion: &Motion,
+    t_next: f64,
+    box_len: [f64; 3],
+) {
     let dtf = 0.5 * dt;
     let (disp, vel) = (motion.displacement(t_next), motion.velocity(t_next));
     (

@@ -16,7 +16,12 @@ impl LatticeKind {
     /// Basis sites in units of dL.
     pub fn basis(self) -> &'static [[f64; 3]] {
         match self {
-            LatticeKind::Fcc => &[[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]],
+            LatticeKind::Fcc => &[
+                [0.0, 0.0, 0.0],
+                [0.5, 0.5, 0.0],
+                [0.5, 0.0, 0.5],
+                [0.0, 0.5, 0.5],
+            ],
             LatticeKind::Bcc => &[[0.0, 0.0, 0.0], [0.5, 0.5, 0.5]],
             LatticeKind::Sc => &[[0.0, 0.0, 0.0]],
         }
@@ -50,14 +55,26 @@ pub enum Region {
     Box { lo: [f64; 3], hi: [f64; 3] },
     /// A shell r_in ≤ r < r_out (m) around the axis through `centre` (y, z) along x,
     /// for x in [x_lo, x_hi); r_in = 0 is a full cylinder.
-    Shell { centre: [f64; 2], r_in: f64, r_out: f64, x_lo: f64, x_hi: f64 },
+    Shell {
+        centre: [f64; 2],
+        r_in: f64,
+        r_out: f64,
+        x_lo: f64,
+        x_hi: f64,
+    },
 }
 
 impl Region {
     fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         match *self {
             Region::Box { lo, hi } => (lo, hi),
-            Region::Shell { centre, r_out, x_lo, x_hi, .. } => (
+            Region::Shell {
+                centre,
+                r_out,
+                x_lo,
+                x_hi,
+                ..
+            } => (
                 [x_lo, centre[0] - r_out, centre[1] - r_out],
                 [x_hi, centre[0] + r_out, centre[1] + r_out],
             ),
@@ -70,7 +87,13 @@ impl Region {
         let inside = |x: f64, lo: f64, hi: f64| x >= lo - tol && x < hi - tol;
         match *self {
             Region::Box { lo, hi } => (0..3).all(|a| inside(p[a], lo[a], hi[a])),
-            Region::Shell { centre, r_in, r_out, x_lo, x_hi } => {
+            Region::Shell {
+                centre,
+                r_in,
+                r_out,
+                x_lo,
+                x_hi,
+            } => {
                 let r = ((p[1] - centre[0]).powi(2) + (p[2] - centre[1]).powi(2)).sqrt();
                 inside(p[0], x_lo, x_hi) && inside(r, r_in, r_out)
             }
@@ -123,9 +146,20 @@ mod tests {
 
     #[test]
     fn a_periodic_box_holds_whole_cells() {
-        for (kind, n) in [(LatticeKind::Fcc, 4), (LatticeKind::Bcc, 2), (LatticeKind::Sc, 1)] {
-            let lat = Lattice { kind, dl: 2.5e-4, origin: [0.0; 3] };
-            let sites = lat.fill(&Region::Box { lo: [0.0; 3], hi: [1e-3, 7.5e-4, 5e-4] });
+        for (kind, n) in [
+            (LatticeKind::Fcc, 4),
+            (LatticeKind::Bcc, 2),
+            (LatticeKind::Sc, 1),
+        ] {
+            let lat = Lattice {
+                kind,
+                dl: 2.5e-4,
+                origin: [0.0; 3],
+            };
+            let sites = lat.fill(&Region::Box {
+                lo: [0.0; 3],
+                hi: [1e-3, 7.5e-4, 5e-4],
+            });
             assert_eq!(sites.len(), 4 * 3 * 2 * n, "{kind:?}");
             let mass = lat.particle_mass(1000.0) * sites.len() as f64;
             assert!((mass - 1000.0 * 1e-3 * 7.5e-4 * 5e-4).abs() < 1e-15);
@@ -134,13 +168,26 @@ mod tests {
 
     #[test]
     fn a_shell_and_its_core_partition_a_cylinder() {
-        let lat = Lattice { kind: LatticeKind::Fcc, dl: 1.0, origin: [0.25; 3] };
-        let shell = |r_in, r_out| Region::Shell { centre: [0.0, 0.0], r_in, r_out, x_lo: 0.0, x_hi: 4.0 };
+        let lat = Lattice {
+            kind: LatticeKind::Fcc,
+            dl: 1.0,
+            origin: [0.25; 3],
+        };
+        let shell = |r_in, r_out| Region::Shell {
+            centre: [0.0, 0.0],
+            r_in,
+            r_out,
+            x_lo: 0.0,
+            x_hi: 4.0,
+        };
         let all = lat.fill(&shell(0.0, 5.0)).len();
         let split = lat.fill(&shell(0.0, 3.0)).len() + lat.fill(&shell(3.0, 5.0)).len();
         assert_eq!(all, split);
         // Volume check: π 5² · 4 · 4 sites per unit volume, within the surface roughness.
         let expected = std::f64::consts::PI * 25.0 * 4.0 * 4.0;
-        assert!((all as f64 / expected - 1.0).abs() < 0.05, "{all} vs {expected}");
+        assert!(
+            (all as f64 / expected - 1.0).abs() < 0.05,
+            "{all} vs {expected}"
+        );
     }
 }

@@ -34,34 +34,56 @@ pub fn pair_forces<V: Viscosity>(
     de: &mut [f64],
 ) {
     let hsq = kernel.h * kernel.h;
-    (f, drho, de).into_par_iter().enumerate().with_min_len(256).for_each(|(i, (fi, drho_i, de_i))| {
-        let a = &hot[i];
-        let mi = mass[i];
-        let mut acc = [0.0; 3];
-        let mut rate = 0.0;
-        let mut heat = 0.0;
-        for &entry in list.neighbours(i) {
-            let (j, shift) = list.decode(entry);
-            let b = &hot[j];
-            let dx = [a.x[0] - b.x[0] - shift[0], a.x[1] - b.x[1] - shift[1], a.x[2] - b.x[2] - shift[2]];
-            let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-            if rsq >= hsq {
-                continue;
+    (f, drho, de)
+        .into_par_iter()
+        .enumerate()
+        .with_min_len(256)
+        .for_each(|(i, (fi, drho_i, de_i))| {
+            let a = &hot[i];
+            let mi = mass[i];
+            let mut acc = [0.0; 3];
+            let mut rate = 0.0;
+            let mut heat = 0.0;
+            for &entry in list.neighbours(i) {
+                let (j, shift) = list.decode(entry);
+                let b = &hot[j];
+                let dx = [
+                    a.x[0] - b.x[0] - shift[0],
+                    a.x[1] - b.x[1] - shift[1],
+                    a.x[2] - b.x[2] - shift[2],
+                ];
+                let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                if rsq >= hsq {
+                    continue;
+                }
+                let wfd = kernel.lucy_wfd(rsq.sqrt());
+                let dv = [
+                    a.vest[0] - b.vest[0],
+                    a.vest[1] - b.vest[1],
+                    a.vest[2] - b.vest[2],
+                ];
+                let s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+                let mj = mass[j];
+                let pair = SphPair {
+                    dx,
+                    dv,
+                    rsq,
+                    s,
+                    wfd,
+                    mm: mi * mj,
+                    pfac: a.pfac + b.pfac,
+                    rho_i: a.rho,
+                    rho_j: b.rho,
+                };
+                let (force, heating) = viscosity.pair(&pair);
+                acc[0] += force[0];
+                acc[1] += force[1];
+                acc[2] += force[2];
+                rate += mj * s * wfd;
+                heat += heating;
             }
-            let wfd = kernel.lucy_wfd(rsq.sqrt());
-            let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
-            let s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-            let mj = mass[j];
-            let pair = SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
-            let (force, heating) = viscosity.pair(&pair);
-            acc[0] += force[0];
-            acc[1] += force[1];
-            acc[2] += force[2];
-            rate += mj * s * wfd;
-            heat += heating;
-        }
-        *fi = acc;
-        *drho_i = rate;
-        *de_i = heat;
-    });
+            *fi = acc;
+            *drho_i = rate;
+            *de_i = heat;
+        });
 }

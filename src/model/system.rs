@@ -66,7 +66,11 @@ impl System {
         dt: f64,
         skin: f64,
     ) -> Result<Self, DomainTooSmall> {
-        let spec = ListSpec { cutoff: model.h, elastic: model.elastic.map(|e| (e.cutoff(), e.walls)), skin };
+        let spec = ListSpec {
+            cutoff: model.h,
+            elastic: model.elastic.map(|e| (e.cutoff(), e.walls)),
+            skin,
+        };
         for i in 0..particles.len() {
             match particles.kind[i] {
                 Kind::Fluid => particles.vest[i] = particles.v[i],
@@ -113,7 +117,13 @@ impl System {
     /// One velocity-Verlet step of `fix sph`.
     pub fn step(&mut self) {
         let t_next = (self.step + 1) as f64 * self.dt;
-        integrator::initial_integrate(&mut self.particles, self.dt, &self.motion, t_next, self.domain.length());
+        integrator::initial_integrate(
+            &mut self.particles,
+            self.dt,
+            &self.motion,
+            t_next,
+            self.domain.length(),
+        );
         self.step += 1;
         if self.list.is_stale(&self.particles.x) {
             self.list.rebuild(&self.domain, &mut self.particles);
@@ -136,7 +146,9 @@ impl System {
 
     /// Elastic energy of the current configuration (J); 0 without an elastic potential.
     pub fn elastic_energy(&self) -> f64 {
-        self.model.elastic.map_or(0.0, |e| e.energy(&self.particles.x, &self.list))
+        self.model
+            .elastic
+            .map_or(0.0, |e| e.energy(&self.particles.x, &self.list))
     }
 
     /// f, ρ̇ and Ė of every particle at the current positions (LAMMPS's force call).
@@ -147,16 +159,41 @@ impl System {
             density_sum::apply(&self.kernel, &self.list, p);
         }
         for (i, hot) in self.hot.iter_mut().enumerate() {
-            *hot = Hot { x: p.x[i], pfac: m.eos.pressure_over_rho_sq(p.rho[i]), vest: p.vest[i], rho: p.rho[i] };
+            *hot = Hot {
+                x: p.x[i],
+                pfac: m.eos.pressure_over_rho_sq(p.rho[i]),
+                vest: p.vest[i],
+                rho: p.rho[i],
+            };
         }
         let (hot, mass, list, kernel) = (&self.hot, &p.mass, &self.list, &self.kernel);
         match m.viscosity {
-            ViscosityModel::Morris { mu } => {
-                sph::pair_forces(kernel, &Morris { mu }, hot, mass, list, &mut p.f, &mut p.drho, &mut p.de)
-            }
+            ViscosityModel::Morris { mu } => sph::pair_forces(
+                kernel,
+                &Morris { mu },
+                hot,
+                mass,
+                list,
+                &mut p.f,
+                &mut p.drho,
+                &mut p.de,
+            ),
             ViscosityModel::Artificial { alpha } => {
-                let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
-                sph::pair_forces(kernel, &visc, hot, mass, list, &mut p.f, &mut p.drho, &mut p.de)
+                let visc = Artificial {
+                    alpha,
+                    c0: m.eos.c0,
+                    h: m.h,
+                };
+                sph::pair_forces(
+                    kernel,
+                    &visc,
+                    hot,
+                    mass,
+                    list,
+                    &mut p.f,
+                    &mut p.drho,
+                    &mut p.de,
+                )
             }
         }
         if let Some(elastic) = &m.elastic {

@@ -1,0 +1,269 @@
+//! `rheolab bench`: particle-steps per second on the standard timing case, optionally beside
+//! LAMMPS running the same case (`lammps.in`) on the same machine in the same invocation.
+//!
+//! The case: a fully periodic FCC box of 20³ cells (32,000 particles), dL = 2.5e-4 m,
+//! h = 1.95 dL, ρ0 = 1000 kg/m³, c = 0.1 m/s, Morris μ = 1e-3 Pa s, dt = 0.1 h/c, random
+//! velocities of rms speed 1e-3 m/s, 200 timed steps after 50 warm-up steps. `sph+elastic`
+//! adds ε_CS = 1e-14 J with the Table 1 FCC defaults. At c = 0.1 the box is not stable over
+//! long runs; 250 steps do not reach that.
+
+use std::process::Command;
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+
+use crate::model::{
+    CosineSquared, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region,
+    Soft, System, Tait, ViscosityModel,
+};
+
+/// The LAMMPS input of the same case.
+const LAMMPS_INPUT: &str = include_str!("lammps.in");
+
+/// One of the two timing cases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Case {
+    /// SPH only (Morris viscosity).
+    Sph,
+    /// SPH + cosine-squared + soft.
+    SphElastic,
+}
+
+impl Case {
+    pub const ALL: [Case; 2] = [Case::Sph, Case::SphElastic];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Case::Sph => "sph",
+            Case::SphElastic => "sph+elastic",
+        }
+    }
+}
+
+/// One measured configuration, the median over repeats.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Measurement {
+    pub case: String,
+    /// "rheolab" or "lammps".
+    pub code: String,
+    /// Threads (rheolab) or MPI ranks (LAMMPS).
+    pub threads: usize,
+    pub particles: usize,
+    pub steps: u64,
+    /// Median wall time of the timed steps (s).
+    pub seconds: f64,
+    pub particle_steps_per_s: f64,
+    /// Mean number of neighbours within h per particle (both directions counted).
+    pub neighbours_per_particle: f64,
+}
+
+const CELLS: usize = 20;
+const DL: f64 = 2.5e-4;
+const WARMUP: u64 = 50;
+const STEPS: u64 = 200;
+
+/// Builds the timing case at t = 0.
+pub fn build(case: Case) -> System {
+    let l = CELLS as f64 * DL;
+    let lattice = Lattice {
+        kind: LatticeKind::Fcc,
+        dl: DL,
+        origin: [0.0; 3],
+    };
+    let domain = Domain {
+        lo: [0.0; 3],
+        hi: [l; 3],
+        periodic: [true; 3],
+    };
+    let (rho0, c, h) = (1000.0, 0.1, 1.95 * DL);
+    let mass = lattice.particle_mass(rho0);
+    let mut particles = Particles::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for x in lattice.fill(&Region::Box {
+        lo: [0.0; 3],
+        hi: [l; 3],
+    }) {
+        particles.push(Kind::Fluid, x, mass, rho0);
+        // Uniform components in ±1e-3 m/s: an rms speed of 1e-3 m/s, as the LAMMPS input.
+        *particles.v.last_mut().unwrap() = std::array::from_fn(|_| rng.random_range(-1e-3..1e-3));
+    }
+    let elastic = (case == Case::SphElastic).then(|| {
+        let eps = 1e-14;
+        Elastic {
+            cs: CosineSquared::new(eps, std::f64::consts::SQRT_2 * DL / 2.0, DL),
+            soft: Soft {
+                eps: 0.4 * eps,
+                rc: 0.955 * DL,
+            },
+            walls: false,
+        }
+    });
+    let model = Model {
+        eos: Tait::new(rho0, c),
+        h,
+        viscosity: ViscosityModel::Morris { mu: 1e-3 },
+        elastic,
+        body_force: [0.0; 3],
+        density_sum_every: 0,
+    };
+    System::new(
+        particles,
+        domain,
+        model,
+        Motion::Still,
+        0.1 * h / c,
+        0.1 * h,
+    )
+    .expect("the bench box fits its cutoff")
+}
+
+/// Times rheolab on `threads` threads: the median over `repeats` of 200 steps after 50.
+pub fn rheolab(case: Case, threads: usize, repeats: usize) -> Measurement {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a rayon pool");
+    pool.install(|| {
+        let mut times = Vec::new();
+        let mut neighbours = 0.0;
+        let mut particles = 0;
+        for _ in 0..repeats {
+            let mut system = build(case);
+            for _ in 0..WARMUP {
+                system.step();
+            }
+            let start = Instant::now();
+            for _ in 0..STEPS {
+                system.step();
+            }
+            times.push(start.elapsed().as_secs_f64());
+            neighbours = system
+                .list()
+                .mean_within(&system.particles.x, system.model.h);
+            particles = system.particles.len();
+        }
+        measurement(
+            case,
+            "rheolab",
+            threads,
+            particles,
+            median(&mut times),
+            neighbours,
+        )
+    })
+}
+
+/// Times LAMMPS (`lmp`, on `ranks` MPI ranks through `mpirun` when ranks > 1) on the same
+/// case, median over `repeats`.
+pub fn lammps(lmp: &str, case: Case, ranks: usize, repeats: usize) -> anyhow::Result<Measurement> {
+    let dir = std::env::temp_dir().join(format!("rheolab-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let input = dir.join("bench.in");
+    std::fs::write(&input, LAMMPS_INPUT)?;
+    let mut times = Vec::new();
+    let mut neighbours = 0.0;
+    for _ in 0..repeats {
+        let mut cmd = if ranks > 1 {
+            let mut c = Command::new("mpirun");
+            c.args(["-np", &ranks.to_string(), lmp]);
+            c
+        } else {
+            Command::new(lmp)
+        };
+        let elastic = if case == Case::SphElastic { "1" } else { "0" };
+        let out = cmd
+            .current_dir(&dir)
+            .args([
+                "-in", "bench.in", "-log", "none", "-var", "elastic", elastic,
+            ])
+            .args([
+                "-var",
+                "warmup",
+                &WARMUP.to_string(),
+                "-var",
+                "steps",
+                &STEPS.to_string(),
+            ])
+            .env("OMP_NUM_THREADS", "1")
+            .output()?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        anyhow::ensure!(
+            out.status.success(),
+            "LAMMPS failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        times.push(
+            parse_loop_time(&text)
+                .ok_or_else(|| anyhow::anyhow!("no Loop time in LAMMPS output"))?,
+        );
+        // "Ave neighs/atom" counts a half list within h + skin; report it as printed.
+        neighbours = text
+            .lines()
+            .filter_map(|l| l.strip_prefix("Ave neighs/atom = "))
+            .last()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(f64::NAN);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    Ok(measurement(
+        case,
+        "lammps",
+        ranks,
+        4 * CELLS.pow(3),
+        median(&mut times),
+        neighbours,
+    ))
+}
+
+fn measurement(
+    case: Case,
+    code: &str,
+    threads: usize,
+    particles: usize,
+    seconds: f64,
+    neighbours: f64,
+) -> Measurement {
+    Measurement {
+        case: case.name().into(),
+        code: code.into(),
+        threads,
+        particles,
+        steps: STEPS,
+        seconds,
+        particle_steps_per_s: particles as f64 * STEPS as f64 / seconds,
+        neighbours_per_particle: neighbours,
+    }
+}
+
+/// The last "Loop time of X on N procs for S steps" of a LAMMPS log (s).
+fn parse_loop_time(log: &str) -> Option<f64> {
+    log.lines()
+        .filter_map(|l| l.strip_prefix("Loop time of "))
+        .last()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    if n % 2 == 1 {
+        values[n / 2]
+    } else {
+        0.5 * (values[n / 2 - 1] + values[n / 2])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_the_last_loop_time() {
+        let log = "Loop time of 1.5 on 1 procs for 50 steps with 32000 atoms\n\nLoop time of 6.25 on 1 procs for 200 steps with 32000 atoms\n";
+        assert_eq!(parse_loop_time(log), Some(6.25));
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+    }
+}

@@ -1,0 +1,3 @@
+//! rheolab's integration tests, one binary.
+
+mod parity;
