@@ -7,6 +7,7 @@ use rayon::prelude::*;
 
 use super::cosine_squared::CosineSquared;
 use super::neighbours::NeighbourList;
+use super::scatter::Scatter;
 use super::soft::Soft;
 
 /// The combined elastic pair potential.
@@ -33,19 +34,14 @@ impl Elastic {
     /// Adds the elastic pair forces (N) to `f`.
     pub fn add_forces(&self, x: &[[f64; 3]], list: &NeighbourList, f: &mut [[f64; 3]]) {
         let (cs_sq, soft_sq) = (self.cs.rc * self.cs.rc, self.soft.rc * self.soft.rc);
-        f.par_iter_mut()
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(i, fi)| {
+        let f = Scatter::new(f);
+        list.par_blocks(|block| {
+            for i in block {
                 let xi = x[i];
                 let mut acc = [0.0; 3];
                 for &entry in list.elastic_neighbours(i) {
                     let (j, shift) = list.decode(entry);
-                    let dx = [
-                        xi[0] - x[j][0] - shift[0],
-                        xi[1] - x[j][1] - shift[1],
-                        xi[2] - x[j][2] - shift[2],
-                    ];
+                    let dx = [xi[0] - x[j][0] - shift[0], xi[1] - x[j][1] - shift[1], xi[2] - x[j][2] - shift[2]];
                     let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                     if rsq >= cs_sq && rsq >= soft_sq {
                         continue;
@@ -58,14 +54,23 @@ impl Elastic {
                     if rsq < soft_sq {
                         fpair += self.soft.fpair(r);
                     }
-                    acc[0] += fpair * dx[0];
-                    acc[1] += fpair * dx[1];
-                    acc[2] += fpair * dx[2];
+                    let force = [fpair * dx[0], fpair * dx[1], fpair * dx[2]];
+                    acc[0] += force[0];
+                    acc[1] += force[1];
+                    acc[2] += force[2];
+                    // SAFETY: j is a listed neighbour of i, inside this block's write set.
+                    let fj = unsafe { f.at(j) };
+                    fj[0] -= force[0];
+                    fj[1] -= force[1];
+                    fj[2] -= force[2];
                 }
+                // SAFETY: i belongs to this block.
+                let fi = unsafe { f.at(i) };
                 fi[0] += acc[0];
                 fi[1] += acc[1];
                 fi[2] += acc[2];
-            });
+            }
+        });
     }
 
     /// Total elastic energy Σ_pairs (U_CS + U_Soft) (J).
@@ -90,7 +95,6 @@ impl Elastic {
                 u
             })
             .collect();
-        // Each pair is listed from both sides.
-        0.5 * per_particle.iter().sum::<f64>()
+        per_particle.iter().sum::<f64>()
     }
 }

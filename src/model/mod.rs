@@ -15,6 +15,7 @@ pub mod kernel;
 pub mod lattice;
 pub mod neighbours;
 pub mod particles;
+pub mod scatter;
 pub mod soft;
 pub mod sph;
 pub mod system;

@@ -1,14 +1,18 @@
 //! Verlet neighbour lists built from a cell list, with periodic images along any subset of axes.
 //!
-//! Each particle gets its own *full* list (every neighbour, both directions), so the pair loops
-//! write only to particle i and run in parallel with results that do not depend on the thread
-//! count. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
+//! Lists are *half* lists: each pair once, stored with its lower particle index, and the pair
+//! loops update both particles (Newton's third law, as LAMMPS with `newton on`). They run in
+//! parallel over blocks of cells coloured so that no two blocks of one colour touch the same
+//! particle ([`NeighbourList::par_blocks`]); the order of every sum is fixed by the blocks, so
+//! results are bitwise the same on any number of threads. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
 //! moved more than half the skin since the last build (LAMMPS `neigh_modify check yes`), so
 //! no pair inside the cutoff is ever missed. At each build the particles are wrapped into the
 //! periodic box and sorted by cell, so that neighbours are close in memory.
 //!
 //! Wall–wall pairs are never listed (LAMMPS `neigh_modify exclude`): walls only need density,
 //! pressure and the force the fluid exerts on them.
+
+use std::ops::Range;
 
 use rayon::prelude::*;
 
@@ -68,6 +72,10 @@ pub struct NeighbourList {
     shifts: [[f64; 3]; 27],
     x_at_build: Vec<[f64; 3]>,
     builds: u64,
+    /// Index ranges of the blocks of cells.
+    blocks: Vec<Range<usize>>,
+    /// The blocks of each colour.
+    colours: Vec<Vec<usize>>,
 }
 
 /// An error in how the box and the cutoffs fit together.
@@ -121,6 +129,8 @@ impl NeighbourList {
             shifts,
             x_at_build: Vec::new(),
             builds: 0,
+            blocks: Vec::new(),
+            colours: Vec::new(),
         };
         list.rebuild(domain, particles);
         Ok(list)
@@ -165,12 +175,8 @@ impl NeighbourList {
         )
     }
 
-    /// Mean number of SPH list entries per particle (within cutoff + skin).
-    pub fn mean_entries(&self) -> f64 {
-        self.entries.len() as f64 / (self.offsets.len().max(2) - 1) as f64
-    }
-
-    /// Mean number of neighbours within `r` (m) ≤ cutoff + skin per particle, at positions `x`.
+    /// Mean number of neighbours within `r` (m) ≤ cutoff + skin per particle, at positions `x`,
+    /// counting both partners of a pair.
     pub fn mean_within(&self, x: &[[f64; 3]], r: f64) -> f64 {
         let count: usize = (0..x.len())
             .into_par_iter()
@@ -185,43 +191,53 @@ impl NeighbourList {
                     .count()
             })
             .sum();
-        count as f64 / x.len().max(1) as f64
+        2.0 * count as f64 / x.len().max(1) as f64
     }
 
-    /// Wraps positions into the periodic box, sorts particles by cell and rebuilds the lists.
+    /// Wraps positions into the periodic box, sorts particles by block and cell and rebuilds
+    /// the lists.
     pub fn rebuild(&mut self, domain: &Domain, p: &mut Particles) {
-        assert!(
-            p.len() < INDEX_MASK as usize,
-            "too many particles for 27-bit neighbour indices"
-        );
+        assert!(p.len() < INDEX_MASK as usize, "too many particles for 27-bit neighbour indices");
         wrap(domain, p);
-        let grid = Grid::new(
-            domain,
-            &p.x,
-            self.spec.cutoff.max(self.spec.elastic.map_or(0.0, |e| e.0)) + self.spec.skin,
-        );
+        let reach = self.spec.cutoff.max(self.spec.elastic.map_or(0.0, |e| e.0)) + self.spec.skin;
+        let grid = Grid::new(domain, &p.x, reach);
+        // Cells ordered block by block, so that every block is one contiguous index range.
+        let mut cells_by_rank: Vec<usize> = (0..grid.cells()).collect();
+        cells_by_rank.sort_by_key(|&c| (grid.block_of(c), c));
+        let mut rank = vec![0usize; grid.cells()];
+        for (r, &c) in cells_by_rank.iter().enumerate() {
+            rank[c] = r;
+        }
         let cell: Vec<usize> = p.x.iter().map(|x| grid.cell_of(x)).collect();
         let mut start = vec![0u32; grid.cells() + 1];
         for &c in &cell {
-            start[c + 1] += 1;
+            start[rank[c] + 1] += 1;
         }
-        for c in 0..grid.cells() {
-            start[c + 1] += start[c];
+        for r in 0..grid.cells() {
+            start[r + 1] += start[r];
         }
         let mut fill = start.clone();
         let mut order = vec![0u32; p.len()];
         for (i, &c) in cell.iter().enumerate() {
-            order[fill[c] as usize] = i as u32;
-            fill[c] += 1;
+            order[fill[rank[c]] as usize] = i as u32;
+            fill[rank[c]] += 1;
         }
         p.permute(&order);
         let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
+        self.blocks.clear();
+        self.colours = vec![Vec::new(); 27];
+        for (r, &c) in cells_by_rank.iter().enumerate() {
+            let b = grid.block_of(c);
+            if r == 0 || grid.block_of(cells_by_rank[r - 1]) != b {
+                self.blocks.push(start[r] as usize..start[r] as usize);
+                self.colours[grid.colour_of_block(b)].push(self.blocks.len() - 1);
+            }
+            self.blocks.last_mut().expect("a block").end = start[r + 1] as usize;
+        }
+        self.colours.retain(|c| !c.is_empty());
 
         let main_sq = (self.spec.cutoff + self.spec.skin).powi(2);
-        let elastic = self
-            .spec
-            .elastic
-            .map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
+        let elastic = self.spec.elastic.map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
         const CHUNK: usize = 1024;
         let n = p.len();
         let parts: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
@@ -233,24 +249,22 @@ impl NeighbourList {
                     let wall_i = p.kind[i].is_wall();
                     grid.for_each_neighbour_cell(cell[i], |nc, code| {
                         let s = &self.shifts[code as usize];
-                        for j in start[nc] as usize..start[nc + 1] as usize {
-                            if (j == i && code == NO_SHIFT) || (wall_i && p.kind[j].is_wall()) {
+                        let r = rank[nc];
+                        for j in start[r] as usize..start[r + 1] as usize {
+                            // Half list: each pair once, from its lower index (a particle's
+                            // own periodic image once, from the positive shift).
+                            if j < i || (j == i && code <= NO_SHIFT) || (wall_i && p.kind[j].is_wall()) {
                                 continue;
                             }
                             let xj = p.x[j];
-                            let d = [
-                                xi[0] - xj[0] - s[0],
-                                xi[1] - xj[1] - s[1],
-                                xi[2] - xj[2] - s[2],
-                            ];
+                            let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
                             let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                             let entry = j as u32 | (code << INDEX_BITS);
                             if rsq < main_sq {
                                 out.entries.push(entry);
                             }
                             if let Some((esq, walls)) = elastic {
-                                let both_fluid =
-                                    p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
+                                let both_fluid = p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
                                 if rsq < esq && (walls || both_fluid) {
                                     out.elastic_entries.push(entry);
                                 }
@@ -276,14 +290,23 @@ impl NeighbourList {
             self.offsets.extend(part.counts.iter().map(|c| base + c));
             self.entries.extend_from_slice(&part.entries);
             if elastic.is_some() {
-                self.elastic_offsets
-                    .extend(part.elastic_counts.iter().map(|c| ebase + c));
-                self.elastic_entries
-                    .extend_from_slice(&part.elastic_entries);
+                self.elastic_offsets.extend(part.elastic_counts.iter().map(|c| ebase + c));
+                self.elastic_entries.extend_from_slice(&part.elastic_entries);
             }
         }
         self.x_at_build.clone_from(&p.x);
         self.builds += 1;
+    }
+
+    /// Calls `body` on the index range of every block: colour by colour, the blocks of one
+    /// colour in parallel. Blocks of one colour are at least three blocks apart (a block is at
+    /// least cutoff + skin wide), so the particles of a block and their listed neighbours are
+    /// touched by no other block of its colour. The order in which contributions reach a
+    /// particle depends only on the blocks, never on the thread count.
+    pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
+        for colour in &self.colours {
+            colour.par_iter().for_each(|&b| body(self.blocks[b].clone()));
+        }
     }
 }
 
@@ -323,6 +346,9 @@ struct Grid {
     inv_size: [f64; 3],
     n: [usize; 3],
     periodic: [bool; 3],
+    /// Blocks of cells per axis: a multiple of 3 along periodic axes (so that colours
+    /// b mod 3 stay three blocks apart across the wrap), or 1 if there are fewer than 3 cells.
+    blocks: [usize; 3],
 }
 
 impl Grid {
@@ -345,7 +371,25 @@ impl Grid {
             inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),
             n,
             periodic: domain.periodic,
+            blocks: std::array::from_fn(|a| match (domain.periodic[a], n[a]) {
+                (true, n) if n < 3 => 1,
+                (true, n) => n / 3 * 3,
+                (false, n) => n,
+            }),
         }
+    }
+
+    /// The block of a cell.
+    fn block_of(&self, cell: usize) -> usize {
+        let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
+        let b: [usize; 3] = std::array::from_fn(|a| c[a] * self.blocks[a] / self.n[a]);
+        b[0] + self.blocks[0] * (b[1] + self.blocks[1] * b[2])
+    }
+
+    /// The colour (0..27) of a block.
+    fn colour_of_block(&self, block: usize) -> usize {
+        let b = [block % self.blocks[0], block / self.blocks[0] % self.blocks[1], block / (self.blocks[0] * self.blocks[1])];
+        b[0] % 3 + 3 * (b[1] % 3) + 9 * (b[2] % 3)
     }
 
     fn cells(&self) -> usize {
@@ -424,12 +468,17 @@ mod tests {
                     let d: [f64; 3] =
                         std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a] as f64 * l[a]);
                     if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
-                        set.insert((p.id[i], p.id[j], s));
+                        set.insert(canonical(p.id[i], p.id[j], s));
                     }
                 }
             }
         }
         set
+    }
+
+    /// A pair (i, j, image of j) and (j, i, −image) are the same pair.
+    fn canonical(i: u32, j: u32, s: [i64; 3]) -> (u32, u32, [i64; 3]) {
+        (i, j, s).min((j, i, s.map(|v| -v)))
     }
 
     fn images(domain: &Domain) -> Vec<[i64; 3]> {
@@ -465,7 +514,7 @@ mod tests {
                             0
                         }
                     });
-                    assert!(set.insert((p.id[i], p.id[j], img)), "pair listed twice");
+                    assert!(set.insert(canonical(p.id[i], p.id[j], img)), "pair listed twice");
                 }
             }
         }

@@ -1,10 +1,9 @@
 //! The SPH pair pass: pressure and viscous forces, continuity (paper eq. 14) and the
-//! internal-energy rate, over the full neighbour lists (`lammps-formulas.md` §3–5).
-
-use rayon::prelude::*;
+//! internal-energy rate, over the half neighbour lists (`lammps-formulas.md` §3–5).
 
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
+use super::scatter::Scatter;
 use super::viscosity::{SphPair, Viscosity};
 
 /// What the pair loop reads of a particle, packed in one cache line.
@@ -33,12 +32,13 @@ pub fn pair_forces<V: Viscosity>(
     drho: &mut [f64],
     de: &mut [f64],
 ) {
+    f.fill([0.0; 3]);
+    drho.fill(0.0);
+    de.fill(0.0);
+    let (f, drho, de) = (Scatter::new(f), Scatter::new(drho), Scatter::new(de));
     let hsq = kernel.h * kernel.h;
-    (f, drho, de)
-        .into_par_iter()
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(i, (fi, drho_i, de_i))| {
+    list.par_blocks(|block| {
+        for i in block {
             let a = &hot[i];
             let mi = mass[i];
             let mut acc = [0.0; 3];
@@ -47,43 +47,41 @@ pub fn pair_forces<V: Viscosity>(
             for &entry in list.neighbours(i) {
                 let (j, shift) = list.decode(entry);
                 let b = &hot[j];
-                let dx = [
-                    a.x[0] - b.x[0] - shift[0],
-                    a.x[1] - b.x[1] - shift[1],
-                    a.x[2] - b.x[2] - shift[2],
-                ];
+                let dx = [a.x[0] - b.x[0] - shift[0], a.x[1] - b.x[1] - shift[1], a.x[2] - b.x[2] - shift[2]];
                 let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                 if rsq >= hsq {
                     continue;
                 }
                 let wfd = kernel.lucy_wfd(rsq.sqrt());
-                let dv = [
-                    a.vest[0] - b.vest[0],
-                    a.vest[1] - b.vest[1],
-                    a.vest[2] - b.vest[2],
-                ];
+                let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
                 let s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
                 let mj = mass[j];
-                let pair = SphPair {
-                    dx,
-                    dv,
-                    rsq,
-                    s,
-                    wfd,
-                    mm: mi * mj,
-                    pfac: a.pfac + b.pfac,
-                    rho_i: a.rho,
-                    rho_j: b.rho,
-                };
+                let pair = SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
                 let (force, heating) = viscosity.pair(&pair);
                 acc[0] += force[0];
                 acc[1] += force[1];
                 acc[2] += force[2];
                 rate += mj * s * wfd;
                 heat += heating;
+                // SAFETY: j is a listed neighbour of i, inside this block's write set.
+                unsafe {
+                    let fj = f.at(j);
+                    fj[0] -= force[0];
+                    fj[1] -= force[1];
+                    fj[2] -= force[2];
+                    *drho.at(j) += mi * s * wfd;
+                    *de.at(j) += heating;
+                }
             }
-            *fi = acc;
-            *drho_i = rate;
-            *de_i = heat;
-        });
+            // SAFETY: i belongs to this block.
+            unsafe {
+                let fi = f.at(i);
+                fi[0] += acc[0];
+                fi[1] += acc[1];
+                fi[2] += acc[2];
+                *drho.at(i) += rate;
+                *de.at(i) += heat;
+            }
+        }
+    });
 }
