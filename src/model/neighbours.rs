@@ -68,8 +68,9 @@ pub struct NeighbourList {
     entries: Vec<u32>,
     elastic_offsets: Vec<u32>,
     elastic_entries: Vec<u32>,
-    /// Image shift (m) for each of the 27 shift codes.
-    shifts: [[f64; 3]; 27],
+    /// Image shift (m) for each of the 27 shift codes (32 entries, so that any 5-bit code
+    /// indexes it without a bounds check).
+    shifts: [[f64; 3]; 32],
     x_at_build: Vec<[f64; 3]>,
     builds: u64,
     /// Index ranges of the blocks of cells.
@@ -118,7 +119,11 @@ impl NeighbourList {
         }
         let shifts = std::array::from_fn(|code| {
             let s = [code % 3, code / 3 % 3, code / 9].map(|c| c as f64 - 1.0);
-            std::array::from_fn(|a| s[a] * l[a])
+            if code < 27 {
+                std::array::from_fn(|a| s[a] * l[a])
+            } else {
+                [f64::NAN; 3]
+            }
         });
         let mut list = Self {
             spec,
@@ -148,6 +153,11 @@ impl NeighbourList {
             let d = [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]];
             d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > limit
         })
+    }
+
+    /// Number of particles the lists were built for.
+    pub fn particles(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
     }
 
     /// The SPH neighbours of particle `i` (entries to [`NeighbourList::decode`]).

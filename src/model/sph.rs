@@ -32,6 +32,8 @@ pub fn pair_forces<V: Viscosity>(
     drho: &mut [f64],
     de: &mut [f64],
 ) {
+    let n = list.particles();
+    assert!(hot.len() == n && mass.len() == n && f.len() == n && drho.len() == n && de.len() == n);
     f.fill([0.0; 3]);
     drho.fill(0.0);
     de.fill(0.0);
@@ -46,7 +48,8 @@ pub fn pair_forces<V: Viscosity>(
             let mut heat = 0.0;
             for &entry in list.neighbours(i) {
                 let (j, shift) = list.decode(entry);
-                let b = &hot[j];
+                // SAFETY: list entries are < list.particles(), asserted equal to the lengths.
+                let (b, mj) = unsafe { (hot.get_unchecked(j), *mass.get_unchecked(j)) };
                 let dx = [a.x[0] - b.x[0] - shift[0], a.x[1] - b.x[1] - shift[1], a.x[2] - b.x[2] - shift[2]];
                 let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                 if rsq >= hsq {
@@ -55,7 +58,6 @@ pub fn pair_forces<V: Viscosity>(
                 let wfd = kernel.lucy_wfd(rsq.sqrt());
                 let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
                 let s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                let mj = mass[j];
                 let pair = SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
                 let (force, heating) = viscosity.pair(&pair);
                 acc[0] += force[0];
