@@ -1,6 +1,194 @@
-fn main() {
-    let threads: usize = std::env::args().nth(1).map_or(1, |s| s.parse().unwrap());
-    let case = if std::env::args().nth(2).as_deref() == Some("e") { rheolab::bench::Case::SphElastic } else { rheolab::bench::Case::Sph };
-    let m = rheolab::bench::rheolab(case, threads, 1);
-    println!("{} {:.3e}", m.case, m.particle_steps_per_s);
+//! The `rheolab` command line.
+
+use std::io::IsTerminal;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use rheolab::{bench, validate};
+
+#[derive(Parser)]
+#[command(
+    name = "rheolab",
+    version,
+    about = "A virtual rheometer on the Discrete Multiphysics (SPH + elastic) model"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Particle-steps per second on the standard case (32,000 particles), optionally beside LAMMPS.
+    Bench {
+        /// Threads; default: 1 and then every core.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Repeats per configuration (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// LAMMPS binary to time on the same case (e.g. ~/.cache/rheolab-lammps/lmp from
+        /// shared/tools/lammps-venv.sh); also read from RHEOLAB_LAMMPS. Ranks > 1 use `mpirun`.
+        #[arg(long, env = "RHEOLAB_LAMMPS")]
+        lammps: Option<String>,
+        /// Print the measurements as a JSON array.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The analytic validation cases at several resolutions: error against run time.
+    Validate {
+        /// Leave out the finest resolution.
+        #[arg(long)]
+        quick: bool,
+        /// Print the rows as a JSON array.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().command {
+        Command::Bench {
+            threads,
+            repeats,
+            lammps,
+            json,
+        } => run_bench(threads, repeats.max(1), lammps, json),
+        Command::Validate { quick, json } => run_validate(quick, json),
+    }
+}
+
+fn progress(len: usize) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} (ETA {eta})")
+            .expect("a valid template"),
+    );
+    bar
+}
+
+fn run_bench(
+    threads: Option<usize>,
+    repeats: usize,
+    lammps: Option<String>,
+    json: bool,
+) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let counts: Vec<usize> = match threads {
+        Some(n) => vec![n.max(1)],
+        None if cores > 1 => vec![1, cores],
+        None => vec![1],
+    };
+    let mut jobs = Vec::new();
+    for case in bench::Case::ALL {
+        for &n in &counts {
+            jobs.push((case, n, false));
+            if lammps.is_some() {
+                jobs.push((case, n, true));
+            }
+        }
+    }
+    let bar = progress(jobs.len());
+    let mut rows = Vec::new();
+    // rheolab and LAMMPS alternate, back to back, so that both see the same machine state.
+    for (case, n, is_lammps) in jobs {
+        bar.set_message(format!(
+            "{} {} x{n}",
+            case.name(),
+            if is_lammps { "lammps" } else { "rheolab" }
+        ));
+        let row = match (&lammps, is_lammps) {
+            (Some(lmp), true) => bench::lammps(lmp, case, n, repeats)?,
+            _ => bench::rheolab(case, n, repeats),
+        };
+        rows.push(row);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10} {:>16} {:>11}",
+        "case",
+        "code",
+        "threads",
+        "particles",
+        "steps",
+        "seconds",
+        "particle-steps/s",
+        "neighbours"
+    );
+    for r in &rows {
+        println!(
+            "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10.3} {:>16.4e} {:>11.1}",
+            r.case,
+            r.code,
+            r.threads,
+            r.particles,
+            r.steps,
+            r.seconds,
+            r.particle_steps_per_s,
+            r.neighbours_per_particle
+        );
+    }
+    let find = |case: &str, code: &str, t: usize| {
+        rows.iter()
+            .find(|r| r.case == case && r.code == code && r.threads == t)
+    };
+    for case in bench::Case::ALL {
+        let name = case.name();
+        for &n in &counts {
+            if let (Some(ours), Some(theirs)) = (find(name, "rheolab", n), find(name, "lammps", n))
+            {
+                println!(
+                    "{name}: rheolab/LAMMPS at {n} thread(s)/rank(s): {:.2}",
+                    ours.particle_steps_per_s / theirs.particle_steps_per_s
+                );
+            }
+        }
+        if let (Some(one), Some(&n)) = (find(name, "rheolab", 1), counts.last()) {
+            if n > 1 {
+                if let Some(many) = find(name, "rheolab", n) {
+                    println!(
+                        "{name}: rheolab {n} threads / 1 thread: {:.2}",
+                        many.particle_steps_per_s / one.particle_steps_per_s
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn run_validate(quick: bool, json: bool) -> Result<()> {
+    let cases = validate::cases(quick);
+    let bar = progress(cases.len());
+    let mut rows = Vec::new();
+    for (name, resolution, run) in &cases {
+        bar.set_message(format!("{name} at {resolution}"));
+        rows.push(run());
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "{:<20} {:>10} {:>9} {:>10} {:>12}",
+        "case", "resolution", "particles", "error", "wall_time_s"
+    );
+    for r in &rows {
+        println!(
+            "{:<20} {:>10} {:>9} {:>10.3e} {:>12.3}",
+            r.case, r.resolution, r.particles, r.error, r.wall_time_s
+        );
+    }
+    Ok(())
 }

@@ -41,7 +41,11 @@ impl Elastic {
                 let mut acc = [0.0; 3];
                 for &entry in list.elastic_neighbours(i) {
                     let (j, shift) = list.decode(entry);
-                    let dx = [xi[0] - x[j][0] - shift[0], xi[1] - x[j][1] - shift[1], xi[2] - x[j][2] - shift[2]];
+                    let dx = [
+                        xi[0] - x[j][0] - shift[0],
+                        xi[1] - x[j][1] - shift[1],
+                        xi[2] - x[j][2] - shift[2],
+                    ];
                     let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                     if rsq >= cs_sq && rsq >= soft_sq {
                         continue;

@@ -19,6 +19,7 @@ pub mod scatter;
 pub mod soft;
 pub mod sph;
 pub mod system;
+pub mod timestep;
 pub mod viscosity;
 pub mod walls;
 

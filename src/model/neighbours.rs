@@ -207,7 +207,10 @@ impl NeighbourList {
     /// Wraps positions into the periodic box, sorts particles by block and cell and rebuilds
     /// the lists.
     pub fn rebuild(&mut self, domain: &Domain, p: &mut Particles) {
-        assert!(p.len() < INDEX_MASK as usize, "too many particles for 27-bit neighbour indices");
+        assert!(
+            p.len() < INDEX_MASK as usize,
+            "too many particles for 27-bit neighbour indices"
+        );
         wrap(domain, p);
         let reach = self.spec.cutoff.max(self.spec.elastic.map_or(0.0, |e| e.0)) + self.spec.skin;
         let grid = Grid::new(domain, &p.x, reach);
@@ -247,7 +250,10 @@ impl NeighbourList {
         self.colours.retain(|c| !c.is_empty());
 
         let main_sq = (self.spec.cutoff + self.spec.skin).powi(2);
-        let elastic = self.spec.elastic.map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
+        let elastic = self
+            .spec
+            .elastic
+            .map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
         const CHUNK: usize = 1024;
         let n = p.len();
         let parts: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
@@ -263,18 +269,26 @@ impl NeighbourList {
                         for j in start[r] as usize..start[r + 1] as usize {
                             // Half list: each pair once, from its lower index (a particle's
                             // own periodic image once, from the positive shift).
-                            if j < i || (j == i && code <= NO_SHIFT) || (wall_i && p.kind[j].is_wall()) {
+                            if j < i
+                                || (j == i && code <= NO_SHIFT)
+                                || (wall_i && p.kind[j].is_wall())
+                            {
                                 continue;
                             }
                             let xj = p.x[j];
-                            let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
+                            let d = [
+                                xi[0] - xj[0] - s[0],
+                                xi[1] - xj[1] - s[1],
+                                xi[2] - xj[2] - s[2],
+                            ];
                             let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                             let entry = j as u32 | (code << INDEX_BITS);
                             if rsq < main_sq {
                                 out.entries.push(entry);
                             }
                             if let Some((esq, walls)) = elastic {
-                                let both_fluid = p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
+                                let both_fluid =
+                                    p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
                                 if rsq < esq && (walls || both_fluid) {
                                     out.elastic_entries.push(entry);
                                 }
@@ -300,8 +314,10 @@ impl NeighbourList {
             self.offsets.extend(part.counts.iter().map(|c| base + c));
             self.entries.extend_from_slice(&part.entries);
             if elastic.is_some() {
-                self.elastic_offsets.extend(part.elastic_counts.iter().map(|c| ebase + c));
-                self.elastic_entries.extend_from_slice(&part.elastic_entries);
+                self.elastic_offsets
+                    .extend(part.elastic_counts.iter().map(|c| ebase + c));
+                self.elastic_entries
+                    .extend_from_slice(&part.elastic_entries);
             }
         }
         self.x_at_build.clone_from(&p.x);
@@ -315,7 +331,9 @@ impl NeighbourList {
     /// particle depends only on the blocks, never on the thread count.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
         for colour in &self.colours {
-            colour.par_iter().for_each(|&b| body(self.blocks[b].clone()));
+            colour
+                .par_iter()
+                .for_each(|&b| body(self.blocks[b].clone()));
         }
     }
 }
@@ -369,13 +387,21 @@ impl Grid {
             if !domain.periodic[a] {
                 lo[a] = x.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min);
                 hi[a] = x.iter().map(|p| p[a]).fold(f64::NEG_INFINITY, f64::max);
-                if !(hi[a] > lo[a]) {
+                if !(hi[a] > lo[a]) || !(hi[a] - lo[a]).is_finite() {
                     hi[a] = lo[a] + reach;
                 }
             }
         }
-        let n: [usize; 3] =
-            std::array::from_fn(|a| (((hi[a] - lo[a]) / reach).floor() as usize).max(1));
+        // A particle flung far away (or a non-finite one, which a stability monitor reports)
+        // must not make the grid huge: at most 1024 cells along a non-periodic axis.
+        let n: [usize; 3] = std::array::from_fn(|a| {
+            let n = ((hi[a] - lo[a]) / reach).floor();
+            if domain.periodic[a] {
+                (n as usize).max(1)
+            } else {
+                (n.min(1024.0) as usize).max(1)
+            }
+        });
         Self {
             lo,
             inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),
@@ -391,14 +417,22 @@ impl Grid {
 
     /// The block of a cell.
     fn block_of(&self, cell: usize) -> usize {
-        let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
+        let c = [
+            cell % self.n[0],
+            cell / self.n[0] % self.n[1],
+            cell / (self.n[0] * self.n[1]),
+        ];
         let b: [usize; 3] = std::array::from_fn(|a| c[a] * self.blocks[a] / self.n[a]);
         b[0] + self.blocks[0] * (b[1] + self.blocks[1] * b[2])
     }
 
     /// The colour (0..27) of a block.
     fn colour_of_block(&self, block: usize) -> usize {
-        let b = [block % self.blocks[0], block / self.blocks[0] % self.blocks[1], block / (self.blocks[0] * self.blocks[1])];
+        let b = [
+            block % self.blocks[0],
+            block / self.blocks[0] % self.blocks[1],
+            block / (self.blocks[0] * self.blocks[1]),
+        ];
         b[0] % 3 + 3 * (b[1] % 3) + 9 * (b[2] % 3)
     }
 
@@ -524,7 +558,10 @@ mod tests {
                             0
                         }
                     });
-                    assert!(set.insert(canonical(p.id[i], p.id[j], img)), "pair listed twice");
+                    assert!(
+                        set.insert(canonical(p.id[i], p.id[j], img)),
+                        "pair listed twice"
+                    );
                 }
             }
         }

@@ -18,7 +18,11 @@ unsafe impl<T: Send> Send for Scatter<'_, T> {}
 
 impl<'a, T> Scatter<'a, T> {
     pub fn new(slice: &'a mut [T]) -> Self {
-        Self { ptr: slice.as_mut_ptr(), len: slice.len(), _slice: PhantomData }
+        Self {
+            ptr: slice.as_mut_ptr(),
+            len: slice.len(),
+            _slice: PhantomData,
+        }
     }
 
     /// The element `i`.

@@ -1,0 +1,5 @@
+//! Experiments built on the engine: each scene builds its particles, drives them and samples
+//! only what it needs.
+
+pub mod channel;
+pub mod hydrostatic;
