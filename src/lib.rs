@@ -6,6 +6,9 @@
 //! experiments on it; [`analysis`] holds pure functions on measured series and the exact
 //! references; [`bench`] and [`validate`] are the speed and accuracy checks of the CLI.
 
+// Loops over the three axes index several arrays at once; `for a in 0..3` says that best.
+#![allow(clippy::needless_range_loop)]
+
 pub mod analysis;
 pub mod bench;
 pub mod model;

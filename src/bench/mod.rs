@@ -199,8 +199,8 @@ pub fn lammps(lmp: &str, case: Case, ranks: usize, repeats: usize) -> anyhow::Re
         // "Ave neighs/atom" counts a half list within h + skin; report it as printed.
         neighbours = text
             .lines()
-            .filter_map(|l| l.strip_prefix("Ave neighs/atom = "))
-            .last()
+            .rev()
+            .find_map(|l| l.strip_prefix("Ave neighs/atom = "))
             .and_then(|v| v.trim().parse().ok())
             .unwrap_or(f64::NAN);
     }
@@ -238,8 +238,8 @@ fn measurement(
 /// The last "Loop time of X on N procs for S steps" of a LAMMPS log (s).
 fn parse_loop_time(log: &str) -> Option<f64> {
     log.lines()
-        .filter_map(|l| l.strip_prefix("Loop time of "))
-        .last()?
+        .rev()
+        .find_map(|l| l.strip_prefix("Loop time of "))?
         .split_whitespace()
         .next()?
         .parse()

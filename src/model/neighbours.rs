@@ -387,7 +387,7 @@ impl Grid {
             if !domain.periodic[a] {
                 lo[a] = x.iter().map(|p| p[a]).fold(f64::INFINITY, f64::min);
                 hi[a] = x.iter().map(|p| p[a]).fold(f64::NEG_INFINITY, f64::max);
-                if !(hi[a] > lo[a]) || !(hi[a] - lo[a]).is_finite() {
+                if hi[a] <= lo[a] || !(hi[a] - lo[a]).is_finite() {
                     hi[a] = lo[a] + reach;
                 }
             }

@@ -155,7 +155,7 @@ impl System {
     fn compute_forces(&mut self) {
         let m = &self.model;
         let p = &mut self.particles;
-        if m.density_sum_every > 0 && self.step % m.density_sum_every == 0 {
+        if m.density_sum_every > 0 && self.step.is_multiple_of(m.density_sum_every) {
             density_sum::apply(&self.kernel, &self.list, p);
         }
         for (i, hot) in self.hot.iter_mut().enumerate() {

@@ -1,3 +1,8 @@
 //! rheolab's integration tests, one binary.
 
+// Loops over the three axes index several arrays at once; `for a in 0..3` says that best.
+#![allow(clippy::needless_range_loop)]
+
+mod engine;
 mod parity;
+mod validation;

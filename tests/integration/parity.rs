@@ -1,9 +1,10 @@
 //! LAMMPS parity: the fixtures in `tests/fixtures/lammps/` hold a 700-particle 3D system (FCC
 //! fluid between a fixed and a driven wall slab, periodic in x and y) before and after N steps
 //! of LAMMPS 22 Jul 2025 (`make_parity.py` regenerates them). rheolab must reproduce the final
-//! state to 1e-10 relative: far above round-off growth over 10–100 steps (~1e-14) and far below
-//! what a single changed formula element gives (≥ 1e-9 for a relative change of 1e-6,
-//! `lammps-formulas.md` header).
+//! state to 1e-12 relative: above round-off growth over 10–100 steps (measured ≤ 8e-14), and
+//! below what a single formula element changed by a relative 1e-6 gives. 1e-10 (the issue's
+//! aim) would not be enough here: the fixtures' lid moves at Mach 4 (c0 = 0.01 m/s), so the
+//! pressure is weakly felt and a 1e-6 change in B moves x − x0 by only ~7e-12.
 
 use rheolab::model::{
     CosineSquared, Domain, Elastic, Kind, Model, Motion, Particles, Soft, System, Tait,
