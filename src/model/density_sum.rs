@@ -4,8 +4,8 @@
 
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
+use super::parallel::Scatter;
 use super::particles::{Kind, Particles};
-use super::scatter::Scatter;
 
 /// Replaces ρ of every fluid particle with its kernel sum over fluid neighbours.
 pub fn apply(kernel: &Kernel, list: &NeighbourList, p: &mut Particles) {

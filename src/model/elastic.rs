@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use super::cosine_squared::CosineSquared;
 use super::neighbours::NeighbourList;
-use super::scatter::Scatter;
+use super::parallel::Scatter;
 use super::soft::Soft;
 
 /// The combined elastic pair potential.

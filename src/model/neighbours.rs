@@ -16,6 +16,7 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+use super::parallel::SpinBarrier;
 use super::particles::{Kind, Particles};
 
 /// The simulation box: its bounds (m) and which axes are periodic.
@@ -329,12 +330,38 @@ impl NeighbourList {
     /// least cutoff + skin wide), so the particles of a block and their listed neighbours are
     /// touched by no other block of its colour. The order in which contributions reach a
     /// particle depends only on the blocks, never on the thread count.
+    ///
+    /// Each thread of the current rayon pool takes the same share of every colour: a
+    /// contiguous run of blocks holding 1/T of its particles. Blocks are ordered z-major, so a
+    /// thread keeps to one slab of the box in every colour and the arrays it writes stay in its
+    /// own cache instead of moving between cores from colour to colour.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
-        for colour in &self.colours {
-            colour
-                .par_iter()
-                .for_each(|&b| body(self.blocks[b].clone()));
+        let threads = rayon::current_num_threads();
+        if threads == 1 || self.blocks.len() < 2 {
+            for colour in &self.colours {
+                for &b in colour {
+                    body(self.blocks[b].clone());
+                }
+            }
+            return;
         }
+        let barrier = SpinBarrier::new(threads);
+        rayon::broadcast(|ctx| {
+            let t = ctx.index();
+            for colour in &self.colours {
+                let total: usize = colour.iter().map(|&b| self.blocks[b].len()).sum();
+                let (from, to) = (total * t / threads, total * (t + 1) / threads);
+                // The blocks whose first particle falls in this thread's share.
+                let mut before = 0;
+                for &b in colour {
+                    if (from..to).contains(&before) {
+                        body(self.blocks[b].clone());
+                    }
+                    before += self.blocks[b].len();
+                }
+                barrier.wait();
+            }
+        });
     }
 }
 

@@ -3,7 +3,7 @@
 
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
-use super::scatter::Scatter;
+use super::parallel::{par_shares, Scatter};
 use super::viscosity::{SphPair, Viscosity};
 
 /// What the pair loop reads of a particle, packed in one cache line.
@@ -34,10 +34,16 @@ pub fn pair_forces<V: Viscosity>(
 ) {
     let n = list.particles();
     assert!(hot.len() == n && mass.len() == n && f.len() == n && drho.len() == n && de.len() == n);
-    f.fill([0.0; 3]);
-    drho.fill(0.0);
-    de.fill(0.0);
     let (f, drho, de) = (Scatter::new(f), Scatter::new(drho), Scatter::new(de));
+    par_shares(n, |share| {
+        // SAFETY: the shares of par_shares are disjoint.
+        unsafe {
+            f.slice(share.clone()).fill([0.0; 3]);
+            drho.slice(share.clone()).fill(0.0);
+            de.slice(share).fill(0.0);
+        }
+    });
+
     let hsq = kernel.h * kernel.h;
     list.par_blocks(|block| {
         for i in block {

@@ -10,6 +10,7 @@ use super::eos::Tait;
 use super::integrator;
 use super::kernel::Kernel;
 use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
+use super::parallel::{par_shares, Scatter};
 use super::particles::{Kind, Particles};
 use super::sph::{self, Hot};
 use super::viscosity::{Artificial, Morris};
@@ -158,14 +159,22 @@ impl System {
         if m.density_sum_every > 0 && self.step.is_multiple_of(m.density_sum_every) {
             density_sum::apply(&self.kernel, &self.list, p);
         }
-        for (i, hot) in self.hot.iter_mut().enumerate() {
-            *hot = Hot {
-                x: p.x[i],
-                pfac: m.eos.pressure_over_rho_sq(p.rho[i]),
-                vest: p.vest[i],
-                rho: p.rho[i],
-            };
-        }
+        let eos = m.eos;
+        let hot = Scatter::new(&mut self.hot);
+        par_shares(p.len(), |share| {
+            for i in share {
+                let (x, vest, rho) = (p.x[i], p.vest[i], p.rho[i]);
+                // SAFETY: the shares of par_shares are disjoint.
+                unsafe {
+                    *hot.at(i) = Hot {
+                        x,
+                        pfac: eos.pressure_over_rho_sq(rho),
+                        vest,
+                        rho,
+                    }
+                };
+            }
+        });
         let (hot, mass, list, kernel) = (&self.hot, &p.mass, &self.list, &self.kernel);
         match m.viscosity {
             ViscosityModel::Morris { mu } => sph::pair_forces(
