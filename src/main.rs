@@ -71,6 +71,27 @@ fn progress(len: usize) -> ProgressBar {
     bar
 }
 
+/// Runs the labelled jobs in order under a progress bar; with `json` prints their results as
+/// a JSON array and returns `None`, else returns them for a table.
+fn run_all<T: serde::Serialize>(
+    jobs: impl ExactSizeIterator<Item = (String, impl FnOnce() -> Result<T>)>,
+    json: bool,
+) -> Result<Option<Vec<T>>> {
+    let bar = progress(jobs.len());
+    let mut rows = Vec::new();
+    for (label, job) in jobs {
+        bar.set_message(label);
+        rows.push(job()?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(None);
+    }
+    Ok(Some(rows))
+}
+
 fn run_bench(
     threads: Option<usize>,
     repeats: usize,
@@ -92,27 +113,19 @@ fn run_bench(
             }
         }
     }
-    let bar = progress(jobs.len());
-    let mut rows = Vec::new();
     // rheolab and LAMMPS alternate, back to back, so that both see the same machine state.
-    for (case, n, is_lammps) in jobs {
-        bar.set_message(format!(
-            "{} {} x{n}",
-            case.name(),
-            if is_lammps { "lammps" } else { "rheolab" }
-        ));
-        let row = match (&lammps, is_lammps) {
-            (Some(lmp), true) => bench::lammps(lmp, case, n, repeats)?,
-            _ => bench::rheolab(case, n, repeats),
+    let jobs = jobs.into_iter().map(|(case, n, is_lammps)| {
+        let code = if is_lammps { "lammps" } else { "rheolab" };
+        let lammps = lammps.clone();
+        let job = move || match (lammps, is_lammps) {
+            (Some(lmp), true) => bench::lammps(&lmp, case, n, repeats),
+            _ => Ok(bench::rheolab(case, n, repeats)),
         };
-        rows.push(row);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    if json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        (format!("{} {code} x{n}", case.name()), job)
+    });
+    let Some(rows) = run_all(jobs, json)? else {
         return Ok(());
-    }
+    };
     println!(
         "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10} {:>16} {:>11}",
         "case",
@@ -167,19 +180,12 @@ fn run_bench(
 }
 
 fn run_validate(quick: bool, json: bool) -> Result<()> {
-    let cases = validate::cases(quick);
-    let bar = progress(cases.len());
-    let mut rows = Vec::new();
-    for (name, resolution, run) in &cases {
-        bar.set_message(format!("{name} at {resolution}"));
-        rows.push(run());
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    if json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+    let jobs = validate::cases(quick)
+        .into_iter()
+        .map(|(name, resolution, run)| (format!("{name} at {resolution}"), move || Ok(run())));
+    let Some(rows) = run_all(jobs, json)? else {
         return Ok(());
-    }
+    };
     println!(
         "{:<20} {:>10} {:>9} {:>10} {:>12}",
         "case", "resolution", "particles", "error", "wall_time_s"

@@ -3,6 +3,7 @@
 
 use crate::scene::channel::{Channel, Flow};
 use crate::scene::hydrostatic::Column;
+use crate::scene::slab::{Layer, Outcome};
 
 /// One validation run.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -30,69 +31,43 @@ pub fn cases(quick: bool) -> Vec<Case> {
     let resolutions: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40] };
     let mut out: Vec<Case> = Vec::new();
     for &cells in resolutions {
-        let channel = channel(cells, Flow::Poiseuille { body_force: 8e-3 });
-        out.push((
-            "poiseuille_startup",
-            cells,
-            Box::new(move || {
-                let r = channel.run();
-                Row {
-                    case: "poiseuille_startup".into(),
-                    resolution: cells,
-                    particles: r.particles,
-                    error: r.error,
-                    wall_time_s: r.wall_time_s,
-                }
-            }),
-        ));
-        let channel = self::channel(
+        let poiseuille = channel(cells, Flow::Poiseuille { body_force: 8e-3 });
+        out.push(case("poiseuille_startup", cells, move || poiseuille.run()));
+        let couette = channel(
             cells,
             Flow::Couette {
                 wall_velocity: 1e-3,
             },
         );
-        out.push((
-            "couette_startup",
-            cells,
-            Box::new(move || {
-                let r = channel.run();
-                Row {
-                    case: "couette_startup".into(),
-                    resolution: cells,
-                    particles: r.particles,
-                    error: r.error,
-                    wall_time_s: r.wall_time_s,
-                }
-            }),
-        ));
+        out.push(case("couette_startup", cells, move || couette.run()));
         let col = column(cells);
-        out.push((
-            "hydrostatic_column",
-            cells,
-            Box::new(move || {
-                let r = col.run();
-                Row {
-                    case: "hydrostatic_column".into(),
-                    resolution: cells,
-                    particles: r.particles,
-                    error: r.error,
-                    wall_time_s: r.wall_time_s,
-                }
-            }),
-        ));
+        out.push(case("hydrostatic_column", cells, move || col.run().0));
     }
     out
+}
+
+fn case(
+    name: &'static str,
+    resolution: usize,
+    run: impl Fn() -> Outcome + Send + Sync + 'static,
+) -> Case {
+    let row = move || {
+        let o = run();
+        Row {
+            case: name.into(),
+            resolution,
+            particles: o.particles,
+            error: o.error,
+            wall_time_s: o.wall_time_s,
+        }
+    };
+    (name, resolution, Box::new(row))
 }
 
 /// The validation channel with `cells` lattice cells across a 1 mm gap.
 pub fn channel(cells: usize, flow: Flow) -> Channel {
     Channel {
-        dl: 1e-3 / cells as f64,
-        cells,
-        periodic_cells: 3,
-        rho0: 1000.0,
-        c: 0.02,
-        mu: 1e-3,
+        layer: water_mm(cells, 0.02),
         flow,
         t_end: 0.2,
     }
@@ -101,13 +76,20 @@ pub fn channel(cells: usize, flow: Flow) -> Channel {
 /// The validation column with `cells` lattice cells in 1 mm of height.
 pub fn column(cells: usize) -> Column {
     Column {
+        layer: water_mm(cells, 1.0),
+        g: 9.81,
+        t_end: 0.01,
+    }
+}
+
+/// 1 mm of water, `cells` lattice cells thick, 3 cells periodic, sound speed `c` (m/s).
+fn water_mm(cells: usize, c: f64) -> Layer {
+    Layer {
         dl: 1e-3 / cells as f64,
         cells,
         periodic_cells: 3,
         rho0: 1000.0,
-        c: 1.0,
+        c,
         mu: 1e-3,
-        g: 9.81,
-        t_end: 0.01,
     }
 }

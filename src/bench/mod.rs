@@ -13,8 +13,8 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
-    CosineSquared, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region,
-    Soft, System, Tait, ViscosityModel,
+    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
+    ViscosityModel,
 };
 
 /// The LAMMPS input of the same case.
@@ -87,17 +87,7 @@ pub fn build(case: Case) -> System {
         // Uniform components in ±1e-3 m/s: an rms speed of 1e-3 m/s, as the LAMMPS input.
         *particles.v.last_mut().unwrap() = std::array::from_fn(|_| rng.random_range(-1e-3..1e-3));
     }
-    let elastic = (case == Case::SphElastic).then(|| {
-        let eps = 1e-14;
-        Elastic {
-            cs: CosineSquared::new(eps, std::f64::consts::SQRT_2 * DL / 2.0, DL),
-            soft: Soft {
-                eps: 0.4 * eps,
-                rc: 0.955 * DL,
-            },
-            walls: false,
-        }
-    });
+    let elastic = (case == Case::SphElastic).then(|| Elastic::paper_fcc(1e-14, DL, false));
     let model = Model {
         eos: Tait::new(rho0, c),
         h,

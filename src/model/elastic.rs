@@ -20,6 +20,19 @@ pub struct Elastic {
 }
 
 impl Elastic {
+    /// The paper's Table 1 defaults on an FCC lattice of constant `dl` (m): σ = √2 dL/2,
+    /// rc_CS = dL, rc_Soft = 0.955 rc_CS, ε_Soft = 0.4 ε_CS, for depth `eps_cs` (J).
+    pub fn paper_fcc(eps_cs: f64, dl: f64, walls: bool) -> Self {
+        Self {
+            cs: CosineSquared::new(eps_cs, std::f64::consts::SQRT_2 * dl / 2.0, dl),
+            soft: Soft {
+                eps: 0.4 * eps_cs,
+                rc: 0.955 * dl,
+            },
+            walls,
+        }
+    }
+
     /// The larger of the two cutoffs (m).
     pub fn cutoff(&self) -> f64 {
         self.cs.rc.max(self.soft.rc)

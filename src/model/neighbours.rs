@@ -335,6 +335,10 @@ impl NeighbourList {
     /// contiguous run of blocks holding 1/T of its particles. Blocks are ordered z-major, so a
     /// thread keeps to one slab of the box in every colour and the arrays it writes stay in its
     /// own cache instead of moving between cores from colour to colour.
+    ///
+    /// The threads wait for each other between colours, so two simulations must not run
+    /// their passes on the same rayon pool at once: give each concurrent simulation its own
+    /// pool.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
         let threads = rayon::current_num_threads();
         if threads == 1 || self.blocks.len() < 2 {

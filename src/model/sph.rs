@@ -4,6 +4,7 @@
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
 use super::parallel::{par_shares, Scatter};
+use super::particles::Particles;
 use super::viscosity::{SphPair, Viscosity};
 
 /// What the pair loop reads of a particle, packed in one cache line.
@@ -20,18 +21,16 @@ pub struct Hot {
     pub rho: f64,
 }
 
-/// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its SPH pair sums.
-#[allow(clippy::too_many_arguments)]
+/// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its SPH pair sums,
+/// reading positions, velocities and densities from `hot`.
 pub fn pair_forces<V: Viscosity>(
     kernel: &Kernel,
     viscosity: &V,
     hot: &[Hot],
-    mass: &[f64],
     list: &NeighbourList,
-    f: &mut [[f64; 3]],
-    drho: &mut [f64],
-    de: &mut [f64],
+    p: &mut Particles,
 ) {
+    let (mass, f, drho, de) = (&p.mass, &mut p.f, &mut p.drho, &mut p.de);
     let n = list.particles();
     assert!(hot.len() == n && mass.len() == n && f.len() == n && drho.len() == n && de.len() == n);
     let (f, drho, de) = (Scatter::new(f), Scatter::new(drho), Scatter::new(de));

@@ -175,34 +175,16 @@ impl System {
                 };
             }
         });
-        let (hot, mass, list, kernel) = (&self.hot, &p.mass, &self.list, &self.kernel);
+        let (hot, list, kernel) = (&self.hot, &self.list, &self.kernel);
         match m.viscosity {
-            ViscosityModel::Morris { mu } => sph::pair_forces(
-                kernel,
-                &Morris { mu },
-                hot,
-                mass,
-                list,
-                &mut p.f,
-                &mut p.drho,
-                &mut p.de,
-            ),
+            ViscosityModel::Morris { mu } => sph::pair_forces(kernel, &Morris { mu }, hot, list, p),
             ViscosityModel::Artificial { alpha } => {
                 let visc = Artificial {
                     alpha,
                     c0: m.eos.c0,
                     h: m.h,
                 };
-                sph::pair_forces(
-                    kernel,
-                    &visc,
-                    hot,
-                    mass,
-                    list,
-                    &mut p.f,
-                    &mut p.drho,
-                    &mut p.de,
-                )
+                sph::pair_forces(kernel, &visc, hot, list, p)
             }
         }
         if let Some(elastic) = &m.elastic {

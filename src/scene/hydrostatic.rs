@@ -4,140 +4,71 @@
 //! make the test about that instead.)
 //!
 //! The column starts at the hydrostatic density of the EOS (so that it starts at rest in
-//! equilibrium, not with a pressure wave) and is stepped for a while; the error measures the
-//! pressure field it holds. Gravity is along −y; periodic in x and z.
+//! equilibrium, not with a pressure wave) and is stepped for a while. Gravity is along −y;
+//! periodic in x and z ([`super::slab`]).
 
 use std::time::Instant;
 
-use crate::analysis::{analytic, profile};
-use crate::model::{
-    timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
-    ViscosityModel,
-};
+use super::slab::{run_to, Layer, Outcome};
+use crate::analysis::analytic;
+use crate::model::{Kind, Motion, Particles, System, Tait};
 
 /// A hydrostatic column run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Column {
-    /// Lattice constant dL (m); FCC.
-    pub dl: f64,
-    /// Height in lattice cells.
-    pub cells: usize,
-    /// Periodic lengths along x and z in lattice cells.
-    pub periodic_cells: usize,
-    pub rho0: f64,
-    pub c: f64,
-    pub mu: f64,
+    /// The fluid between floor and lid; its thickness is the height H.
+    pub layer: Layer,
     /// Gravity (m/s²), along −y.
     pub g: f64,
     /// Simulated time (s).
     pub t_end: f64,
 }
 
-/// The outcome of a column run.
-#[derive(Clone, Debug)]
-pub struct ColumnResult {
-    /// Pressure profile p(y) in bins of one layer, time-averaged (Pa).
-    pub profile: Vec<profile::Bin>,
-    /// ρ0 g (H − y) at each bin (Pa).
-    pub exact: Vec<f64>,
-    /// Relative L2 error of the pressure profile.
-    pub error: f64,
-    /// Largest fluid speed at the end (m/s): a column at rest stays at rest.
-    pub max_speed: f64,
-    pub particles: usize,
-    pub steps: u64,
-    pub wall_time_s: f64,
-}
-
 impl Column {
-    fn height(&self) -> f64 {
-        self.cells as f64 * self.dl
+    /// ρ0 g (H − y) (Pa).
+    fn exact(&self, y: f64) -> f64 {
+        analytic::hydrostatic_pressure(self.layer.rho0, self.g, self.layer.thickness() - y)
     }
 
     /// Builds the column at t = 0.
     pub fn build(&self) -> System {
-        let dl = self.dl;
-        let (height, lx, h) = (self.height(), self.periodic_cells as f64 * dl, 1.95 * dl);
-        let wall = (h / dl).ceil() * dl;
-        let lattice = Lattice {
-            kind: LatticeKind::Fcc,
-            dl,
-            origin: [0.25 * dl; 3],
-        };
-        let mass = lattice.particle_mass(self.rho0);
-        let eos = Tait::new(self.rho0, self.c);
+        let (slabs, height) = (self.layer.slabs(), self.layer.thickness());
+        let eos = Tait::new(self.layer.rho0, self.layer.c);
+        let rho = |x: [f64; 3]| eos.density_at(self.exact(x[1]));
         let mut particles = Particles::default();
-        let slab = |lo: f64, hi: f64| Region::Box {
-            lo: [0.0, lo, 0.0],
-            hi: [lx, hi, lx],
-        };
-        let regions = [
-            (Kind::Wall, slab(-wall, 0.0)),
-            (Kind::Fluid, slab(0.0, height)),
-            (Kind::Wall, slab(height, height + wall)),
-        ];
-        for (kind, region) in regions {
-            for x in lattice.fill(&region) {
-                let p = analytic::hydrostatic_pressure(self.rho0, self.g, height - x[1]);
-                particles.push(kind, x, mass, eos.density_at(p));
-            }
-        }
-        let model = Model {
-            eos,
-            h,
-            viscosity: ViscosityModel::Morris { mu: self.mu },
-            elastic: None,
-            body_force: [0.0, -self.g, 0.0],
-            density_sum_every: 0,
-        };
-        let domain = Domain {
-            lo: [0.0, -wall, 0.0],
-            hi: [lx, height + wall, lx],
-            periodic: [true, false, true],
-        };
-        let dt = timestep::stable_dt(&timestep::limits(&model, mass));
-        System::new(particles, domain, model, Motion::Still, dt, 0.1 * h)
-            .expect("periodic lengths of at least 3 cells")
+        slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, rho);
+        slabs.fill(&mut particles, Kind::Fluid, 0.0, height, rho);
+        slabs.fill(&mut particles, Kind::Wall, height, height + slabs.wall, rho);
+        slabs.system(
+            particles,
+            height,
+            self.layer.model([0.0, -self.g, 0.0]),
+            Motion::Still,
+        )
     }
 
     /// Runs to `t_end` and compares the pressure, averaged over the second half of the run
-    /// (several acoustic periods 4H/c, which the start excites), with ρ0 g (H − y).
-    pub fn run(&self) -> ColumnResult {
-        let start = Instant::now();
-        let mut system = self.build();
-        let steps = (self.t_end / system.dt).ceil() as u64;
-        system.dt = self.t_end / steps as f64;
-        let mut samples = Vec::new();
-        for step in 1..=steps {
-            system.step();
+    /// (several acoustic periods 4H/c, which the start excites), with ρ0 g (H − y). Also
+    /// returns the largest fluid speed at the end (m/s): a column at rest stays at rest.
+    pub fn run(&self) -> (Outcome, f64) {
+        let started = Instant::now();
+        let sample = |s: &System, step: u64, steps: u64, out: &mut Vec<(f64, f64)>| {
             if 2 * step > steps {
-                let p = &system.particles;
-                let eos = system.model.eos;
-                samples.extend(
+                let (p, eos) = (&s.particles, s.model.eos);
+                out.extend(
                     p.of_kind(Kind::Fluid)
                         .map(|i| (p.x[i][1], eos.pressure(p.rho[i]))),
                 );
             }
-        }
+        };
+        let exact = |y: f64, _t: f64| self.exact(y);
+        let (system, outcome) = run_to(self.build(), self.t_end, started, sample, exact);
         let p = &system.particles;
-        let profile = profile::bin(samples, 0.0, 0.5 * self.dl);
-        let exact: Vec<f64> = profile
-            .iter()
-            .map(|b| analytic::hydrostatic_pressure(self.rho0, self.g, self.height() - b.at))
-            .collect();
-        let measured: Vec<f64> = profile.iter().map(|b| b.mean).collect();
+        let speed = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         let max_speed = p
             .of_kind(Kind::Fluid)
-            .map(|i| p.v[i].iter().map(|v| v * v).sum::<f64>().sqrt())
+            .map(|i| speed(p.v[i]))
             .fold(0.0, f64::max);
-        ColumnResult {
-            error: analytic::relative_l2(&measured, &exact),
-            profile,
-            exact,
-            max_speed,
-            particles: p.len(),
-            steps,
-            wall_time_s: start.elapsed().as_secs_f64(),
-        }
+        (outcome, max_speed)
     }
 }

@@ -3,3 +3,4 @@
 
 pub mod channel;
 pub mod hydrostatic;
+pub mod slab;

@@ -3,22 +3,15 @@
 
 use rand::{Rng, SeedableRng};
 use rheolab::model::{
-    CosineSquared, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region,
-    Soft, System, Tait, ViscosityModel,
+    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
+    ViscosityModel,
 };
 
 const DL: f64 = 2.5e-4;
 
 /// The paper's FCC elastic defaults (Table 1) at depth `eps` (J).
 fn elastic(eps: f64) -> Elastic {
-    Elastic {
-        cs: CosineSquared::new(eps, std::f64::consts::SQRT_2 * DL / 2.0, DL),
-        soft: Soft {
-            eps: 0.4 * eps,
-            rc: 0.955 * DL,
-        },
-        walls: false,
-    }
+    Elastic::paper_fcc(eps, DL, false)
 }
 
 /// A fully periodic FCC box of `cells`³ cells with random velocities (m/s, ±`v`).

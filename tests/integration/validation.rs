@@ -51,16 +51,16 @@ fn startup_couette_converges_to_the_series_solution() {
 #[test]
 fn a_column_at_rest_holds_hydrostatic_pressure() {
     for cells in [10, 20] {
-        let r = column(cells).run();
+        let (r, max_speed) = column(cells).run();
         eprintln!(
             "column {cells}: pressure error {:.3e}, max speed {:.2e} m/s",
-            r.error, r.max_speed
+            r.error, max_speed
         );
         // Measured 1.4 % and 1.5 %: the discrete pressure gradient of the Lucy kernel on a
         // lattice is not exactly the continuum one, which the start from the continuum
         // profile turns into an acoustic oscillation; 2 % bounds it.
         assert!(r.error < 0.02, "{cells} cells: {}", r.error);
         // At rest means at rest: below 0.1 % of the sound speed (1 m/s).
-        assert!(r.max_speed < 1e-3, "{cells} cells: {} m/s", r.max_speed);
+        assert!(max_speed < 1e-3, "{cells} cells: {} m/s", max_speed);
     }
 }

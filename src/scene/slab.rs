@@ -1,0 +1,178 @@
+//! The layout shared by the wall-bounded scenes: layers of fluid and wall particles stacked
+//! along y, periodic in x and z, on an FCC lattice whose sites sit a quarter cell off the
+//! planes between layers (so a plane y = const between a fluid and a wall layer is the wall of
+//! the exact solution), and the run loop with its measured outcome.
+
+use std::time::Instant;
+
+use crate::analysis::{analytic, profile};
+use crate::model::{
+    timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
+    ViscosityModel,
+};
+
+/// A Newtonian fluid layer between wall slabs, at one resolution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layer {
+    /// Lattice constant dL (m); FCC.
+    pub dl: f64,
+    /// Thickness of the fluid layer in lattice cells (it is `cells` · dL).
+    pub cells: usize,
+    /// Periodic lengths along x and z in lattice cells.
+    pub periodic_cells: usize,
+    /// Reference density (kg/m³).
+    pub rho0: f64,
+    /// Sound speed (m/s).
+    pub c: f64,
+    /// Dynamic viscosity (Pa s).
+    pub mu: f64,
+}
+
+impl Layer {
+    /// Thickness of the fluid layer (m).
+    pub fn thickness(&self) -> f64 {
+        self.cells as f64 * self.dl
+    }
+
+    /// Its slabs.
+    pub fn slabs(&self) -> Slabs {
+        Slabs::new(self.dl, self.periodic_cells, self.rho0)
+    }
+
+    /// Its fluid with body acceleration `g` (m/s²).
+    pub fn model(&self, g: [f64; 3]) -> Model {
+        self.slabs().newtonian(self.rho0, self.c, self.mu, g)
+    }
+}
+
+/// Slabs of lattice constant `dl` (m), `periodic_cells` cells long in x and z, with wall
+/// slabs one kernel support thick.
+#[derive(Clone, Copy, Debug)]
+pub struct Slabs {
+    /// Lattice constant dL (m).
+    pub dl: f64,
+    /// Periodic length in x and z (m).
+    pub lx: f64,
+    /// Wall thickness (m): h rounded up to whole cells.
+    pub wall: f64,
+    /// Kernel support h = 1.95 dL (m), the paper's value.
+    pub h: f64,
+    pub lattice: Lattice,
+    /// Particle mass (kg).
+    pub mass: f64,
+}
+
+impl Slabs {
+    pub fn new(dl: f64, periodic_cells: usize, rho0: f64) -> Self {
+        let h = 1.95 * dl;
+        let lattice = Lattice {
+            kind: LatticeKind::Fcc,
+            dl,
+            origin: [0.25 * dl; 3],
+        };
+        Self {
+            dl,
+            lx: periodic_cells as f64 * dl,
+            wall: (h / dl).ceil() * dl,
+            h,
+            lattice,
+            mass: lattice.particle_mass(rho0),
+        }
+    }
+
+    /// Adds the sites with y in [lo, hi) as particles of `kind`, with density `rho(x)` (kg/m³).
+    pub fn fill(
+        &self,
+        p: &mut Particles,
+        kind: Kind,
+        lo: f64,
+        hi: f64,
+        rho: impl Fn([f64; 3]) -> f64,
+    ) {
+        let region = Region::Box {
+            lo: [0.0, lo, 0.0],
+            hi: [self.lx, hi, self.lx],
+        };
+        for x in self.lattice.fill(&region) {
+            p.push(kind, x, self.mass, rho(x));
+        }
+    }
+
+    /// A Newtonian (Morris) fluid of density `rho0` (kg/m³), sound speed `c` (m/s), viscosity
+    /// `mu` (Pa s) and body acceleration `g` (m/s²), with the kernel of these slabs.
+    pub fn newtonian(&self, rho0: f64, c: f64, mu: f64, g: [f64; 3]) -> Model {
+        Model {
+            eos: Tait::new(rho0, c),
+            h: self.h,
+            viscosity: ViscosityModel::Morris { mu },
+            elastic: None,
+            body_force: g,
+            density_sum_every: 0,
+        }
+    }
+
+    /// The system of these particles between the walls below y = 0 and above y = `height` (m),
+    /// at the most stable time step.
+    pub fn system(
+        &self,
+        particles: Particles,
+        height: f64,
+        model: Model,
+        motion: Motion,
+    ) -> System {
+        let domain = Domain {
+            lo: [0.0, -self.wall, 0.0],
+            hi: [self.lx, height + self.wall, self.lx],
+            periodic: [true, false, true],
+        };
+        let dt = timestep::stable_dt(&timestep::limits(&model, self.mass));
+        System::new(particles, domain, model, motion, dt, 0.1 * self.h)
+            .expect("periodic lengths of at least one cutoff")
+    }
+}
+
+/// A measured profile against its exact values.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The profile in bins one lattice layer (dL/2) wide.
+    pub profile: Vec<profile::Bin>,
+    /// The exact value at each bin's mean coordinate.
+    pub exact: Vec<f64>,
+    /// Relative L2 error of the profile.
+    pub error: f64,
+    pub particles: usize,
+    pub steps: u64,
+    pub wall_time_s: f64,
+}
+
+/// Steps `system` to `t_end` (s), with dt shrunk to divide it, calling `sample(system, step,
+/// steps)` after every step; then bins the `(y, value)` samples it collected and compares
+/// them with `exact(y)`. The wall time includes building, which `started` marks.
+pub fn run_to(
+    mut system: System,
+    t_end: f64,
+    started: Instant,
+    mut sample: impl FnMut(&System, u64, u64, &mut Vec<(f64, f64)>),
+    exact: impl Fn(f64, f64) -> f64,
+) -> (System, Outcome) {
+    let steps = (t_end / system.dt).ceil() as u64;
+    system.dt = t_end / steps as f64;
+    let mut samples = Vec::new();
+    for step in 1..=steps {
+        system.step();
+        sample(&system, step, steps, &mut samples);
+    }
+    let dl = system.model.h / 1.95;
+    let profile = profile::bin(samples, 0.0, 0.5 * dl);
+    let exact: Vec<f64> = profile.iter().map(|b| exact(b.at, system.time())).collect();
+    let measured: Vec<f64> = profile.iter().map(|b| b.mean).collect();
+    let outcome = Outcome {
+        error: analytic::relative_l2(&measured, &exact),
+        profile,
+        exact,
+        particles: system.particles.len(),
+        steps,
+        wall_time_s: started.elapsed().as_secs_f64(),
+    };
+    (system, outcome)
+}
