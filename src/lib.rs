@@ -13,4 +13,5 @@ pub mod analysis;
 pub mod bench;
 pub mod model;
 pub mod scene;
+pub mod spec;
 pub mod validate;

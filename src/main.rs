@@ -8,11 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rheolab::{bench, validate};
 
 #[derive(Parser)]
-#[command(
-    name = "rheolab",
-    version,
-    about = "A virtual rheometer on the Discrete Multiphysics (SPH + elastic) model"
-)]
+#[command(name = "rheolab", version, about = "A virtual rheometer on the Discrete Multiphysics (SPH + elastic) model")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -49,12 +45,7 @@ enum Command {
 
 fn main() -> Result<()> {
     match Cli::parse().command {
-        Command::Bench {
-            threads,
-            repeats,
-            lammps,
-            json,
-        } => run_bench(threads, repeats.max(1), lammps, json),
+        Command::Bench { threads, repeats, lammps, json } => run_bench(threads, repeats.max(1), lammps, json),
         Command::Validate { quick, json } => run_validate(quick, json),
     }
 }
@@ -64,10 +55,7 @@ fn progress(len: usize) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(len as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} (ETA {eta})")
-            .expect("a valid template"),
-    );
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg} (ETA {eta})").expect("a valid template"));
     bar
 }
 
@@ -92,12 +80,7 @@ fn run_all<T: serde::Serialize>(
     Ok(Some(rows))
 }
 
-fn run_bench(
-    threads: Option<usize>,
-    repeats: usize,
-    lammps: Option<String>,
-    json: bool,
-) -> Result<()> {
+fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, json: bool) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let counts: Vec<usize> = match threads {
         Some(n) => vec![n.max(1)],
@@ -128,14 +111,7 @@ fn run_bench(
     };
     println!(
         "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10} {:>16} {:>11}",
-        "case",
-        "code",
-        "threads",
-        "particles",
-        "steps",
-        "seconds",
-        "particle-steps/s",
-        "neighbours"
+        "case", "code", "threads", "particles", "steps", "seconds", "particle-steps/s", "neighbours"
     );
     for r in &rows {
         println!(
@@ -150,15 +126,12 @@ fn run_bench(
             r.neighbours_per_particle
         );
     }
-    let find = |case: &str, code: &str, t: usize| {
-        rows.iter()
-            .find(|r| r.case == case && r.code == code && r.threads == t)
-    };
+    let find =
+        |case: &str, code: &str, t: usize| rows.iter().find(|r| r.case == case && r.code == code && r.threads == t);
     for case in bench::Case::ALL {
         let name = case.name();
         for &n in &counts {
-            if let (Some(ours), Some(theirs)) = (find(name, "rheolab", n), find(name, "lammps", n))
-            {
+            if let (Some(ours), Some(theirs)) = (find(name, "rheolab", n), find(name, "lammps", n)) {
                 println!(
                     "{name}: rheolab/LAMMPS at {n} thread(s)/rank(s): {:.2}",
                     ours.particle_steps_per_s / theirs.particle_steps_per_s
@@ -186,15 +159,9 @@ fn run_validate(quick: bool, json: bool) -> Result<()> {
     let Some(rows) = run_all(jobs, json)? else {
         return Ok(());
     };
-    println!(
-        "{:<20} {:>10} {:>9} {:>10} {:>12}",
-        "case", "resolution", "particles", "error", "wall_time_s"
-    );
+    println!("{:<20} {:>10} {:>9} {:>10} {:>12}", "case", "resolution", "particles", "error", "wall_time_s");
     for r in &rows {
-        println!(
-            "{:<20} {:>10} {:>9} {:>10.3e} {:>12.3}",
-            r.case, r.resolution, r.particles, r.error, r.wall_time_s
-        );
+        println!("{:<20} {:>10} {:>9} {:>10.3e} {:>12.3}", r.case, r.resolution, r.particles, r.error, r.wall_time_s);
     }
     Ok(())
 }

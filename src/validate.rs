@@ -33,12 +33,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
     for &cells in resolutions {
         let poiseuille = channel(cells, Flow::Poiseuille { body_force: 8e-3 });
         out.push(case("poiseuille_startup", cells, move || poiseuille.run()));
-        let couette = channel(
-            cells,
-            Flow::Couette {
-                wall_velocity: 1e-3,
-            },
-        );
+        let couette = channel(cells, Flow::Couette { wall_velocity: 1e-3 });
         out.push(case("couette_startup", cells, move || couette.run()));
         let col = column(cells);
         out.push(case("hydrostatic_column", cells, move || col.run().0));
@@ -46,50 +41,25 @@ pub fn cases(quick: bool) -> Vec<Case> {
     out
 }
 
-fn case(
-    name: &'static str,
-    resolution: usize,
-    run: impl Fn() -> Outcome + Send + Sync + 'static,
-) -> Case {
+fn case(name: &'static str, resolution: usize, run: impl Fn() -> Outcome + Send + Sync + 'static) -> Case {
     let row = move || {
         let o = run();
-        Row {
-            case: name.into(),
-            resolution,
-            particles: o.particles,
-            error: o.error,
-            wall_time_s: o.wall_time_s,
-        }
+        Row { case: name.into(), resolution, particles: o.particles, error: o.error, wall_time_s: o.wall_time_s }
     };
     (name, resolution, Box::new(row))
 }
 
 /// The validation channel with `cells` lattice cells across a 1 mm gap.
 pub fn channel(cells: usize, flow: Flow) -> Channel {
-    Channel {
-        layer: water_mm(cells, 0.02),
-        flow,
-        t_end: 0.2,
-    }
+    Channel { layer: water_mm(cells, 0.02), flow, t_end: 0.2 }
 }
 
 /// The validation column with `cells` lattice cells in 1 mm of height.
 pub fn column(cells: usize) -> Column {
-    Column {
-        layer: water_mm(cells, 1.0),
-        g: 9.81,
-        t_end: 0.01,
-    }
+    Column { layer: water_mm(cells, 1.0), g: 9.81, t_end: 0.01 }
 }
 
 /// 1 mm of water, `cells` lattice cells thick, 3 cells periodic, sound speed `c` (m/s).
 fn water_mm(cells: usize, c: f64) -> Layer {
-    Layer {
-        dl: 1e-3 / cells as f64,
-        cells,
-        periodic_cells: 3,
-        rho0: 1000.0,
-        c,
-        mu: 1e-3,
-    }
+    Layer { dl: 1e-3 / cells as f64, cells, periodic_cells: 3, rho0: 1000.0, c, mu: 1e-3 }
 }

@@ -44,11 +44,7 @@ pub fn hydrostatic_pressure(rho0: f64, g: f64, depth: f64) -> f64 {
 
 /// Relative L2 error of `measured` against `exact`: ‖m − e‖₂ / ‖e‖₂.
 pub fn relative_l2(measured: &[f64], exact: &[f64]) -> f64 {
-    let num: f64 = measured
-        .iter()
-        .zip(exact)
-        .map(|(m, e)| (m - e).powi(2))
-        .sum();
+    let num: f64 = measured.iter().zip(exact).map(|(m, e)| (m - e).powi(2)).sum();
     let den: f64 = exact.iter().map(|e| e * e).sum();
     (num / den).sqrt()
 }
@@ -64,9 +60,7 @@ mod tests {
             // At t → 0 the series cancels the linear / parabolic part to its truncation:
             // with the t = 1e-7 s cutoff (~ 3000 terms), the residual is below 1e-3 of it.
             assert!(couette_startup(y, 1e-7, gap, 1.0, nu).abs() < 1e-3);
-            assert!(
-                poiseuille_startup(y, 1e-7, gap, 1.0, nu).abs() < 1e-3 * y * (gap - y) / (2.0 * nu)
-            );
+            assert!(poiseuille_startup(y, 1e-7, gap, 1.0, nu).abs() < 1e-3 * y * (gap - y) / (2.0 * nu));
             // Many viscous times later: the steady profiles to round-off.
             let late = 100.0 * gap * gap / nu;
             assert!((couette_startup(y, late, gap, 1.0, nu) - y / gap).abs() < 1e-12);

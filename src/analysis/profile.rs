@@ -26,12 +26,7 @@ pub fn bin(samples: impl IntoIterator<Item = (f64, f64)>, origin: f64, width: f6
         .map(|(sx, sv, svv, n)| {
             let nf = n as f64;
             let mean = sv / nf;
-            Bin {
-                at: sx / nf,
-                mean,
-                std: (svv / nf - mean * mean).max(0.0).sqrt(),
-                n,
-            }
+            Bin { at: sx / nf, mean, std: (svv / nf - mean * mean).max(0.0).sqrt(), n }
         })
         .collect()
 }

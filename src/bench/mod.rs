@@ -13,8 +13,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
-    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
-    ViscosityModel,
+    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
 };
 
 /// The LAMMPS input of the same case.
@@ -65,24 +64,13 @@ const STEPS: u64 = 200;
 /// Builds the timing case at t = 0.
 pub fn build(case: Case) -> System {
     let l = CELLS as f64 * DL;
-    let lattice = Lattice {
-        kind: LatticeKind::Fcc,
-        dl: DL,
-        origin: [0.0; 3],
-    };
-    let domain = Domain {
-        lo: [0.0; 3],
-        hi: [l; 3],
-        periodic: [true; 3],
-    };
+    let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.0; 3] };
+    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
     let (rho0, c, h) = (1000.0, 0.1, 1.95 * DL);
     let mass = lattice.particle_mass(rho0);
     let mut particles = Particles::default();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    for x in lattice.fill(&Region::Box {
-        lo: [0.0; 3],
-        hi: [l; 3],
-    }) {
+    for x in lattice.fill(&Region::Box { lo: [0.0; 3], hi: [l; 3] }) {
         particles.push(Kind::Fluid, x, mass, rho0);
         // Uniform components in ±1e-3 m/s: an rms speed of 1e-3 m/s, as the LAMMPS input.
         *particles.v.last_mut().unwrap() = std::array::from_fn(|_| rng.random_range(-1e-3..1e-3));
@@ -96,23 +84,12 @@ pub fn build(case: Case) -> System {
         body_force: [0.0; 3],
         density_sum_every: 0,
     };
-    System::new(
-        particles,
-        domain,
-        model,
-        Motion::Still,
-        0.1 * h / c,
-        0.1 * h,
-    )
-    .expect("the bench box fits its cutoff")
+    System::new(particles, domain, model, Motion::Still, 0.1 * h / c, 0.1 * h).expect("the bench box fits its cutoff")
 }
 
 /// Times rheolab on `threads` threads: the median over `repeats` of 200 steps after 50.
 pub fn rheolab(case: Case, threads: usize, repeats: usize) -> Measurement {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("a rayon pool");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a rayon pool");
     pool.install(|| {
         let mut times = Vec::new();
         let mut neighbours = 0.0;
@@ -127,19 +104,10 @@ pub fn rheolab(case: Case, threads: usize, repeats: usize) -> Measurement {
                 system.step();
             }
             times.push(start.elapsed().as_secs_f64());
-            neighbours = system
-                .list()
-                .mean_within(&system.particles.x, system.model.h);
+            neighbours = system.list().mean_within(&system.particles.x, system.model.h);
             particles = system.particles.len();
         }
-        measurement(
-            case,
-            "rheolab",
-            threads,
-            particles,
-            median(&mut times),
-            neighbours,
-        )
+        measurement(case, "rheolab", threads, particles, median(&mut times), neighbours)
     })
 }
 
@@ -163,29 +131,13 @@ pub fn lammps(lmp: &str, case: Case, ranks: usize, repeats: usize) -> anyhow::Re
         let elastic = if case == Case::SphElastic { "1" } else { "0" };
         let out = cmd
             .current_dir(&dir)
-            .args([
-                "-in", "bench.in", "-log", "none", "-var", "elastic", elastic,
-            ])
-            .args([
-                "-var",
-                "warmup",
-                &WARMUP.to_string(),
-                "-var",
-                "steps",
-                &STEPS.to_string(),
-            ])
+            .args(["-in", "bench.in", "-log", "none", "-var", "elastic", elastic])
+            .args(["-var", "warmup", &WARMUP.to_string(), "-var", "steps", &STEPS.to_string()])
             .env("OMP_NUM_THREADS", "1")
             .output()?;
         let text = String::from_utf8_lossy(&out.stdout);
-        anyhow::ensure!(
-            out.status.success(),
-            "LAMMPS failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        times.push(
-            parse_loop_time(&text)
-                .ok_or_else(|| anyhow::anyhow!("no Loop time in LAMMPS output"))?,
-        );
+        anyhow::ensure!(out.status.success(), "LAMMPS failed: {}", String::from_utf8_lossy(&out.stderr));
+        times.push(parse_loop_time(&text).ok_or_else(|| anyhow::anyhow!("no Loop time in LAMMPS output"))?);
         // "Ave neighs/atom" counts a half list within h + skin; report it as printed.
         neighbours = text
             .lines()
@@ -195,24 +147,10 @@ pub fn lammps(lmp: &str, case: Case, ranks: usize, repeats: usize) -> anyhow::Re
             .unwrap_or(f64::NAN);
     }
     std::fs::remove_dir_all(&dir).ok();
-    Ok(measurement(
-        case,
-        "lammps",
-        ranks,
-        4 * CELLS.pow(3),
-        median(&mut times),
-        neighbours,
-    ))
+    Ok(measurement(case, "lammps", ranks, 4 * CELLS.pow(3), median(&mut times), neighbours))
 }
 
-fn measurement(
-    case: Case,
-    code: &str,
-    threads: usize,
-    particles: usize,
-    seconds: f64,
-    neighbours: f64,
-) -> Measurement {
+fn measurement(case: Case, code: &str, threads: usize, particles: usize, seconds: f64, neighbours: f64) -> Measurement {
     Measurement {
         case: case.name().into(),
         code: code.into(),
@@ -227,13 +165,7 @@ fn measurement(
 
 /// The last "Loop time of X on N procs for S steps" of a LAMMPS log (s).
 fn parse_loop_time(log: &str) -> Option<f64> {
-    log.lines()
-        .rev()
-        .find_map(|l| l.strip_prefix("Loop time of "))?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()
+    log.lines().rev().find_map(|l| l.strip_prefix("Loop time of "))?.split_whitespace().next()?.parse().ok()
 }
 
 fn median(values: &mut [f64]) -> f64 {

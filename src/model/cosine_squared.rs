@@ -21,16 +21,8 @@ pub struct CosineSquared {
 impl CosineSquared {
     /// U_CS with depth `eps` (J), flat core up to `sigma` (m) and cutoff `rc` (m) > `sigma`.
     pub fn new(eps: f64, sigma: f64, rc: f64) -> Self {
-        assert!(
-            rc > sigma,
-            "cosine/squared needs rc > sigma (rc = {rc}, sigma = {sigma})"
-        );
-        Self {
-            eps,
-            sigma,
-            rc,
-            w: rc - sigma,
-        }
+        assert!(rc > sigma, "cosine/squared needs rc > sigma (rc = {rc}, sigma = {sigma})");
+        Self { eps, sigma, rc, w: rc - sigma }
     }
 
     /// −(1/r) dU/dr (N/m) at distance `r` < rc: the factor that multiplies x_ij in the force on i.

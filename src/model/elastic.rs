@@ -25,10 +25,7 @@ impl Elastic {
     pub fn paper_fcc(eps_cs: f64, dl: f64, walls: bool) -> Self {
         Self {
             cs: CosineSquared::new(eps_cs, std::f64::consts::SQRT_2 * dl / 2.0, dl),
-            soft: Soft {
-                eps: 0.4 * eps_cs,
-                rc: 0.955 * dl,
-            },
+            soft: Soft { eps: 0.4 * eps_cs, rc: 0.955 * dl },
             walls,
         }
     }
@@ -54,11 +51,7 @@ impl Elastic {
                 let mut acc = [0.0; 3];
                 for &entry in list.elastic_neighbours(i) {
                     let (j, shift) = list.decode(entry);
-                    let dx = [
-                        xi[0] - x[j][0] - shift[0],
-                        xi[1] - x[j][1] - shift[1],
-                        xi[2] - x[j][2] - shift[2],
-                    ];
+                    let dx = [xi[0] - x[j][0] - shift[0], xi[1] - x[j][1] - shift[1], xi[2] - x[j][2] - shift[2]];
                     let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                     if rsq >= cs_sq && rsq >= soft_sq {
                         continue;

@@ -36,12 +36,6 @@ impl System {
             }
         }
         let elastic = self.elastic_energy();
-        Energies {
-            kinetic,
-            gravitational,
-            internal,
-            elastic,
-            total: kinetic + gravitational + internal + elastic,
-        }
+        Energies { kinetic, gravitational, internal, elastic, total: kinetic + gravitational + internal + elastic }
     }
 }

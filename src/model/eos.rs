@@ -15,11 +15,7 @@ pub struct Tait {
 impl Tait {
     /// The equation of state for reference density `rho0` (kg/m³) and sound speed `c0` (m/s).
     pub fn new(rho0: f64, c0: f64) -> Self {
-        Self {
-            rho0,
-            c0,
-            b: c0 * c0 * rho0 / 7.0,
-        }
+        Self { rho0, c0, b: c0 * c0 * rho0 / 7.0 }
     }
 
     /// Pressure p(ρ) (Pa).

@@ -10,28 +10,16 @@ use super::walls::Motion;
 /// First half of a step, before the force call: half-step ρ and E for everyone; for fluid the
 /// predictor vest, the half kick and the drift; driven walls jump to their path at `t_next` (s).
 /// `box_len` (m) undoes the periodic wrapping of driven walls.
-pub fn initial_integrate(
-    p: &mut Particles,
-    dt: f64,
-    motion: &Motion,
-    t_next: f64,
-    box_len: [f64; 3],
-) {
+pub fn initial_integrate(p: &mut Particles, dt: f64, motion: &Motion, t_next: f64, box_len: [f64; 3]) {
     let dtf = 0.5 * dt;
     let (disp, vel) = (motion.displacement(t_next), motion.velocity(t_next));
-    let (kind, mass, f, drho, de, x_ref, image) =
-        (&p.kind, &p.mass, &p.f, &p.drho, &p.de, &p.x_ref, &p.image);
-    let (x, v, vest) = (
-        Scatter::new(&mut p.x),
-        Scatter::new(&mut p.v),
-        Scatter::new(&mut p.vest),
-    );
+    let (kind, mass, f, drho, de, x_ref, image) = (&p.kind, &p.mass, &p.f, &p.drho, &p.de, &p.x_ref, &p.image);
+    let (x, v, vest) = (Scatter::new(&mut p.x), Scatter::new(&mut p.v), Scatter::new(&mut p.vest));
     let (rho, e) = (Scatter::new(&mut p.rho), Scatter::new(&mut p.e));
     par_shares(kind.len(), |share| {
         for i in share {
             // SAFETY: the shares of par_shares are disjoint.
-            let (x, v, vest, rho, e) =
-                unsafe { (x.at(i), v.at(i), vest.at(i), rho.at(i), e.at(i)) };
+            let (x, v, vest, rho, e) = unsafe { (x.at(i), v.at(i), vest.at(i), rho.at(i), e.at(i)) };
             *e += dtf * de[i];
             *rho += dtf * drho[i];
             match kind[i] {
@@ -61,11 +49,7 @@ pub fn initial_integrate(
 pub fn final_integrate(p: &mut Particles, dt: f64) {
     let dtf = 0.5 * dt;
     let (kind, mass, f, drho, de) = (&p.kind, &p.mass, &p.f, &p.drho, &p.de);
-    let (v, rho, e) = (
-        Scatter::new(&mut p.v),
-        Scatter::new(&mut p.rho),
-        Scatter::new(&mut p.e),
-    );
+    let (v, rho, e) = (Scatter::new(&mut p.v), Scatter::new(&mut p.rho), Scatter::new(&mut p.e));
     par_shares(kind.len(), |share| {
         for i in share {
             // SAFETY: the shares of par_shares are disjoint.

@@ -26,11 +26,7 @@ impl Kernel {
     /// A kernel of support radius `h` (m).
     pub fn new(h: f64) -> Self {
         let ih = 1.0 / h;
-        Self {
-            h,
-            ih,
-            ihsq: ih * ih,
-        }
+        Self { h, ih, ihsq: ih * ih }
     }
 
     /// Lucy kernel W(r) (1/m³): 105/(16π h³) (1 + 3q)(1 − q)³, q = r/h < 1.
@@ -90,10 +86,7 @@ mod tests {
         let lucy = radial_integral(k.h, 2000, |r| k.lucy(r));
         let quartic = radial_integral(k.h, 2000, |r| k.quartic(r * r));
         assert!((lucy - 1.0).abs() < 1e-12, "Lucy integrates to {lucy}");
-        assert!(
-            (quartic - 1.0).abs() < 1e-12,
-            "quartic integrates to {quartic}"
-        );
+        assert!((quartic - 1.0).abs() < 1e-12, "quartic integrates to {quartic}");
         assert_eq!(k.quartic(0.0), k.quartic_self());
     }
 

@@ -2,7 +2,8 @@
 //! mass that makes the lattice carry the reference density.
 
 /// The unit cell.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum LatticeKind {
     /// Face-centred cubic: 4 sites per cell, nearest neighbours at √2 dL/2 (12 of them).
     Fcc,
@@ -16,12 +17,7 @@ impl LatticeKind {
     /// Basis sites in units of dL.
     pub fn basis(self) -> &'static [[f64; 3]] {
         match self {
-            LatticeKind::Fcc => &[
-                [0.0, 0.0, 0.0],
-                [0.5, 0.5, 0.0],
-                [0.5, 0.0, 0.5],
-                [0.0, 0.5, 0.5],
-            ],
+            LatticeKind::Fcc => &[[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]],
             LatticeKind::Bcc => &[[0.0, 0.0, 0.0], [0.5, 0.5, 0.5]],
             LatticeKind::Sc => &[[0.0, 0.0, 0.0]],
         }
@@ -53,31 +49,33 @@ pub struct Lattice {
 pub enum Region {
     /// An axis-aligned box (m).
     Box { lo: [f64; 3], hi: [f64; 3] },
-    /// A shell r_in ≤ r < r_out (m) around the axis through `centre` (y, z) along x,
-    /// for x in [x_lo, x_hi); r_in = 0 is a full cylinder.
-    Shell {
-        centre: [f64; 2],
-        r_in: f64,
-        r_out: f64,
-        x_lo: f64,
-        x_hi: f64,
-    },
+    /// A shell r_in ≤ r < r_out (m) around the line along `axis` through `centre` (the
+    /// other two coordinates, in increasing axis order), for that axis coordinate in
+    /// [lo, hi); r_in = 0 is a full cylinder.
+    Shell { axis: usize, centre: [f64; 2], r_in: f64, r_out: f64, lo: f64, hi: f64 },
 }
 
 impl Region {
+    /// The two axes other than `axis`, in increasing order.
+    fn others(axis: usize) -> (usize, usize) {
+        match axis {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        }
+    }
+
     fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         match *self {
             Region::Box { lo, hi } => (lo, hi),
-            Region::Shell {
-                centre,
-                r_out,
-                x_lo,
-                x_hi,
-                ..
-            } => (
-                [x_lo, centre[0] - r_out, centre[1] - r_out],
-                [x_hi, centre[0] + r_out, centre[1] + r_out],
-            ),
+            Region::Shell { axis, centre, r_out, lo, hi, .. } => {
+                let (a, b) = Region::others(axis);
+                let (mut l, mut h) = ([0.0; 3], [0.0; 3]);
+                (l[axis], h[axis]) = (lo, hi);
+                (l[a], h[a]) = (centre[0] - r_out, centre[0] + r_out);
+                (l[b], h[b]) = (centre[1] - r_out, centre[1] + r_out);
+                (l, h)
+            }
         }
     }
 
@@ -87,15 +85,10 @@ impl Region {
         let inside = |x: f64, lo: f64, hi: f64| x >= lo - tol && x < hi - tol;
         match *self {
             Region::Box { lo, hi } => (0..3).all(|a| inside(p[a], lo[a], hi[a])),
-            Region::Shell {
-                centre,
-                r_in,
-                r_out,
-                x_lo,
-                x_hi,
-            } => {
-                let r = ((p[1] - centre[0]).powi(2) + (p[2] - centre[1]).powi(2)).sqrt();
-                inside(p[0], x_lo, x_hi) && inside(r, r_in, r_out)
+            Region::Shell { axis, centre, r_in, r_out, lo, hi } => {
+                let (a, b) = Region::others(axis);
+                let r = ((p[a] - centre[0]).powi(2) + (p[b] - centre[1]).powi(2)).sqrt();
+                inside(p[axis], lo, hi) && inside(r, r_in, r_out)
             }
         }
     }
@@ -127,8 +120,7 @@ impl Lattice {
                 for i in range(0) {
                     for b in self.kind.basis() {
                         let cell = [i as f64, j as f64, k as f64];
-                        let p: [f64; 3] =
-                            std::array::from_fn(|a| self.origin[a] + (cell[a] + b[a]) * self.dl);
+                        let p: [f64; 3] = std::array::from_fn(|a| self.origin[a] + (cell[a] + b[a]) * self.dl);
                         if region.contains(p, tol) {
                             sites.push(p);
                         }
@@ -146,20 +138,9 @@ mod tests {
 
     #[test]
     fn a_periodic_box_holds_whole_cells() {
-        for (kind, n) in [
-            (LatticeKind::Fcc, 4),
-            (LatticeKind::Bcc, 2),
-            (LatticeKind::Sc, 1),
-        ] {
-            let lat = Lattice {
-                kind,
-                dl: 2.5e-4,
-                origin: [0.0; 3],
-            };
-            let sites = lat.fill(&Region::Box {
-                lo: [0.0; 3],
-                hi: [1e-3, 7.5e-4, 5e-4],
-            });
+        for (kind, n) in [(LatticeKind::Fcc, 4), (LatticeKind::Bcc, 2), (LatticeKind::Sc, 1)] {
+            let lat = Lattice { kind, dl: 2.5e-4, origin: [0.0; 3] };
+            let sites = lat.fill(&Region::Box { lo: [0.0; 3], hi: [1e-3, 7.5e-4, 5e-4] });
             assert_eq!(sites.len(), 4 * 3 * 2 * n, "{kind:?}");
             let mass = lat.particle_mass(1000.0) * sites.len() as f64;
             assert!((mass - 1000.0 * 1e-3 * 7.5e-4 * 5e-4).abs() < 1e-15);
@@ -168,26 +149,13 @@ mod tests {
 
     #[test]
     fn a_shell_and_its_core_partition_a_cylinder() {
-        let lat = Lattice {
-            kind: LatticeKind::Fcc,
-            dl: 1.0,
-            origin: [0.25; 3],
-        };
-        let shell = |r_in, r_out| Region::Shell {
-            centre: [0.0, 0.0],
-            r_in,
-            r_out,
-            x_lo: 0.0,
-            x_hi: 4.0,
-        };
+        let lat = Lattice { kind: LatticeKind::Fcc, dl: 1.0, origin: [0.25; 3] };
+        let shell = |r_in, r_out| Region::Shell { axis: 0, centre: [0.0, 0.0], r_in, r_out, lo: 0.0, hi: 4.0 };
         let all = lat.fill(&shell(0.0, 5.0)).len();
         let split = lat.fill(&shell(0.0, 3.0)).len() + lat.fill(&shell(3.0, 5.0)).len();
         assert_eq!(all, split);
         // Volume check: π 5² · 4 · 4 sites per unit volume, within the surface roughness.
         let expected = std::f64::consts::PI * 25.0 * 4.0 * 4.0;
-        assert!(
-            (all as f64 / expected - 1.0).abs() < 0.05,
-            "{all} vs {expected}"
-        );
+        assert!((all as f64 / expected - 1.0).abs() < 0.05, "{all} vs {expected}");
     }
 }

@@ -102,20 +102,12 @@ impl std::error::Error for DomainTooSmall {}
 
 impl NeighbourList {
     /// Wraps and sorts `particles` and builds the lists.
-    pub fn new(
-        spec: ListSpec,
-        domain: &Domain,
-        particles: &mut Particles,
-    ) -> Result<Self, DomainTooSmall> {
+    pub fn new(spec: ListSpec, domain: &Domain, particles: &mut Particles) -> Result<Self, DomainTooSmall> {
         let reach = spec.cutoff.max(spec.elastic.map_or(0.0, |e| e.0)) + spec.skin;
         let l = domain.length();
         for a in 0..3 {
             if domain.periodic[a] && l[a] < reach {
-                return Err(DomainTooSmall {
-                    axis: a,
-                    length: l[a],
-                    needed: reach,
-                });
+                return Err(DomainTooSmall { axis: a, length: l[a], needed: reach });
             }
         }
         let shifts = std::array::from_fn(|code| {
@@ -173,17 +165,13 @@ impl NeighbourList {
         if self.elastic_offsets.is_empty() {
             return &[];
         }
-        &self.elastic_entries
-            [self.elastic_offsets[i] as usize..self.elastic_offsets[i + 1] as usize]
+        &self.elastic_entries[self.elastic_offsets[i] as usize..self.elastic_offsets[i + 1] as usize]
     }
 
     /// The neighbour index and the periodic shift (m) to subtract from x_i − x_j.
     #[inline(always)]
     pub fn decode(&self, entry: u32) -> (usize, &[f64; 3]) {
-        (
-            (entry & INDEX_MASK) as usize,
-            &self.shifts[(entry >> INDEX_BITS) as usize],
-        )
+        ((entry & INDEX_MASK) as usize, &self.shifts[(entry >> INDEX_BITS) as usize])
     }
 
     /// Mean number of neighbours within `r` (m) ≤ cutoff + skin per particle, at positions `x`,
@@ -208,10 +196,7 @@ impl NeighbourList {
     /// Wraps positions into the periodic box, sorts particles by block and cell and rebuilds
     /// the lists.
     pub fn rebuild(&mut self, domain: &Domain, p: &mut Particles) {
-        assert!(
-            p.len() < INDEX_MASK as usize,
-            "too many particles for 27-bit neighbour indices"
-        );
+        assert!(p.len() < INDEX_MASK as usize, "too many particles for 27-bit neighbour indices");
         wrap(domain, p);
         let reach = self.spec.cutoff.max(self.spec.elastic.map_or(0.0, |e| e.0)) + self.spec.skin;
         let grid = Grid::new(domain, &p.x, reach);
@@ -251,10 +236,7 @@ impl NeighbourList {
         self.colours.retain(|c| !c.is_empty());
 
         let main_sq = (self.spec.cutoff + self.spec.skin).powi(2);
-        let elastic = self
-            .spec
-            .elastic
-            .map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
+        let elastic = self.spec.elastic.map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
         const CHUNK: usize = 1024;
         let n = p.len();
         let parts: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
@@ -270,26 +252,18 @@ impl NeighbourList {
                         for j in start[r] as usize..start[r + 1] as usize {
                             // Half list: each pair once, from its lower index (a particle's
                             // own periodic image once, from the positive shift).
-                            if j < i
-                                || (j == i && code <= NO_SHIFT)
-                                || (wall_i && p.kind[j].is_wall())
-                            {
+                            if j < i || (j == i && code <= NO_SHIFT) || (wall_i && p.kind[j].is_wall()) {
                                 continue;
                             }
                             let xj = p.x[j];
-                            let d = [
-                                xi[0] - xj[0] - s[0],
-                                xi[1] - xj[1] - s[1],
-                                xi[2] - xj[2] - s[2],
-                            ];
+                            let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
                             let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                             let entry = j as u32 | (code << INDEX_BITS);
                             if rsq < main_sq {
                                 out.entries.push(entry);
                             }
                             if let Some((esq, walls)) = elastic {
-                                let both_fluid =
-                                    p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
+                                let both_fluid = p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
                                 if rsq < esq && (walls || both_fluid) {
                                     out.elastic_entries.push(entry);
                                 }
@@ -315,10 +289,8 @@ impl NeighbourList {
             self.offsets.extend(part.counts.iter().map(|c| base + c));
             self.entries.extend_from_slice(&part.entries);
             if elastic.is_some() {
-                self.elastic_offsets
-                    .extend(part.elastic_counts.iter().map(|c| ebase + c));
-                self.elastic_entries
-                    .extend_from_slice(&part.elastic_entries);
+                self.elastic_offsets.extend(part.elastic_counts.iter().map(|c| ebase + c));
+                self.elastic_entries.extend_from_slice(&part.elastic_entries);
             }
         }
         self.x_at_build.clone_from(&p.x);
@@ -448,11 +420,7 @@ impl Grid {
 
     /// The block of a cell.
     fn block_of(&self, cell: usize) -> usize {
-        let c = [
-            cell % self.n[0],
-            cell / self.n[0] % self.n[1],
-            cell / (self.n[0] * self.n[1]),
-        ];
+        let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
         let b: [usize; 3] = std::array::from_fn(|a| c[a] * self.blocks[a] / self.n[a]);
         b[0] + self.blocks[0] * (b[1] + self.blocks[1] * b[2])
     }
@@ -482,11 +450,7 @@ impl Grid {
     /// Calls `f(cell, shift code)` for the 27 cells around `cell`, with the periodic image
     /// each one stands for; cells beyond a non-periodic edge are skipped.
     fn for_each_neighbour_cell(&self, cell: usize, mut f: impl FnMut(usize, u32)) {
-        let c = [
-            cell % self.n[0],
-            cell / self.n[0] % self.n[1],
-            cell / (self.n[0] * self.n[1]),
-        ];
+        let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
         for dz in -1i64..=1 {
             let Some((z, sz)) = self.step(2, c[2], dz) else {
                 continue;
@@ -540,8 +504,7 @@ mod tests {
                     if i == j && s == [0, 0, 0] {
                         continue;
                     }
-                    let d: [f64; 3] =
-                        std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a] as f64 * l[a]);
+                    let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a] as f64 * l[a]);
                     if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
                         set.insert(canonical(p.id[i], p.id[j], s));
                     }
@@ -569,12 +532,7 @@ mod tests {
         v
     }
 
-    fn listed(
-        list: &NeighbourList,
-        domain: &Domain,
-        p: &Particles,
-        cut: f64,
-    ) -> BTreeSet<(u32, u32, [i64; 3])> {
+    fn listed(list: &NeighbourList, domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
         let l = domain.length();
         let mut set = BTreeSet::new();
         for i in 0..p.len() {
@@ -582,17 +540,8 @@ mod tests {
                 let (j, s) = list.decode(e);
                 let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
                 if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
-                    let img = std::array::from_fn(|a| {
-                        if l[a] > 0.0 {
-                            (s[a] / l[a]).round() as i64
-                        } else {
-                            0
-                        }
-                    });
-                    assert!(
-                        set.insert(canonical(p.id[i], p.id[j], img)),
-                        "pair listed twice"
-                    );
+                    let img = std::array::from_fn(|a| if l[a] > 0.0 { (s[a] / l[a]).round() as i64 } else { 0 });
+                    assert!(set.insert(canonical(p.id[i], p.id[j], img)), "pair listed twice");
                 }
             }
         }

@@ -36,11 +36,7 @@ unsafe impl<T: Send> Send for Scatter<'_, T> {}
 
 impl<'a, T> Scatter<'a, T> {
     pub fn new(slice: &'a mut [T]) -> Self {
-        Self {
-            ptr: slice.as_mut_ptr(),
-            len: slice.len(),
-            _slice: PhantomData,
-        }
+        Self { ptr: slice.as_mut_ptr(), len: slice.len(), _slice: PhantomData }
     }
 
     /// The elements in `range`.
@@ -76,11 +72,7 @@ pub struct SpinBarrier {
 
 impl SpinBarrier {
     pub fn new(threads: usize) -> Self {
-        Self {
-            threads,
-            arrived: AtomicUsize::new(0),
-            generation: AtomicUsize::new(0),
-        }
+        Self { threads, arrived: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
     }
 
     pub fn wait(&self) {

@@ -23,13 +23,7 @@ pub struct Hot {
 
 /// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its SPH pair sums,
 /// reading positions, velocities and densities from `hot`.
-pub fn pair_forces<V: Viscosity>(
-    kernel: &Kernel,
-    viscosity: &V,
-    hot: &[Hot],
-    list: &NeighbourList,
-    p: &mut Particles,
-) {
+pub fn pair_forces<V: Viscosity>(kernel: &Kernel, viscosity: &V, hot: &[Hot], list: &NeighbourList, p: &mut Particles) {
     let (mass, f, drho, de) = (&p.mass, &mut p.f, &mut p.drho, &mut p.de);
     let n = list.particles();
     assert!(hot.len() == n && mass.len() == n && f.len() == n && drho.len() == n && de.len() == n);
@@ -55,33 +49,16 @@ pub fn pair_forces<V: Viscosity>(
                 let (j, shift) = list.decode(entry);
                 // SAFETY: list entries are < list.particles(), asserted equal to the lengths.
                 let (b, mj) = unsafe { (hot.get_unchecked(j), *mass.get_unchecked(j)) };
-                let dx = [
-                    a.x[0] - b.x[0] - shift[0],
-                    a.x[1] - b.x[1] - shift[1],
-                    a.x[2] - b.x[2] - shift[2],
-                ];
+                let dx = [a.x[0] - b.x[0] - shift[0], a.x[1] - b.x[1] - shift[1], a.x[2] - b.x[2] - shift[2]];
                 let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                 if rsq >= hsq {
                     continue;
                 }
                 let wfd = kernel.lucy_wfd(rsq.sqrt());
-                let dv = [
-                    a.vest[0] - b.vest[0],
-                    a.vest[1] - b.vest[1],
-                    a.vest[2] - b.vest[2],
-                ];
+                let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
                 let s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                let pair = SphPair {
-                    dx,
-                    dv,
-                    rsq,
-                    s,
-                    wfd,
-                    mm: mi * mj,
-                    pfac: a.pfac + b.pfac,
-                    rho_i: a.rho,
-                    rho_j: b.rho,
-                };
+                let pair =
+                    SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
                 let (force, heating) = viscosity.pair(&pair);
                 acc[0] += force[0];
                 acc[1] += force[1];

@@ -67,11 +67,7 @@ impl System {
         dt: f64,
         skin: f64,
     ) -> Result<Self, DomainTooSmall> {
-        let spec = ListSpec {
-            cutoff: model.h,
-            elastic: model.elastic.map(|e| (e.cutoff(), e.walls)),
-            skin,
-        };
+        let spec = ListSpec { cutoff: model.h, elastic: model.elastic.map(|e| (e.cutoff(), e.walls)), skin };
         for i in 0..particles.len() {
             match particles.kind[i] {
                 Kind::Fluid => particles.vest[i] = particles.v[i],
@@ -118,13 +114,7 @@ impl System {
     /// One velocity-Verlet step of `fix sph`.
     pub fn step(&mut self) {
         let t_next = (self.step + 1) as f64 * self.dt;
-        integrator::initial_integrate(
-            &mut self.particles,
-            self.dt,
-            &self.motion,
-            t_next,
-            self.domain.length(),
-        );
+        integrator::initial_integrate(&mut self.particles, self.dt, &self.motion, t_next, self.domain.length());
         self.step += 1;
         if self.list.is_stale(&self.particles.x) {
             self.list.rebuild(&self.domain, &mut self.particles);
@@ -147,9 +137,7 @@ impl System {
 
     /// Elastic energy of the current configuration (J); 0 without an elastic potential.
     pub fn elastic_energy(&self) -> f64 {
-        self.model
-            .elastic
-            .map_or(0.0, |e| e.energy(&self.particles.x, &self.list))
+        self.model.elastic.map_or(0.0, |e| e.energy(&self.particles.x, &self.list))
     }
 
     /// f, ρ̇ and Ė of every particle at the current positions (LAMMPS's force call).
@@ -165,25 +153,14 @@ impl System {
             for i in share {
                 let (x, vest, rho) = (p.x[i], p.vest[i], p.rho[i]);
                 // SAFETY: the shares of par_shares are disjoint.
-                unsafe {
-                    *hot.at(i) = Hot {
-                        x,
-                        pfac: eos.pressure_over_rho_sq(rho),
-                        vest,
-                        rho,
-                    }
-                };
+                unsafe { *hot.at(i) = Hot { x, pfac: eos.pressure_over_rho_sq(rho), vest, rho } };
             }
         });
         let (hot, list, kernel) = (&self.hot, &self.list, &self.kernel);
         match m.viscosity {
             ViscosityModel::Morris { mu } => sph::pair_forces(kernel, &Morris { mu }, hot, list, p),
             ViscosityModel::Artificial { alpha } => {
-                let visc = Artificial {
-                    alpha,
-                    c0: m.eos.c0,
-                    h: m.h,
-                };
+                let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
                 sph::pair_forces(kernel, &visc, hot, list, p)
             }
         }

@@ -22,41 +22,26 @@ pub struct Limit {
 pub fn limits(model: &Model, mass: f64) -> Vec<Limit> {
     let h = model.h;
     let rho0 = model.eos.rho0;
-    let mut out = vec![Limit {
-        name: "acoustic",
-        seconds: 0.1 * h / model.eos.c0,
-    }];
+    let mut out = vec![Limit { name: "acoustic", seconds: 0.1 * h / model.eos.c0 }];
     let mu = match model.viscosity {
         ViscosityModel::Morris { mu } => mu,
         ViscosityModel::Artificial { alpha } => alpha * model.eos.c0 * h * rho0 / 10.0,
     };
     if mu > 0.0 {
-        out.push(Limit {
-            name: "viscous",
-            seconds: 0.125 * 0.25 * h * h * rho0 / mu,
-        });
+        out.push(Limit { name: "viscous", seconds: 0.125 * 0.25 * h * h * rho0 / mu });
     }
     let g = model.body_force.iter().map(|a| a * a).sum::<f64>().sqrt();
     if g > 0.0 {
-        out.push(Limit {
-            name: "body_force",
-            seconds: 0.25 * (h / g).sqrt(),
-        });
+        out.push(Limit { name: "body_force", seconds: 0.25 * (h / g).sqrt() });
     }
     if let Some(e) = &model.elastic {
         let k = e.max_curvature();
-        out.push(Limit {
-            name: "elastic",
-            seconds: 0.1 * 2.0 * std::f64::consts::PI * (mass / k).sqrt(),
-        });
+        out.push(Limit { name: "elastic", seconds: 0.1 * 2.0 * std::f64::consts::PI * (mass / k).sqrt() });
     }
     out
 }
 
 /// The smallest of the limits (s).
 pub fn stable_dt(limits: &[Limit]) -> f64 {
-    limits
-        .iter()
-        .map(|l| l.seconds)
-        .fold(f64::INFINITY, f64::min)
+    limits.iter().map(|l| l.seconds).fold(f64::INFINITY, f64::min)
 }

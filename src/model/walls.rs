@@ -31,9 +31,7 @@ impl Motion {
         match *self {
             Motion::Still => [0.0; 3],
             Motion::Steady { velocity } => velocity,
-            Motion::Sinusoid { amplitude, omega } => {
-                amplitude.map(|a| a * omega * (omega * t).cos())
-            }
+            Motion::Sinusoid { amplitude, omega } => amplitude.map(|a| a * omega * (omega * t).cos()),
         }
     }
 }

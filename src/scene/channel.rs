@@ -34,13 +34,9 @@ impl Channel {
         let (slabs, gap, rho0) = (self.layer.slabs(), self.layer.thickness(), self.layer.rho0);
         let (top, g, motion) = match self.flow {
             Flow::Poiseuille { body_force } => (Kind::Wall, [body_force, 0.0, 0.0], Motion::Still),
-            Flow::Couette { wall_velocity } => (
-                Kind::Driven,
-                [0.0; 3],
-                Motion::Steady {
-                    velocity: [wall_velocity, 0.0, 0.0],
-                },
-            ),
+            Flow::Couette { wall_velocity } => {
+                (Kind::Driven, [0.0; 3], Motion::Steady { velocity: [wall_velocity, 0.0, 0.0] })
+            }
         };
         let mut particles = Particles::default();
         slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
@@ -53,12 +49,8 @@ impl Channel {
     pub fn exact(&self, y: f64, t: f64) -> f64 {
         let (gap, nu) = (self.layer.thickness(), self.layer.mu / self.layer.rho0);
         match self.flow {
-            Flow::Poiseuille { body_force } => {
-                analytic::poiseuille_startup(y, t, gap, body_force, nu)
-            }
-            Flow::Couette { wall_velocity } => {
-                analytic::couette_startup(y, t, gap, wall_velocity, nu)
-            }
+            Flow::Poiseuille { body_force } => analytic::poiseuille_startup(y, t, gap, body_force, nu),
+            Flow::Couette { wall_velocity } => analytic::couette_startup(y, t, gap, wall_velocity, nu),
         }
     }
 
@@ -71,9 +63,6 @@ impl Channel {
                 out.extend(p.of_kind(Kind::Fluid).map(|i| (p.x[i][1], p.v[i][0])));
             }
         };
-        run_to(self.build(), self.t_end, started, sample, |y, t| {
-            self.exact(y, t)
-        })
-        .1
+        run_to(self.build(), self.t_end, started, sample, |y, t| self.exact(y, t)).1
     }
 }

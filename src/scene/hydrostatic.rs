@@ -39,12 +39,7 @@ impl Column {
         slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, rho);
         slabs.fill(&mut particles, Kind::Fluid, 0.0, height, rho);
         slabs.fill(&mut particles, Kind::Wall, height, height + slabs.wall, rho);
-        slabs.system(
-            particles,
-            height,
-            self.layer.model([0.0, -self.g, 0.0]),
-            Motion::Still,
-        )
+        slabs.system(particles, height, self.layer.model([0.0, -self.g, 0.0]), Motion::Still)
     }
 
     /// Runs to `t_end` and compares the pressure, averaged over the second half of the run
@@ -55,20 +50,14 @@ impl Column {
         let sample = |s: &System, step: u64, steps: u64, out: &mut Vec<(f64, f64)>| {
             if 2 * step > steps {
                 let (p, eos) = (&s.particles, s.model.eos);
-                out.extend(
-                    p.of_kind(Kind::Fluid)
-                        .map(|i| (p.x[i][1], eos.pressure(p.rho[i]))),
-                );
+                out.extend(p.of_kind(Kind::Fluid).map(|i| (p.x[i][1], eos.pressure(p.rho[i]))));
             }
         };
         let exact = |y: f64, _t: f64| self.exact(y);
         let (system, outcome) = run_to(self.build(), self.t_end, started, sample, exact);
         let p = &system.particles;
         let speed = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        let max_speed = p
-            .of_kind(Kind::Fluid)
-            .map(|i| speed(p.v[i]))
-            .fold(0.0, f64::max);
+        let max_speed = p.of_kind(Kind::Fluid).map(|i| speed(p.v[i])).fold(0.0, f64::max);
         (outcome, max_speed)
     }
 }

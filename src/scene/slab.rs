@@ -7,8 +7,7 @@ use std::time::Instant;
 
 use crate::analysis::{analytic, profile};
 use crate::model::{
-    timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
-    ViscosityModel,
+    timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
 };
 
 /// A Newtonian fluid layer between wall slabs, at one resolution.
@@ -65,11 +64,7 @@ pub struct Slabs {
 impl Slabs {
     pub fn new(dl: f64, periodic_cells: usize, rho0: f64) -> Self {
         let h = 1.95 * dl;
-        let lattice = Lattice {
-            kind: LatticeKind::Fcc,
-            dl,
-            origin: [0.25 * dl; 3],
-        };
+        let lattice = Lattice { kind: LatticeKind::Fcc, dl, origin: [0.25 * dl; 3] };
         Self {
             dl,
             lx: periodic_cells as f64 * dl,
@@ -81,18 +76,8 @@ impl Slabs {
     }
 
     /// Adds the sites with y in [lo, hi) as particles of `kind`, with density `rho(x)` (kg/m³).
-    pub fn fill(
-        &self,
-        p: &mut Particles,
-        kind: Kind,
-        lo: f64,
-        hi: f64,
-        rho: impl Fn([f64; 3]) -> f64,
-    ) {
-        let region = Region::Box {
-            lo: [0.0, lo, 0.0],
-            hi: [self.lx, hi, self.lx],
-        };
+    pub fn fill(&self, p: &mut Particles, kind: Kind, lo: f64, hi: f64, rho: impl Fn([f64; 3]) -> f64) {
+        let region = Region::Box { lo: [0.0, lo, 0.0], hi: [self.lx, hi, self.lx] };
         for x in self.lattice.fill(&region) {
             p.push(kind, x, self.mass, rho(x));
         }
@@ -113,13 +98,7 @@ impl Slabs {
 
     /// The system of these particles between the walls below y = 0 and above y = `height` (m),
     /// at the most stable time step.
-    pub fn system(
-        &self,
-        particles: Particles,
-        height: f64,
-        model: Model,
-        motion: Motion,
-    ) -> System {
+    pub fn system(&self, particles: Particles, height: f64, model: Model, motion: Motion) -> System {
         let domain = Domain {
             lo: [0.0, -self.wall, 0.0],
             hi: [self.lx, height + self.wall, self.lx],

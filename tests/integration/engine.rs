@@ -3,8 +3,7 @@
 
 use rand::{Rng, SeedableRng};
 use rheolab::model::{
-    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
-    ViscosityModel,
+    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
 };
 
 const DL: f64 = 2.5e-4;
@@ -17,33 +16,17 @@ fn elastic(eps: f64) -> Elastic {
 /// A fully periodic FCC box of `cells`³ cells with random velocities (m/s, ±`v`).
 fn periodic_box(cells: usize, v: f64, model: Model, dt: f64) -> System {
     let l = cells as f64 * DL;
-    let lattice = Lattice {
-        kind: LatticeKind::Fcc,
-        dl: DL,
-        origin: [0.0; 3],
-    };
+    let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.0; 3] };
     let mass = lattice.particle_mass(model.eos.rho0);
     let mut p = Particles::default();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    for x in lattice.fill(&Region::Box {
-        lo: [0.0; 3],
-        hi: [l; 3],
-    }) {
+    for x in lattice.fill(&Region::Box { lo: [0.0; 3], hi: [l; 3] }) {
         // Jitter the lattice so that the elastic and pressure forces are not all zero.
         let x = x.map(|c| c + rng.random_range(-0.05..0.05) * DL);
-        p.push(
-            Kind::Fluid,
-            x,
-            mass,
-            model.eos.rho0 * (1.0 + rng.random_range(-1e-3..1e-3)),
-        );
+        p.push(Kind::Fluid, x, mass, model.eos.rho0 * (1.0 + rng.random_range(-1e-3..1e-3)));
         *p.v.last_mut().unwrap() = std::array::from_fn(|_| rng.random_range(-v..v));
     }
-    let domain = Domain {
-        lo: [0.0; 3],
-        hi: [l; 3],
-        periodic: [true; 3],
-    };
+    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
     System::new(p, domain, model, Motion::Still, dt, 0.1 * model.h).unwrap()
 }
 
@@ -69,17 +52,11 @@ fn elastic_pair_forces_are_minus_the_energy_gradient() {
         // Central differences: error d²U'''/6 ~ 1e-12 of ε/dL, round-off ε·1e-16/d ~ 1e-10 of it.
         if r < e.cs.rc && (r - e.cs.sigma).abs() > 2.0 * d {
             let f = e.cs.fpair(r) * r;
-            assert!(
-                (f + grad(&|r| e.cs.energy(r))).abs() < 1e-8 * scale,
-                "cosine/squared at r = {r}"
-            );
+            assert!((f + grad(&|r| e.cs.energy(r))).abs() < 1e-8 * scale, "cosine/squared at r = {r}");
         }
         if r < e.soft.rc {
             let f = e.soft.fpair(r) * r;
-            assert!(
-                (f + grad(&|r| e.soft.energy(r))).abs() < 1e-8 * scale,
-                "soft at r = {r}"
-            );
+            assert!((f + grad(&|r| e.soft.energy(r))).abs() < 1e-8 * scale, "soft at r = {r}");
         }
     }
 }
@@ -107,22 +84,14 @@ fn momentum_is_conserved_to_round_off_in_a_periodic_box() {
     for a in 0..3 {
         // Pair forces are exactly antisymmetric; what remains is the rounding of ~N sums of
         // ~100 terms each per step: 200 steps · 1e-16 ≈ 1e-13 of Σ m|v|.
-        assert!(
-            (end[a] - start[a]).abs() < 1e-12 * scale,
-            "axis {a}: {} → {}",
-            start[a],
-            end[a]
-        );
+        assert!((end[a] - start[a]).abs() < 1e-12 * scale, "axis {a}: {} → {}", start[a], end[a]);
     }
 }
 
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
     let run = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
             // 13 cells: 6 grid cells per axis, so every colour holds 8 blocks run in parallel.
             let mut s = periodic_box(13, 1e-3, model(1e-14, 1e-3), 1e-4);
@@ -131,10 +100,7 @@ fn results_do_not_depend_on_the_thread_count() {
             }
             let p = &s.particles;
             let by_id = p.index_by_id();
-            by_id
-                .iter()
-                .map(|&i| (p.x[i], p.v[i], p.rho[i], p.e[i]))
-                .collect::<Vec<_>>()
+            by_id.iter().map(|&i| (p.x[i], p.v[i], p.rho[i], p.e[i])).collect::<Vec<_>>()
         })
     };
     // Bitwise: every sum has an order fixed by the blocks, not by the threads.
@@ -157,18 +123,12 @@ fn drift(dt: f64) -> f64 {
 fn total_energy_drift_shrinks_as_dt_squared() {
     let dts = [4e-4, 2e-4, 1e-4];
     let d: Vec<f64> = dts.iter().map(|&dt| drift(dt)).collect();
-    let ke = periodic_box(4, 2e-3, model(1e-13, 1e-4), 1e-4)
-        .energies()
-        .kinetic;
+    let ke = periodic_box(4, 2e-3, model(1e-13, 1e-4), 1e-4).energies().kinetic;
     eprintln!("energy drift over 20 ms: {d:?} J (kinetic energy {ke:.3e} J)");
     for w in d.windows(2) {
         // Second order: halving dt divides the drift by 4; 3 allows for the higher-order
         // terms still present at the largest dt.
-        assert!(
-            w[0] / w[1] > 3.0,
-            "drift ratio {} for halving dt",
-            w[0] / w[1]
-        );
+        assert!(w[0] / w[1] > 3.0, "drift ratio {} for halving dt", w[0] / w[1]);
     }
     // At the smallest step the drift is a small part of the kinetic energy.
     assert!(d[2] < 1e-3 * ke);

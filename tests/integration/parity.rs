@@ -7,8 +7,7 @@
 //! pressure is weakly felt and a 1e-6 change in B moves x − x0 by only ~7e-12.
 
 use rheolab::model::{
-    CosineSquared, Domain, Elastic, Kind, Model, Motion, Particles, Soft, System, Tait,
-    ViscosityModel,
+    CosineSquared, Domain, Elastic, Kind, Model, Motion, Particles, Soft, System, Tait, ViscosityModel,
 };
 use serde::Deserialize;
 
@@ -78,12 +77,8 @@ struct Totals {
 }
 
 fn load(variant: &str) -> Fixture {
-    let path = format!(
-        "{}/tests/fixtures/lammps/parity_{variant}.json",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    serde_json::from_str(&std::fs::read_to_string(&path).expect("fixture present"))
-        .expect("fixture parses")
+    let path = format!("{}/tests/fixtures/lammps/parity_{variant}.json", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(&path).expect("fixture present")).expect("fixture parses")
 }
 
 fn build(fx: &Fixture) -> System {
@@ -104,25 +99,15 @@ fn build(fx: &Fixture) -> System {
         },
         elastic: p.elastic.as_ref().map(|e| Elastic {
             cs: CosineSquared::new(e.eps_cs, e.sigma, e.rc_cs),
-            soft: Soft {
-                eps: e.eps_soft,
-                rc: e.rc_soft,
-            },
+            soft: Soft { eps: e.eps_soft, rc: e.rc_soft },
             walls: e.walls,
         }),
         body_force: p.body_force,
         density_sum_every: p.rhosum_every,
     };
-    let domain = Domain {
-        lo: p.box_lo,
-        hi: p.box_hi,
-        periodic: p.periodic,
-    };
-    let motion = Motion::Steady {
-        velocity: p.driven_velocity,
-    };
-    System::new(particles, domain, model, motion, p.dt, p.skin)
-        .expect("fixture box is large enough")
+    let domain = Domain { lo: p.box_lo, hi: p.box_hi, periodic: p.periodic };
+    let motion = Motion::Steady { velocity: p.driven_velocity };
+    System::new(particles, domain, model, motion, p.dt, p.skin).expect("fixture box is large enough")
 }
 
 /// max |a − b| / max |scale|, over all components.
@@ -144,10 +129,7 @@ fn compare(variant: &str) -> Vec<(&'static str, f64)> {
     let p = &system.particles;
     let by_id = p.index_by_id();
     let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
-    let x: Vec<[f64; 3]> = by_id
-        .iter()
-        .map(|&i| system.domain.unwrap(p.x[i], p.image[i]))
-        .collect();
+    let x: Vec<[f64; 3]> = by_id.iter().map(|&i| system.domain.unwrap(p.x[i], p.image[i])).collect();
     let v: Vec<[f64; 3]> = by_id.iter().map(|&i| p.v[i]).collect();
     let rho: Vec<f64> = by_id.iter().map(|&i| p.rho[i]).collect();
     let e: Vec<f64> = by_id.iter().map(|&i| p.e[i]).collect();
@@ -157,11 +139,7 @@ fn compare(variant: &str) -> Vec<(&'static str, f64)> {
     let t = &fx.totals;
     let force = |kind, reference: [f64; 3]| {
         let f = system.force_on(kind);
-        rel(
-            f.into_iter(),
-            reference.into_iter(),
-            max_abs(reference.into_iter()),
-        )
+        rel(f.into_iter(), reference.into_iter(), max_abs(reference.into_iter()))
     };
     let rel_scalar = |a: f64, b: f64| {
         if b == 0.0 {
@@ -172,46 +150,16 @@ fn compare(variant: &str) -> Vec<(&'static str, f64)> {
     };
     vec![
         // Positions relative to the lattice constant (the sheet's "x to 1 ulp" scale).
-        (
-            "x / dL",
-            rel(
-                flat(&x).into_iter(),
-                flat(&last.x).into_iter(),
-                fx.params.dl,
-            ),
-        ),
-        (
-            "v",
-            rel(
-                flat(&v).into_iter(),
-                flat(&last.v).into_iter(),
-                max_abs(flat(&last.v).into_iter()),
-            ),
-        ),
+        ("x / dL", rel(flat(&x).into_iter(), flat(&last.x).into_iter(), fx.params.dl)),
+        ("v", rel(flat(&v).into_iter(), flat(&last.v).into_iter(), max_abs(flat(&last.v).into_iter()))),
         // Density relative to its change over the run: ρ itself agrees trivially to 1e-5.
-        (
-            "rho - rho(0)",
-            rel(rho.into_iter(), last.rho.iter().copied(), d_rho),
-        ),
-        (
-            "e",
-            rel(
-                e.into_iter(),
-                last.e.iter().copied(),
-                max_abs(last.e.iter().copied()),
-            ),
-        ),
+        ("rho - rho(0)", rel(rho.into_iter(), last.rho.iter().copied(), d_rho)),
+        ("e", rel(e.into_iter(), last.e.iter().copied(), max_abs(last.e.iter().copied()))),
         ("kinetic", rel_scalar(energies.kinetic, t.kinetic_fluid)),
         ("elastic", rel_scalar(energies.elastic, t.elastic)),
         ("internal", rel_scalar(energies.internal, t.internal)),
-        (
-            "force on fixed wall",
-            force(Kind::Wall, t.force_bottom_wall),
-        ),
-        (
-            "force on driven wall",
-            force(Kind::Driven, t.force_top_wall),
-        ),
+        ("force on fixed wall", force(Kind::Wall, t.force_bottom_wall)),
+        ("force on driven wall", force(Kind::Driven, t.force_top_wall)),
     ]
 }
 
@@ -221,10 +169,7 @@ fn assert_parity(variant: &str) {
         eprintln!("{variant}: {name}: {d:.2e}");
     }
     for (name, d) in diffs {
-        assert!(
-            d < 1e-10,
-            "{variant}: {name} differs from LAMMPS by {d:.3e} (relative)"
-        );
+        assert!(d < 1e-10, "{variant}: {name} differs from LAMMPS by {d:.3e} (relative)");
     }
 }
 

@@ -15,10 +15,7 @@ use rheolab::validate::{channel, column};
 fn startup_poiseuille_converges_to_the_series_solution() {
     let coarse = channel(10, Flow::Poiseuille { body_force: 8e-3 }).run();
     let fine = channel(20, Flow::Poiseuille { body_force: 8e-3 }).run();
-    eprintln!(
-        "poiseuille error: {:.3e} (10 cells), {:.3e} (20 cells)",
-        coarse.error, fine.error
-    );
+    eprintln!("poiseuille error: {:.3e} (10 cells), {:.3e} (20 cells)", coarse.error, fine.error);
     assert!(coarse.error < 0.19 && fine.error < 0.095);
     // First order in dL: halving it at least nearly halves the error.
     assert!(fine.error < 0.55 * coarse.error);
@@ -26,24 +23,9 @@ fn startup_poiseuille_converges_to_the_series_solution() {
 
 #[test]
 fn startup_couette_converges_to_the_series_solution() {
-    let coarse = channel(
-        10,
-        Flow::Couette {
-            wall_velocity: 1e-3,
-        },
-    )
-    .run();
-    let fine = channel(
-        20,
-        Flow::Couette {
-            wall_velocity: 1e-3,
-        },
-    )
-    .run();
-    eprintln!(
-        "couette error: {:.3e} (10 cells), {:.3e} (20 cells)",
-        coarse.error, fine.error
-    );
+    let coarse = channel(10, Flow::Couette { wall_velocity: 1e-3 }).run();
+    let fine = channel(20, Flow::Couette { wall_velocity: 1e-3 }).run();
+    eprintln!("couette error: {:.3e} (10 cells), {:.3e} (20 cells)", coarse.error, fine.error);
     assert!(coarse.error < 0.066 && fine.error < 0.032);
     assert!(fine.error < 0.55 * coarse.error);
 }
@@ -52,10 +34,7 @@ fn startup_couette_converges_to_the_series_solution() {
 fn a_column_at_rest_holds_hydrostatic_pressure() {
     for cells in [10, 20] {
         let (r, max_speed) = column(cells).run();
-        eprintln!(
-            "column {cells}: pressure error {:.3e}, max speed {:.2e} m/s",
-            r.error, max_speed
-        );
+        eprintln!("column {cells}: pressure error {:.3e}, max speed {:.2e} m/s", r.error, max_speed);
         // Measured 1.4 % and 1.5 %: the discrete pressure gradient of the Lucy kernel on a
         // lattice is not exactly the continuum one, which the start from the continuum
         // profile turns into an acoustic oscillation; 2 % bounds it.
