@@ -12,6 +12,10 @@
 pub mod analysis;
 pub mod bench;
 pub mod model;
+pub mod report;
 pub mod scene;
 pub mod spec;
+pub mod stability;
+pub mod sweep;
 pub mod validate;
+pub mod vtk;

@@ -7,6 +7,8 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use rheolab::{bench, validate};
 
+mod cli_run;
+
 #[derive(Parser)]
 #[command(name = "rheolab", version, about = "A virtual rheometer on the Discrete Multiphysics (SPH + elastic) model")]
 struct Cli {
@@ -32,6 +34,28 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run one experiment from a spec file and print its report.
+    Run {
+        spec: std::path::PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write report.json here, and VTK snapshots every `run.snapshot_every` steps.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    },
+    /// Pre-flight only: time-step limits, Mach, cost, warnings; runs nothing.
+    Check {
+        spec: std::path::PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a sweep (base spec + axes) on the local pool and print its table.
+    Sweep {
+        sweep: std::path::PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
     /// The analytic validation cases at several resolutions: error against run time.
     Validate {
         /// Leave out the finest resolution.
@@ -47,10 +71,13 @@ fn main() -> Result<()> {
     match Cli::parse().command {
         Command::Bench { threads, repeats, lammps, json } => run_bench(threads, repeats.max(1), lammps, json),
         Command::Validate { quick, json } => run_validate(quick, json),
+        Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
+        Command::Check { spec, json } => cli_run::check(&spec, json),
+        Command::Sweep { sweep, json } => cli_run::sweep(&sweep, json),
     }
 }
 
-fn progress(len: usize) -> ProgressBar {
+pub(crate) fn progress(len: usize) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }

@@ -350,7 +350,7 @@ impl Spec {
         };
         let sigma = ck.positive("fluid.sigma", f.sigma.unwrap_or(sigma_default));
         let rc_cs = f.rc_cs.unwrap_or(if kind == LatticeKind::Sc { 1.2 * dl } else { dl });
-        if !(rc_cs > sigma) || !rc_cs.is_finite() {
+        if rc_cs.partial_cmp(&sigma) != Some(std::cmp::Ordering::Greater) || !rc_cs.is_finite() {
             ck.fail("fluid.rc_cs", rc_cs, format!("must be > fluid.sigma = {sigma:e}"));
         }
         let rc_soft = ck.positive("fluid.rc_soft", f.rc_soft.unwrap_or(rc_soft_ratio * rc_cs));
@@ -537,7 +537,7 @@ fn parse_scene(
             thick(ck, "geometry.height", g.height, 1.0);
             let need = [g.width, if g.shape == Shape::Prism { g.depth } else { g.width }, g.height];
             for (a, name) in ["geometry.box[0]", "geometry.box[1]", "geometry.box[2]"].iter().enumerate() {
-                if !(g.container[a] >= need[a]) {
+                if g.container[a].partial_cmp(&need[a]).is_none_or(|o| o == std::cmp::Ordering::Less) {
                     ck.fail(name, g.container[a], format!("the box must hold the column: ≥ {:e}", need[a]));
                 }
             }

@@ -63,6 +63,6 @@ impl Channel {
                 out.extend(p.of_kind(Kind::Fluid).map(|i| (p.x[i][1], p.v[i][0])));
             }
         };
-        run_to(self.build(), self.t_end, started, sample, |y, t| self.exact(y, t)).1
+        run_to(self.build(), 0.5 * self.layer.dl, self.t_end, started, sample, |y, t| self.exact(y, t)).1
     }
 }

@@ -54,7 +54,7 @@ impl Column {
             }
         };
         let exact = |y: f64, _t: f64| self.exact(y);
-        let (system, outcome) = run_to(self.build(), self.t_end, started, sample, exact);
+        let (system, outcome) = run_to(self.build(), 0.5 * self.layer.dl, self.t_end, started, sample, exact);
         let p = &system.particles;
         let speed = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         let max_speed = p.of_kind(Kind::Fluid).map(|i| speed(p.v[i])).fold(0.0, f64::max);

@@ -44,17 +44,15 @@ impl Layer {
     }
 }
 
-/// Slabs of lattice constant `dl` (m), `periodic_cells` cells long in x and z, with wall
-/// slabs one kernel support thick.
+/// Slabs on a lattice, periodic in x and z, with wall slabs one kernel support thick.
 #[derive(Clone, Copy, Debug)]
 pub struct Slabs {
-    /// Lattice constant dL (m).
-    pub dl: f64,
-    /// Periodic length in x and z (m).
+    /// Periodic lengths in x and z (m), whole lattice cells.
     pub lx: f64,
+    pub lz: f64,
     /// Wall thickness (m): h rounded up to whole cells.
     pub wall: f64,
-    /// Kernel support h = 1.95 dL (m), the paper's value.
+    /// Kernel support h (m).
     pub h: f64,
     pub lattice: Lattice,
     /// Particle mass (kg).
@@ -62,22 +60,24 @@ pub struct Slabs {
 }
 
 impl Slabs {
+    /// FCC slabs of constant `dl` (m), `periodic_cells` cells long in x and z, h = 1.95 dL (the
+    /// paper's value), density `rho0` (kg/m³).
     pub fn new(dl: f64, periodic_cells: usize, rho0: f64) -> Self {
-        let h = 1.95 * dl;
         let lattice = Lattice { kind: LatticeKind::Fcc, dl, origin: [0.25 * dl; 3] };
-        Self {
-            dl,
-            lx: periodic_cells as f64 * dl,
-            wall: (h / dl).ceil() * dl,
-            h,
-            lattice,
-            mass: lattice.particle_mass(rho0),
-        }
+        let l = periodic_cells as f64 * dl;
+        Self::on(lattice, 1.95 * dl, l, l, rho0)
+    }
+
+    /// Slabs on `lattice` with kernel support `h` (m), periodic lengths `lx`, `lz` (m, whole
+    /// cells), density `rho0` (kg/m³).
+    pub fn on(lattice: Lattice, h: f64, lx: f64, lz: f64, rho0: f64) -> Self {
+        let dl = lattice.dl;
+        Self { lx, lz, wall: (h / dl).ceil() * dl, h, lattice, mass: lattice.particle_mass(rho0) }
     }
 
     /// Adds the sites with y in [lo, hi) as particles of `kind`, with density `rho(x)` (kg/m³).
     pub fn fill(&self, p: &mut Particles, kind: Kind, lo: f64, hi: f64, rho: impl Fn([f64; 3]) -> f64) {
-        let region = Region::Box { lo: [0.0, lo, 0.0], hi: [self.lx, hi, self.lx] };
+        let region = Region::Box { lo: [0.0, lo, 0.0], hi: [self.lx, hi, self.lz] };
         for x in self.lattice.fill(&region) {
             p.push(kind, x, self.mass, rho(x));
         }
@@ -101,7 +101,7 @@ impl Slabs {
     pub fn system(&self, particles: Particles, height: f64, model: Model, motion: Motion) -> System {
         let domain = Domain {
             lo: [0.0, -self.wall, 0.0],
-            hi: [self.lx, height + self.wall, self.lx],
+            hi: [self.lx, height + self.wall, self.lz],
             periodic: [true, false, true],
         };
         let dt = timestep::stable_dt(&timestep::limits(&model, self.mass));
@@ -125,10 +125,12 @@ pub struct Outcome {
 }
 
 /// Steps `system` to `t_end` (s), with dt shrunk to divide it, calling `sample(system, step,
-/// steps)` after every step; then bins the `(y, value)` samples it collected and compares
-/// them with `exact(y)`. The wall time includes building, which `started` marks.
+/// steps)` after every step; then bins the `(y, value)` samples it collected in bins `layer`
+/// (m) wide and compares them with `exact(y)`. The wall time includes building, which `started` marks.
+#[allow(clippy::too_many_arguments)]
 pub fn run_to(
     mut system: System,
+    layer: f64,
     t_end: f64,
     started: Instant,
     mut sample: impl FnMut(&System, u64, u64, &mut Vec<(f64, f64)>),
@@ -141,8 +143,7 @@ pub fn run_to(
         system.step();
         sample(&system, step, steps, &mut samples);
     }
-    let dl = system.model.h / 1.95;
-    let profile = profile::bin(samples, 0.0, 0.5 * dl);
+    let profile = profile::bin(samples, 0.0, layer);
     let exact: Vec<f64> = profile.iter().map(|b| exact(b.at, system.time())).collect();
     let measured: Vec<f64> = profile.iter().map(|b| b.mean).collect();
     let outcome = Outcome {

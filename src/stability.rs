@@ -1,0 +1,218 @@
+//! The stability verdict of a run: pre-flight limits before it starts, monitors while it runs.
+//!
+//! Pre-flight ([`preflight`]): every time-step limit by name, the dt used, the expected Mach
+//! number from the scene's velocity scale, the cost. Run time ([`Monitor`]): non-finite
+//! values, Mach, density deviation, particles leaving the domain, lattice disruption and
+//! energy drift; the first to trip stops the run as `unstable`.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use crate::model::{timestep, Kind, System};
+use crate::spec::{SpecError, SpecErrors};
+
+/// Weak compressibility wants the flow speed below this fraction of c.
+pub const MACH_WARN: f64 = 0.1;
+/// Above this Mach number the run is stopped: the pressure no longer holds the density.
+pub const MACH_STOP: f64 = 1.0;
+/// Relative density deviation |ρ/ρ0 − 1| that stops a run (weak compressibility keeps it
+/// near Ma² ≲ 1 %; 10 % is far outside the model).
+pub const DENSITY_STOP: f64 = 0.1;
+/// Fraction of fluid particles with fewer than half the initial median neighbour count that
+/// marks a disrupted lattice (voids).
+pub const VOID_FRACTION_STOP: f64 = 0.02;
+/// Total-energy drift, relative to the scene's energy scale, that stops an undriven run.
+pub const DRIFT_STOP: f64 = 0.2;
+
+/// Why and when a run became unstable.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Unstable {
+    pub reason: String,
+    pub step: u64,
+    pub time_s: f64,
+}
+
+/// Estimated cost of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Cost {
+    pub particles: usize,
+    pub steps: u64,
+    pub particle_steps: f64,
+    /// At 1e6 particle-steps per second per thread (`rheolab bench` on this machine class).
+    pub estimated_seconds: f64,
+}
+
+/// The stability verdict of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Verdict {
+    /// Time step used (s).
+    pub dt: f64,
+    /// The limiting term of the stable time step.
+    pub limiting: String,
+    /// Every time-step limit by name (s).
+    pub limits: BTreeMap<String, f64>,
+    /// Expected Mach number from the scene's velocity scale.
+    pub mach: f64,
+    /// Gap loading |q| of an oscillatory run.
+    pub gap_loading: Option<f64>,
+    pub cost: Cost,
+    pub warnings: Vec<String>,
+    /// Set when a monitor stopped the run.
+    pub unstable: Option<Unstable>,
+}
+
+/// What a scene tells the pre-flight about itself.
+pub struct Scales {
+    /// Expected largest flow speed (m/s).
+    pub velocity: f64,
+    /// Gap loading of an oscillatory scene.
+    pub gap_loading: Option<f64>,
+}
+
+/// Pre-flight of a built system: limits, the dt to use (`requested` unless it exceeds a limit
+/// without `force`), Mach, cost. Errors for what cannot run.
+pub fn preflight(
+    system: &System,
+    requested: Option<f64>,
+    force: bool,
+    t_end: f64,
+    scales: &Scales,
+) -> Result<Verdict, SpecErrors> {
+    let fluid_mass = system.particles.of_kind(Kind::Fluid).map(|i| system.particles.mass[i]).next().unwrap_or(0.0);
+    let limits = timestep::limits(&system.model, fluid_mass);
+    let stable = timestep::stable_dt(&limits);
+    let limiting = limits.iter().find(|l| l.seconds == stable).map_or("none", |l| l.name).to_string();
+    let mut warnings = Vec::new();
+    let dt = match requested {
+        Some(dt) if dt > stable && !force => {
+            return Err(SpecErrors(vec![SpecError {
+                field: "run.dt".into(),
+                value: format!("{dt:e}"),
+                allowed: format!("must be ≤ the {limiting} limit {stable:e} s (set run.force_dt to run it anyway)"),
+            }]));
+        }
+        Some(dt) => {
+            if dt > stable {
+                warnings.push(format!("run.dt = {dt:e} s exceeds the {limiting} limit {stable:e} s (forced)"));
+            }
+            dt
+        }
+        None => stable,
+    };
+    let c = system.model.eos.c0;
+    let mach = scales.velocity / c;
+    if mach > MACH_WARN {
+        warnings.push(format!(
+            "expected Mach number {mach:.3} exceeds {MACH_WARN} (weak compressibility): fluid.c ≥ {:.4e} m/s would do",
+            scales.velocity / MACH_WARN
+        ));
+    }
+    if let Some(q) = scales.gap_loading {
+        if q > 0.5 {
+            warnings.push(format!(
+                "gap loading |q| = {q:.3}: fluid inertia shapes the measured stress (the corrected moduli undo it)"
+            ));
+        }
+    }
+    let steps = (t_end / dt).ceil() as u64;
+    let particles = system.particles.len();
+    let particle_steps = particles as f64 * steps as f64;
+    let threads = rayon::current_num_threads().max(1) as f64;
+    let cost = Cost { particles, steps, particle_steps, estimated_seconds: particle_steps / (1e6 * threads) };
+    let limits = limits.into_iter().map(|l| (l.name.to_string(), l.seconds)).collect();
+    Ok(Verdict { dt, limiting, limits, mach, gap_loading: scales.gap_loading, cost, warnings, unstable: None })
+}
+
+/// Run-time monitors.
+pub struct Monitor {
+    /// Initial median neighbour count of fluid particles; `None`: no void check (free-surface
+    /// flows thin out by design).
+    median_neighbours: Option<usize>,
+    /// Energy scale of the drift check (J); `None` for driven scenes, where energy is put in.
+    energy_scale: Option<f64>,
+    initial_energy: f64,
+    /// Largest Mach number seen.
+    pub max_mach: f64,
+}
+
+impl Monitor {
+    /// Monitors for `system` at its start. `energy_scale` (J) enables the drift check,
+    /// `voids` the lattice-disruption check.
+    pub fn new(system: &System, energy_scale: Option<f64>, voids: bool) -> Self {
+        let median_neighbours = voids.then(|| {
+            let mut counts = fluid_neighbour_counts(system);
+            counts.sort_unstable();
+            counts.get(counts.len() / 2).copied().unwrap_or(0)
+        });
+        let initial_energy = if energy_scale.is_some() { system.energies().total } else { 0.0 };
+        Self { median_neighbours, energy_scale, initial_energy, max_mach: 0.0 }
+    }
+
+    /// Checks the system; the reason if it must stop.
+    pub fn check(&mut self, system: &System) -> Option<String> {
+        let p = &system.particles;
+        let (rho0, c) = (system.model.eos.rho0, system.model.eos.c0);
+        let d = &system.domain;
+        let mut max_speed: f64 = 0.0;
+        let mut max_dev: f64 = 0.0;
+        for i in p.of_kind(Kind::Fluid) {
+            let (x, v, rho) = (p.x[i], p.v[i], p.rho[i]);
+            if !(x.iter().chain(&v).all(|a| a.is_finite()) && rho.is_finite()) {
+                return Some(format!("non-finite position, velocity or density (particle {})", p.id[i]));
+            }
+            max_speed = max_speed.max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+            max_dev = max_dev.max((rho / rho0 - 1.0).abs());
+            for a in 0..3 {
+                if !d.periodic[a] && (x[a] < d.lo[a] || x[a] > d.hi[a]) {
+                    return Some(format!("fluid particle {} left the domain through a wall (axis {a})", p.id[i]));
+                }
+            }
+        }
+        let mach = max_speed / c;
+        self.max_mach = self.max_mach.max(mach);
+        if mach > MACH_STOP {
+            return Some(format!("Mach number {mach:.3} > {MACH_STOP}: the flow outruns the sound speed"));
+        }
+        if max_dev > DENSITY_STOP {
+            return Some(format!("density deviation {max_dev:.3} > {DENSITY_STOP} of ρ0"));
+        }
+        if let Some(median) = self.median_neighbours {
+            let counts = fluid_neighbour_counts(system);
+            let voids = counts.iter().filter(|&&n| 2 * n < median).count();
+            let fraction = voids as f64 / counts.len().max(1) as f64;
+            if fraction > VOID_FRACTION_STOP {
+                return Some(format!(
+                    "lattice disrupted: {:.1} % of fluid particles have fewer than half the initial median of {median} neighbours",
+                    100.0 * fraction
+                ));
+            }
+        }
+        if let Some(scale) = self.energy_scale {
+            let drift = (system.energies().total - self.initial_energy).abs() / scale;
+            if drift > DRIFT_STOP {
+                return Some(format!("total energy drifted by {drift:.3} of the energy scale"));
+            }
+        }
+        None
+    }
+}
+
+/// The number of neighbours within h of every fluid particle (both directions counted).
+fn fluid_neighbour_counts(system: &System) -> Vec<usize> {
+    let p = &system.particles;
+    let list = system.list();
+    let hsq = system.model.h * system.model.h;
+    let mut counts = vec![0usize; p.len()];
+    for i in 0..p.len() {
+        for &e in list.neighbours(i) {
+            let (j, s) = list.decode(e);
+            let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < hsq {
+                counts[i] += 1;
+                counts[j] += 1;
+            }
+        }
+    }
+    p.of_kind(Kind::Fluid).map(|i| counts[i]).collect()
+}
