@@ -6,7 +6,8 @@
 //! budget over time (kinetic, gravitational relative to the start, SPH internal relative to
 //! the start, elastic, total), its drift relative to the released potential energy scale
 //! M g H/2, τ (the first time the internal energy reaches 99 % of its final value), the front
-//! (largest x of the prism, largest radius of the cylinder) and the residual height.
+//! (largest x of the prism, largest radius of the cylinder) and the residual height (99th
+//! percentile of the fluid heights at the end).
 
 use serde_json::{json, Value};
 
@@ -120,7 +121,11 @@ impl Experiment for Collapse {
         let total: Vec<f64> = self.series.iter().map(|s| s[5]).collect();
         let scale = Self::fluid_mass(system) * self.gravity * self.height / 2.0;
         let p = &system.particles;
-        let residual = p.of_kind(Kind::Fluid).map(|i| p.x[i][2]).fold(f64::NEG_INFINITY, f64::max);
+        // The 99th percentile of the fluid heights: the top of the deposit, not of a few
+        // particles splashed up a wall.
+        let mut z: Vec<f64> = p.of_kind(Kind::Fluid).map(|i| p.x[i][2]).collect();
+        z.sort_by(f64::total_cmp);
+        let residual = z.get((0.99 * z.len() as f64) as usize).or(z.last()).copied().unwrap_or(f64::NAN);
         let result = json!({
             "energy": self.series.iter().map(|s| json!({
                 "t": s[0], "kinetic": s[1], "gravitational": s[2], "internal": s[3], "elastic": s[4], "total": s[5]

@@ -3,8 +3,9 @@
 //! A fluid cylinder of radius R (axis x, periodic along it) inside a wall shell one kernel
 //! support thick, body force f along +x on the fluid. Measured: the radial profile u(r) in
 //! bins dL/2 wide, averaged over the last fifth of the run; the flow rate; u_max; a Bingham
-//! fit with the driving G = ρ f known; the Buckingham–Reiner flow rate of that fit; the wall
-//! shear stress ρ f R / 2; the regime ([`crate::analysis::regime::classify`]).
+//! fit with the driving G = ρ f known and the no-slip radius fitted within one dL outside R;
+//! the Buckingham–Reiner flow rate of that fit; the wall shear stress ρ f R / 2; the regime
+//! ([`crate::analysis::regime::classify`]).
 //!
 //! `fluid.elastic_walls` defaults to true: a gel adheres to its pipe, so the network is
 //! anchored to the wall as the rheometer sample is to its plates; without the anchor it slides
@@ -23,6 +24,8 @@ use crate::stability::Scales;
 const AVERAGE_OVER: f64 = 0.2;
 /// Samples taken in the averaging window.
 const SAMPLES: u64 = 50;
+/// Trial no-slip radii between R and R + dL.
+const SLIP_STEPS: usize = 20;
 
 struct Pipe {
     radius: f64,
@@ -120,8 +123,14 @@ impl Experiment for Pipe {
             bins.iter().map(|b| b.mean).collect(),
             bins.iter().map(|b| b.n as f64).collect(),
         );
-        let fit = bingham::fit_pipe(&r, &u, &n, self.radius, g_drive);
-        let regime = regime::classify(fit.as_ref(), self.radius, complete);
+        // Dynamic wall particles put the no-slip surface a fraction of dL beyond the first
+        // wall layer, not at R: fit it too, as the no-slip radius R_s in [R, R + dL].
+        let (no_slip_radius, fit) = (0..=SLIP_STEPS)
+            .map(|k| self.radius + self.dl * k as f64 / SLIP_STEPS as f64)
+            .filter_map(|rs| bingham::fit_pipe(&r, &u, &n, rs, g_drive).map(|f| (rs, f)))
+            .min_by(|a, b| a.1.fit_error.total_cmp(&b.1.fit_error))
+            .unzip();
+        let regime = regime::classify(fit.as_ref(), no_slip_radius.unwrap_or(self.radius), complete);
         let br = fit
             .map(|f| bingham::buckingham_reiner_flow_rate(self.radius, g_drive, f.yield_stress, f.plastic_viscosity));
         let result = json!({
@@ -131,6 +140,7 @@ impl Experiment for Pipe {
             "flow_rate": flow_rate,
             "wall_shear_stress": g_drive * self.radius / 2.0,
             "bingham": fit,
+            "no_slip_radius": no_slip_radius,
             "buckingham_reiner_flow_rate": br,
             "regime": regime,
             "length": self.length,
