@@ -363,8 +363,13 @@ impl Spec {
 
         let r = &raw.run;
         let t_end = match (scene, r.t_end) {
-            (Some(Scene::OscillatoryShear { .. }), Some(t)) => {
-                ck.fail("run.t_end", t, "must be null for oscillatory_shear: drive.periods sets the duration");
+            // A normalised spec carries the t_end that drive.periods gave it: accept that one.
+            (Some(Scene::OscillatoryShear { .. }), Some(t)) if (t / t_default - 1.0).abs() > 1e-12 => {
+                ck.fail(
+                    "run.t_end",
+                    t,
+                    format!("must be null (or {t_default:e}) for oscillatory_shear: drive.periods sets the duration"),
+                );
                 t
             }
             (_, Some(t)) => ck.positive("run.t_end", t),

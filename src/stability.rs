@@ -22,6 +22,11 @@ pub const DENSITY_STOP: f64 = 0.1;
 /// Fraction of fluid particles with fewer than half the initial median neighbour count that
 /// marks a disrupted lattice (voids).
 pub const VOID_FRACTION_STOP: f64 = 0.02;
+/// A fluid particle whose nearest neighbour is closer than this fraction of the lattice's
+/// nearest-neighbour distance has left its site: the lattice is clustering.
+pub const CLUSTER_DISTANCE: f64 = 0.5;
+/// Fraction of such particles that marks a lattice come apart.
+pub const CLUSTER_FRACTION_STOP: f64 = 0.02;
 /// Total-energy drift, relative to the scene's energy scale, that stops an undriven run.
 pub const DRIFT_STOP: f64 = 0.2;
 
@@ -129,6 +134,8 @@ pub struct Monitor {
     /// Initial median neighbour count of fluid particles; `None`: no void check (free-surface
     /// flows thin out by design).
     median_neighbours: Option<usize>,
+    /// The lattice's nearest-neighbour distance (m).
+    nearest: f64,
     /// Energy scale of the drift check (J); `None` for driven scenes, where energy is put in.
     energy_scale: Option<f64>,
     initial_energy: f64,
@@ -138,15 +145,16 @@ pub struct Monitor {
 
 impl Monitor {
     /// Monitors for `system` at its start. `energy_scale` (J) enables the drift check,
-    /// `voids` the lattice-disruption check.
-    pub fn new(system: &System, energy_scale: Option<f64>, voids: bool) -> Self {
+    /// `voids` the lattice-disruption checks; `nearest` (m) is the lattice's nearest-neighbour
+    /// distance.
+    pub fn new(system: &System, energy_scale: Option<f64>, voids: bool, nearest: f64) -> Self {
         let median_neighbours = voids.then(|| {
             let mut counts = fluid_neighbour_counts(system);
             counts.sort_unstable();
             counts.get(counts.len() / 2).copied().unwrap_or(0)
         });
         let initial_energy = if energy_scale.is_some() { system.energies().total } else { 0.0 };
-        Self { median_neighbours, energy_scale, initial_energy, max_mach: 0.0 }
+        Self { median_neighbours, nearest, energy_scale, initial_energy, max_mach: 0.0 }
     }
 
     /// Checks the system; the reason if it must stop.
@@ -178,6 +186,15 @@ impl Monitor {
             return Some(format!("density deviation {max_dev:.3} > {DENSITY_STOP} of ρ0"));
         }
         if let Some(median) = self.median_neighbours {
+            let close = (CLUSTER_DISTANCE * self.nearest).powi(2);
+            let nearest = fluid_nearest_sq(system);
+            let clustered = nearest.iter().filter(|&&r| r < close).count() as f64 / nearest.len().max(1) as f64;
+            if clustered > CLUSTER_FRACTION_STOP {
+                return Some(format!(
+                    "lattice come apart: {:.1} % of fluid particles are closer than {CLUSTER_DISTANCE} of the lattice spacing to a neighbour",
+                    100.0 * clustered
+                ));
+            }
             let counts = fluid_neighbour_counts(system);
             let voids = counts.iter().filter(|&&n| 2 * n < median).count();
             let fraction = voids as f64 / counts.len().max(1) as f64;
@@ -196,6 +213,23 @@ impl Monitor {
         }
         None
     }
+}
+
+/// The squared distance (m²) from every fluid particle to its nearest neighbour.
+fn fluid_nearest_sq(system: &System) -> Vec<f64> {
+    let p = &system.particles;
+    let list = system.list();
+    let mut nearest = vec![f64::INFINITY; p.len()];
+    for i in 0..p.len() {
+        for &e in list.neighbours(i) {
+            let (j, s) = list.decode(e);
+            let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
+            let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            nearest[i] = nearest[i].min(rsq);
+            nearest[j] = nearest[j].min(rsq);
+        }
+    }
+    p.of_kind(Kind::Fluid).map(|i| nearest[i]).collect()
 }
 
 /// The number of neighbours within h of every fluid particle (both directions counted).

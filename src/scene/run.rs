@@ -125,7 +125,8 @@ pub fn run(spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
     // The last step lands exactly on t_end.
     system.dt = spec.run.t_end / steps as f64;
     verdict.dt = system.dt;
-    let mut monitor = Monitor::new(&system, scene.energy_scale(&system), scene.watch_voids());
+    let nearest = spec.lattice.kind.nearest() * spec.lattice.dl;
+    let mut monitor = Monitor::new(&system, scene.energy_scale(&system), scene.watch_voids(), nearest);
     let mut status = Status::Completed;
     let mut error = None;
     let Control { progress, cancel, mut snapshot } = control;

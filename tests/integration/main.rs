@@ -4,5 +4,6 @@
 #![allow(clippy::needless_range_loop)]
 
 mod engine;
+mod experiments;
 mod parity;
 mod validation;

@@ -1,0 +1,154 @@
+//! Specs, verdicts and experiments end to end: bad input gets a message naming the field, the
+//! value and the range; stiff and extreme cases get the verdict a user should get.
+
+use std::sync::atomic::AtomicBool;
+
+use rheolab::report::{Report, Status};
+use rheolab::scene::run::{self, Control};
+use rheolab::spec::Spec;
+use serde_json::{json, Value};
+
+fn shear(eps_cs: f64, mu: f64, c: f64, gamma0: f64, omega: f64) -> Value {
+    json!({
+        "scene": "oscillatory_shear",
+        "fluid": {"rho0": 1000.0, "c": c, "viscosity": {"model": "morris", "mu": mu}, "eps_cs": eps_cs},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4},
+        "drive": {"strain_amplitude": gamma0, "angular_frequency": omega, "periods": 3, "discard_periods": 1}
+    })
+}
+
+fn errors(v: Value) -> String {
+    Spec::from_value(v).expect_err("the spec is invalid").to_string()
+}
+
+fn execute(v: Value) -> Report {
+    let spec = Spec::from_value(v).expect("a valid spec");
+    let cancel = AtomicBool::new(false);
+    run::run(&spec, Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None }).expect("it passes pre-flight")
+}
+
+#[test]
+fn bad_specs_name_the_field_the_value_and_the_range() {
+    let mut v = shear(0.0, -1e-3, 1.0, 0.05, 1.0);
+    let e = errors(v.clone());
+    assert!(e.contains("fluid.viscosity.mu = -0.001") && e.contains("≥ 0"), "{e}");
+    v["fluid"]["viscosity"]["mu"] = json!(1e-3);
+    v["geometry"]["gap"] = json!(8e-4);
+    let e = errors(v.clone());
+    assert!(e.contains("geometry.gap = 0.0008") && e.contains("2 kernel supports"), "{e}");
+    v["geometry"]["gap"] = json!(1e-3);
+    v["lattice"]["dl"] = json!(2e-3);
+    let e = errors(v.clone());
+    assert!(e.contains("geometry.gap = 0.001") && e.contains("smaller than lattice.dl"), "{e}");
+    v["lattice"]["dl"] = json!(2.5e-4);
+    v["fluid"]["colour"] = json!("blue");
+    let e = errors(v);
+    assert!(e.contains("unknown field `colour`"), "{e}");
+}
+
+#[test]
+fn the_cli_exits_non_zero_on_a_bad_spec() {
+    let dir = std::env::temp_dir().join(format!("rheolab-spec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.json");
+    std::fs::write(&path, shear(0.0, 1e-3, -2.0, 0.05, 1.0).to_string()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rheolab")).arg("check").arg(&path).output().unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("fluid.c = -2"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn defaults_are_the_papers_and_the_hash_is_canonical() {
+    let spec = Spec::from_value(shear(1e-15, 1e-3, 0.1, 0.05, 2.0)).unwrap();
+    let dl = 2.5e-4;
+    assert_eq!(spec.lattice.h, 1.95 * dl);
+    assert_eq!(spec.fluid.sigma, std::f64::consts::SQRT_2 * dl / 2.0);
+    assert_eq!((spec.fluid.rc_cs, spec.fluid.rc_soft, spec.fluid.eps_soft), (dl, 0.955 * dl, 0.4 * 1e-15));
+    assert!(spec.fluid.elastic_walls, "a rheometer sample is anchored to its plates");
+    // The same spec written with its defaults spelled out, keys in another order and a
+    // thread count hashes the same; a changed value does not.
+    let mut explicit = spec.to_value();
+    explicit["run"]["threads"] = json!(1);
+    let again = Spec::from_value(explicit).unwrap();
+    assert_eq!(again.canonical_hash(), spec.canonical_hash());
+    let other = Spec::from_value(shear(1e-15, 1e-3, 0.1, 0.05, 2.5)).unwrap();
+    assert_ne!(other.canonical_hash(), spec.canonical_hash());
+}
+
+#[test]
+fn a_stiff_elastic_potential_sets_the_time_step() {
+    let spec = Spec::from_value(shear(1e-6, 1e-3, 0.1, 0.05, 2.0)).unwrap();
+    let verdict = run::check(&spec).unwrap();
+    assert_eq!(verdict.limiting, "elastic", "{verdict:?}");
+    assert!(verdict.dt < verdict.limits["acoustic"]);
+    // A spec dt above the limit is an error unless forced.
+    let mut v = shear(1e-6, 1e-3, 0.1, 0.05, 2.0);
+    v["run"] = json!({"dt": 2.0 * verdict.dt});
+    let e = run::check(&Spec::from_value(v.clone()).unwrap()).unwrap_err().to_string();
+    assert!(e.contains("run.dt") && e.contains("elastic limit"), "{e}");
+    v["run"]["force_dt"] = json!(true);
+    let forced = run::check(&Spec::from_value(v).unwrap()).unwrap();
+    assert!(forced.warnings.iter().any(|w| w.contains("forced")));
+}
+
+#[test]
+fn the_papers_pipe_at_c_0_1_is_flagged_before_and_stopped_while_running() {
+    let v = json!({
+        "scene": "pipe",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"radius": 2e-3, "length": 7.5e-4},
+        "drive": {"body_force": 0.5},
+        "run": {"t_end": 1.0}
+    });
+    let verdict = run::check(&Spec::from_value(v.clone()).unwrap()).unwrap();
+    // u = f R²/(4ν) = 0.5 m/s against c = 0.1 m/s.
+    assert!((verdict.mach - 5.0).abs() < 1e-9, "{}", verdict.mach);
+    assert!(verdict.warnings.iter().any(|w| w.contains("fluid.c ≥ 5")), "{:?}", verdict.warnings);
+    let report = execute(v);
+    assert_eq!(report.status, Status::Unstable);
+    let why = report.stability.unstable.as_ref().unwrap();
+    assert!(why.reason.contains("Mach") || why.reason.contains("density"), "{why:?}");
+    assert!(why.time_s < 1.0);
+}
+
+#[test]
+fn a_tiny_viscosity_ends_in_a_clear_verdict() {
+    let report = execute(shear(1e-15, 1e-6, 0.1, 0.05, 2.0));
+    // Measured: the nearly inviscid slab rings and compresses past 10 % within a period.
+    assert_eq!(report.status, Status::Unstable);
+    assert!(report.stability.unstable.as_ref().unwrap().reason.contains("density"));
+    assert_eq!(report.result["clean"], json!(false));
+}
+
+#[test]
+fn a_strain_of_one_breaks_the_lattice_and_says_so() {
+    let mut v = shear(1e-15, 1e-3, 0.1, 1.0, 4.0);
+    // A 2 mm gap: the top plate travels 2 mm, eight lattice cells, each way.
+    v["geometry"]["gap"] = json!(2e-3);
+    let report = execute(v);
+    assert_eq!(report.status, Status::Unstable, "{:?}", report.stability);
+    let why = report.stability.unstable.as_ref().unwrap();
+    assert!(why.reason.contains("lattice"), "{why:?}");
+    // Moduli over a broken lattice are never reported as clean.
+    assert_eq!(report.result["clean"], json!(false));
+}
+
+#[test]
+fn a_small_strain_viscoelastic_slab_has_kelvin_voigt_moduli() {
+    let report = execute(shear(1e-15, 1e-3, 0.1, 0.05, 2.0));
+    assert_eq!(report.status, Status::Completed, "{:?}", report.stability);
+    let r = &report.result;
+    let corrected = &r["corrected"];
+    let (g1, g2) = (corrected["g_storage"].as_f64().unwrap(), corrected["g_loss"].as_f64().unwrap());
+    eprintln!("corrected G' = {g1:.4e} Pa, G'' = {g2:.4e} Pa");
+    // validation.md 4.8: G' ≈ the affine 27.7 ε/dL³ = 1.77e-3 Pa (LAMMPS measured 0.96–1.17 of
+    // it) and G'' ≈ μω = 2e-3 Pa (0.91 of it with the dynamic-wall gap): within 30 %.
+    assert!((g1 / 1.77e-3 - 1.0).abs() < 0.3, "G' = {g1}");
+    assert!((g2 / 2e-3 - 1.0).abs() < 0.3, "G'' = {g2}");
+    assert!(r["fit_r2"].as_f64().unwrap() > 0.99);
+    assert_eq!(r["clean"], json!(true));
+}
