@@ -1,9 +1,14 @@
 //! `rheolab validate`: the analytic cases at several resolutions, as error against run time
 //! (a work-precision table).
 
+use std::sync::atomic::AtomicBool;
+
+use crate::analysis::bingham;
 use crate::scene::channel::{Channel, Flow};
 use crate::scene::hydrostatic::Column;
+use crate::scene::run::{self, Control};
 use crate::scene::slab::{Layer, Outcome};
+use crate::spec::Spec;
 
 /// One validation run.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -21,6 +26,7 @@ pub struct Row {
 pub type Case = (&'static str, usize, Box<dyn Fn() -> Row + Send + Sync>);
 
 /// The cases of `rheolab validate`; `quick` leaves out the finest resolution.
+/// `resolution` is lattice cells across the gap, height or radius (points for the fit).
 ///
 /// Channel: gap 1 mm, water (ρ0 = 1000 kg/m³, μ = 1e-3 Pa s), c = 0.02 m/s (Mach ≤ 0.05),
 /// compared at t = 0.2 L²/ν = 0.2 s, while the flow is still developing. Poiseuille with
@@ -38,7 +44,97 @@ pub fn cases(quick: bool) -> Vec<Case> {
         let col = column(cells);
         out.push(case("hydrostatic_column", cells, move || col.run().0));
     }
+    let pipes: &[usize] = if quick { &[6, 10] } else { &[6, 10, 14] };
+    for &cells in pipes {
+        out.push(spec_case("pipe_startup", cells, pipe_spec(cells)));
+    }
+    let gaps: &[usize] = if quick { &[8, 12] } else { &[8, 12, 16] };
+    for &cells in gaps {
+        out.push(spec_case("oscillatory_newtonian", cells, oscillatory_spec(cells)));
+    }
+    for &points in &[10usize, 40, 160] {
+        out.push((
+            "bingham_fit_synthetic",
+            points,
+            Box::new(move || {
+                let start = std::time::Instant::now();
+                let error = bingham_synthetic(points);
+                Row {
+                    case: "bingham_fit_synthetic".into(),
+                    resolution: points,
+                    particles: 0,
+                    error,
+                    wall_time_s: start.elapsed().as_secs_f64(),
+                }
+            }),
+        ));
+    }
     out
+}
+
+/// A Newtonian pipe of radius 1.5 mm with `cells` lattice cells across the radius, compared
+/// with the start-up series at t = 0.5 R²/ν (still developing).
+pub fn pipe_spec(cells: usize) -> Spec {
+    let dl = 1.5e-3 / cells as f64;
+    Spec::from_value(serde_json::json!({
+        "scene": "pipe",
+        "fluid": {"rho0": 1000.0, "c": 0.05, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": dl},
+        "geometry": {"radius": 1.5e-3, "length": 3.0 * dl},
+        "drive": {"body_force": 0.01},
+        "run": {"t_end": 1.125}
+    }))
+    .expect("a valid spec")
+}
+
+/// Newtonian oscillatory shear of water in a 2 mm gap of `cells` lattice cells, ω = 0.5 rad/s
+/// (|q| = 1.4), against the exact finite-gap answer at the fixed wall.
+pub fn oscillatory_spec(cells: usize) -> Spec {
+    let dl = 2e-3 / cells as f64;
+    Spec::from_value(serde_json::json!({
+        "scene": "oscillatory_shear",
+        "fluid": {"rho0": 1000.0, "c": 0.01, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": dl},
+        "geometry": {"gap": 2e-3, "length_x": 3.0 * dl, "length_z": 3.0 * dl},
+        "drive": {"strain_amplitude": 0.05, "angular_frequency": 0.5, "periods": 3, "discard_periods": 1}
+    }))
+    .expect("a valid spec")
+}
+
+/// Relative error of the fitted yield stress for an exact Bingham profile (τy = 2 Pa,
+/// μp = 0.1 Pa s, R = 1 mm, G = 1e4 Pa/m: plug radius 0.4 R) sampled at `points` radii with
+/// 1 % deterministic noise.
+fn bingham_synthetic(points: usize) -> f64 {
+    let (radius, g, tau, mu) = (1e-3, 1e4, 2.0, 0.1);
+    let r: Vec<f64> = (0..points).map(|k| (k as f64 + 0.5) / points as f64 * radius).collect();
+    let u: Vec<f64> = r
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| {
+            bingham::pipe_profile(r, radius, g, tau, mu) * (1.0 + 0.01 * ((k * 7919 % 13) as f64 / 6.0 - 1.0))
+        })
+        .collect();
+    let fit = bingham::fit_pipe(&r, &u, &[], radius, g).expect("a fit");
+    (fit.yield_stress - tau).abs() / tau
+}
+
+fn spec_case(name: &'static str, resolution: usize, spec: Spec) -> Case {
+    (
+        name,
+        resolution,
+        Box::new(move || {
+            let cancel = AtomicBool::new(false);
+            let control = Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None };
+            let report = run::run(&spec, control).expect("the validation specs pass pre-flight");
+            Row {
+                case: name.into(),
+                resolution,
+                particles: report.particles,
+                error: report.reference.map_or(f64::NAN, |r| r.error),
+                wall_time_s: report.wall_time_s,
+            }
+        }),
+    )
 }
 
 fn case(name: &'static str, resolution: usize, run: impl Fn() -> Outcome + Send + Sync + 'static) -> Case {
