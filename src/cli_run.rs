@@ -190,11 +190,20 @@ pub fn sweep(path: &Path, json: bool) -> Result<()> {
 
 /// The rheometer table of an oscillatory sweep, with the linear limit and crossover.
 fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
+    println!("moduli corrected for fluid inertia (finite-gap relation at the fixed wall); * marks apparent values where no unique correction exists");
     println!(
         "{:>5} {:>10} {:>10} {:>11} {:>11} {:>9} {:>9} {:>11} {:>11} {:>8}  status",
         "point", "gamma0(%)", "w(rad/s)", "G'(Pa)", "G''(Pa)", "tan_d", "d(deg)", "|G*|(Pa)", "|eta*|(Pa s)", "I3/I1"
     );
-    let num = |r: &Report, key: &str| r.result.get(key).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+    // The moduli with fluid inertia undone where the inversion exists (|q| below ~2), else the
+    // apparent ones, marked with a star.
+    let moduli = |r: &Report| {
+        let get = |v: &serde_json::Value, key: &str| v.get(key).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
+        match r.result.get("corrected").filter(|c| !c.is_null()) {
+            Some(c) => (get(c, "g_storage"), get(c, "g_loss"), ""),
+            None => (get(&r.result, "g_storage"), get(&r.result, "g_loss"), "*"),
+        }
+    };
     let mut rows = Vec::new();
     for (k, (p, r)) in points.iter().zip(reports).enumerate() {
         let (gamma0, omega) = match p.spec.scene {
@@ -207,21 +216,24 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
         } else {
             format!("{:?} (not clean)", r.status).to_lowercase()
         };
+        let (g1, g2, star) = moduli(r);
+        let d = rheolab::analysis::oscillation::derived(g1, g2, omega);
+        let i3 = r.result.get("i3_i1").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
         println!(
-            "{:>5} {:>10.4} {:>10.4} {:>11.4e} {:>11.4e} {:>9.4} {:>9.3} {:>11.4e} {:>11.4e} {:>8.4}  {status}",
+            "{:>5} {:>10.4} {:>10.4} {:>11.4e} {:>11.4e} {:>9.4} {:>9.3} {:>11.4e} {:>11.4e} {:>8.4}  {status}{star}",
             k + 1,
             100.0 * gamma0,
             omega,
-            num(r, "g_storage"),
-            num(r, "g_loss"),
-            num(r, "tan_delta"),
-            num(r, "phase_angle_deg"),
-            num(r, "g_complex_abs"),
-            num(r, "eta_complex_abs"),
-            num(r, "i3_i1")
+            g1,
+            g2,
+            d.tan_delta,
+            d.phase_angle_deg,
+            d.g_complex_abs,
+            d.eta_complex_abs,
+            i3
         );
         if clean {
-            rows.push((gamma0, omega, num(r, "g_storage"), num(r, "g_loss")));
+            rows.push((gamma0, omega, g1, g2));
         }
     }
     let varies = |f: fn(&(f64, f64, f64, f64)) -> f64| rows.windows(2).any(|w| f(&w[0]) != f(&w[1]));
