@@ -2,6 +2,7 @@
 
 pub mod analytic;
 pub mod bingham;
+pub mod born;
 pub mod energy;
 pub mod groups;
 pub mod oscillation;

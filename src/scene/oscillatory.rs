@@ -16,16 +16,12 @@ use serde_json::{json, Value};
 
 use super::run::{lattice, model, whole_cells, Experiment};
 use super::slab::Slabs;
+use crate::analysis::born;
 use crate::analysis::oscillation::{self, Wall};
 use crate::model::{Kind, Motion, Particles, System};
 use crate::report::Reference;
 use crate::spec::{ShearDrive, ShearGeometry, Spec};
 use crate::stability::Scales;
-
-/// Affine (Born) shear modulus coefficient of the FCC lattice with the Table 1 defaults:
-/// G_el ≈ 27.7 ε_CS / dL³ (`validation.md` 4.8, ε_Soft = 0.4 ε_CS). Used only for the
-/// pre-flight gap loading.
-const BORN_FCC: f64 = 27.7;
 
 struct Shear {
     gap: f64,
@@ -65,7 +61,13 @@ pub fn build(spec: &Spec, g: ShearGeometry, d: ShearDrive) -> (System, Box<dyn E
         discard: d.discard_periods.unwrap_or(1),
         rho: rho0,
         mu: spec.dynamic_viscosity(),
-        elastic_estimate: BORN_FCC * spec.fluid.eps_cs / dl.powi(3),
+        elastic_estimate: system.model.elastic.map_or(0.0, |e| {
+            let u = |r: f64| {
+                let cs = if r < e.cs.rc { e.cs.energy(r) } else { 0.0 };
+                cs + if r < e.soft.rc { e.soft.energy(r) } else { 0.0 }
+            };
+            born::affine_shear_modulus(&lat, u, e.cutoff())
+        }),
         newtonian: spec.fluid.eps_cs == 0.0,
         t: Vec::new(),
         stress: Vec::new(),
@@ -74,7 +76,8 @@ pub fn build(spec: &Spec, g: ShearGeometry, d: ShearDrive) -> (System, Box<dyn E
 }
 
 impl Shear {
-    /// |G*| expected from the model parameters (Pa): Kelvin–Voigt, G_el + iωμ.
+    /// |G*| expected from the model parameters (Pa): Kelvin–Voigt, G_el + iωμ with G_el the
+    /// lattice's affine (Born) modulus (`validation.md` 4.8).
     fn expected_modulus(&self) -> f64 {
         Complex64::new(self.elastic_estimate, self.omega * self.mu).norm()
     }
@@ -124,19 +127,28 @@ impl Experiment for Shear {
             "fit_r2": fit.fit_r2,
             "corrected": corrected.map(|g| json!({"g_storage": g.re, "g_loss": g.im})),
             "stress_wall": "fixed bottom wall, +x",
+            "affine_modulus": self.elastic_estimate,
             "gap": self.gap,
             "periods_fitted": whole as u32,
             "periods_requested": self.periods,
             "clean": complete,
             "series": series,
         });
-        let reference = self.newtonian.then(|| {
+        let reference = if self.newtonian {
             let exact = oscillation::newtonian_apparent(self.mu, self.rho, self.omega, self.gap, Wall::Fixed);
-            Reference {
+            Some(Reference {
                 name: "newtonian finite-gap oscillatory Couette, fixed wall: G* q/sinh q".into(),
                 error: (apparent - exact).norm() / exact.norm(),
-            }
-        });
+            })
+        } else if self.mu == 0.0 {
+            // Elastic only: the storage modulus against the lattice's affine modulus.
+            corrected.map(|g| Reference {
+                name: "affine (Born) shear modulus of the lattice".into(),
+                error: (g.re - self.elastic_estimate).abs() / self.elastic_estimate,
+            })
+        } else {
+            None
+        };
         (result, reference)
     }
 }

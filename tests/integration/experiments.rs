@@ -152,3 +152,42 @@ fn a_small_strain_viscoelastic_slab_has_kelvin_voigt_moduli() {
     assert!(r["fit_r2"].as_f64().unwrap() > 0.99);
     assert_eq!(r["clean"], json!(true));
 }
+
+#[test]
+fn run_out_writes_the_report_and_vtk_snapshots_only_when_asked() {
+    let dir = std::env::temp_dir().join(format!("rheolab-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut spec = json!({
+        "scene": "channel",
+        "fluid": {"rho0": 1000.0, "c": 0.02, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": 1e-4},
+        "geometry": {"gap": 1e-3, "length_x": 3e-4, "length_z": 3e-4},
+        "drive": {"wall_velocity": 1e-3},
+        "run": {"t_end": 0.02, "snapshot_every": 10}
+    });
+    let cli = |spec: &Value, out: &std::path::Path| {
+        let path = dir.join("spec.json");
+        std::fs::write(&path, spec.to_string()).unwrap();
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_rheolab"))
+            .args(["run", path.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+        let mut names: Vec<String> =
+            std::fs::read_dir(out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        names.sort();
+        names
+    };
+    let names = cli(&spec, &dir.join("with"));
+    // 21 steps of dt = t_end/21 at the acoustic limit: snapshots at steps 0, 10, 20.
+    assert_eq!(names, ["report.json", "snapshot_00000.vtk", "snapshot_00001.vtk", "snapshot_00002.vtk"]);
+    let vtk = std::fs::read_to_string(dir.join("with/snapshot_00001.vtk")).unwrap();
+    for field in ["POINTS", "VECTORS velocity", "SCALARS density", "SCALARS kind", "SCALARS timeline"] {
+        assert!(vtk.contains(field), "{field} missing");
+    }
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("with/report.json")).unwrap()).unwrap();
+    assert_eq!(report["status"], "completed");
+    spec["run"]["snapshot_every"] = Value::Null;
+    assert_eq!(cli(&spec, &dir.join("without")), ["report.json"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
