@@ -377,8 +377,9 @@ struct Grid {
     inv_size: [f64; 3],
     n: [usize; 3],
     periodic: [bool; 3],
-    /// Blocks of cells per axis: a multiple of 3 along periodic axes (so that colours
-    /// b mod 3 stay three blocks apart across the wrap), or 1 if there are fewer than 3 cells.
+    /// Blocks of cells per axis: one per cell, a multiple of 3 along periodic axes (so that
+    /// colours b mod 3 stay three blocks apart across the wrap), or 1 if there are fewer than
+    /// 3 cells.
     blocks: [usize; 3],
 }
 
@@ -400,7 +401,15 @@ impl Grid {
         let n: [usize; 3] = std::array::from_fn(|a| {
             let n = ((hi[a] - lo[a]) / reach).floor();
             if domain.periodic[a] {
-                (n as usize).max(1)
+                // Along a periodic axis a block is a cell, and the colours need a multiple of
+                // 3 of them; a multiple of 6 gives every colour an even number of blocks, so
+                // that two threads share each colour evenly.
+                match n as usize {
+                    0 => 1,
+                    n @ 1..=2 => n,
+                    3..=5 => 3,
+                    n => n / 6 * 6,
+                }
             } else {
                 (n.min(1024.0) as usize).max(1)
             }
@@ -410,11 +419,7 @@ impl Grid {
             inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),
             n,
             periodic: domain.periodic,
-            blocks: std::array::from_fn(|a| match (domain.periodic[a], n[a]) {
-                (true, n) if n < 3 => 1,
-                (true, n) => n / 3 * 3,
-                (false, n) => n,
-            }),
+            blocks: std::array::from_fn(|a| if domain.periodic[a] && n[a] < 3 { 1 } else { n[a] }),
         }
     }
 
