@@ -384,6 +384,12 @@ impl Spec {
         if let Some(n) = r.snapshot_every {
             ck.range("run.snapshot_every", n as f64, 1.0, true, f64::INFINITY);
         }
+        if let Some(scene) = &scene {
+            let n = estimated_particles(scene, kind, dl, h);
+            if n > MAX_PARTICLES as f64 {
+                ck.fail("geometry", format!("about {n:.3e} particles"), format!("at most {MAX_PARTICLES} particles (about 1 kB each): use a larger lattice.dl or a smaller geometry"));
+            }
+        }
         match scene {
             Some(scene) if ck.0.is_empty() => Ok(Spec {
                 scene,
@@ -451,6 +457,21 @@ impl Spec {
             Viscosity::Artificial { alpha } => alpha * self.fluid.c * self.lattice.h * self.fluid.rho0 / 10.0,
         }
     }
+}
+
+/// Particles a scene will hold, fluid and walls, estimated from its volumes (before building
+/// anything, so that an oversized spec is refused before it allocates).
+fn estimated_particles(scene: &Scene, kind: LatticeKind, dl: f64, h: f64) -> f64 {
+    let site = dl.powi(3) / kind.basis().len() as f64;
+    let wall = (h / dl).ceil() * dl;
+    let volume = match *scene {
+        Scene::OscillatoryShear { geometry: g, .. } | Scene::Channel { geometry: g, .. } => {
+            g.length_x * g.length_z * (g.gap + 2.0 * wall)
+        }
+        Scene::Pipe { geometry: g, .. } => std::f64::consts::PI * (g.radius + wall).powi(2) * g.length,
+        Scene::Collapse { geometry: g, .. } => g.container.iter().map(|l| l + 2.0 * wall).product(),
+    };
+    volume / site
 }
 
 /// Parses the scene parts; returns the scene (None on error) and its default t_end (s).

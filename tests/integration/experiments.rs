@@ -191,3 +191,31 @@ fn run_out_writes_the_report_and_vtk_snapshots_only_when_asked() {
     assert_eq!(cli(&spec, &dir.join("without")), ["report.json"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_spec_too_large_for_memory_is_refused_before_anything_is_built() {
+    let mut v = shear(0.0, 1e-3, 1.0, 0.05, 1.0);
+    v["geometry"] = json!({"gap": 0.1, "length_x": 0.1, "length_z": 0.1});
+    let e = errors(v);
+    assert!(e.contains("geometry = about") && e.contains("particles"), "{e}");
+}
+
+#[test]
+fn the_lattice_coming_apart_under_flow_is_reported_with_its_time() {
+    // ε_CS = 1e-14 J at dL = 2.5e-4 m, μ = 1e-3 Pa s: LAMMPS reports the lattice coming apart
+    // after about 1.3 s; this pipe's lattice clusters within its 3 s.
+    let report = execute(json!({
+        "scene": "pipe",
+        "fluid": {"rho0": 1000.0, "c": 0.05, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 1e-14},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"radius": 1.5e-3, "length": 7.5e-4},
+        "drive": {"body_force": 0.01},
+        "run": {"t_end": 3.0}
+    }));
+    assert_eq!(report.status, Status::Unstable);
+    let why = report.stability.unstable.as_ref().unwrap();
+    eprintln!("{why:?}");
+    assert!(why.reason.contains("lattice come apart"), "{why:?}");
+    assert!(why.time_s > 0.1 && why.time_s < 3.0);
+    assert_eq!(report.result["regime"], json!("unstable"));
+}
