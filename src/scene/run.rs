@@ -36,7 +36,7 @@ pub trait Experiment {
 pub struct Control<'a> {
     /// Called with (step, steps) every few steps.
     pub progress: &'a (dyn Fn(u64, u64) + Sync),
-    /// Set to stop the run; it ends as `cancelled` within one progress interval.
+    /// Set to stop the run; it ends as `cancelled` after the step under way.
     pub cancel: &'a AtomicBool,
     /// Called with the system every `run.snapshot_every` steps (and at step 0).
     pub snapshot: Option<&'a mut (dyn FnMut(&System) + Send)>,
@@ -153,11 +153,11 @@ pub fn run(spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
         }
         if step % report_every == 0 {
             progress(step, steps);
-            if cancel.load(Ordering::Relaxed) {
-                status = Status::Cancelled;
-                error = Some(format!("cancelled at step {step} of {steps}"));
-                break;
-            }
+        }
+        if cancel.load(Ordering::Relaxed) {
+            status = Status::Cancelled;
+            error = Some(format!("cancelled at step {step} of {steps}"));
+            break;
         }
     }
     if monitor.max_mach > stability::MACH_WARN {
