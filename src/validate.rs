@@ -4,10 +4,10 @@
 use std::sync::atomic::AtomicBool;
 
 use crate::analysis::bingham;
-use crate::scene::channel::{Channel, Flow};
+use crate::report::Report;
 use crate::scene::hydrostatic::Column;
 use crate::scene::run::{self, Control};
-use crate::scene::slab::{Layer, Outcome};
+use crate::scene::slab::Layer;
 use crate::spec::Spec;
 
 /// One validation run.
@@ -37,12 +37,23 @@ pub fn cases(quick: bool) -> Vec<Case> {
     let resolutions: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40] };
     let mut out: Vec<Case> = Vec::new();
     for &cells in resolutions {
-        let poiseuille = channel(cells, Flow::Poiseuille { body_force: 8e-3 });
-        out.push(case("poiseuille_startup", cells, move || poiseuille.run()));
-        let couette = channel(cells, Flow::Couette { wall_velocity: 1e-3 });
-        out.push(case("couette_startup", cells, move || couette.run()));
+        out.push(spec_case("poiseuille_startup", cells, channel(cells, serde_json::json!({"body_force": 8e-3}))));
+        out.push(spec_case("couette_startup", cells, channel(cells, serde_json::json!({"wall_velocity": 1e-3}))));
         let col = column(cells);
-        out.push(case("hydrostatic_column", cells, move || col.run().0));
+        out.push((
+            "hydrostatic_column",
+            cells,
+            Box::new(move || {
+                let o = col.run().0;
+                Row {
+                    case: "hydrostatic_column".into(),
+                    resolution: cells,
+                    particles: o.particles,
+                    error: o.error,
+                    wall_time_s: o.wall_time_s,
+                }
+            }),
+        ));
     }
     let pipes: &[usize] = if quick { &[6, 10] } else { &[6, 10, 14] };
     for &cells in pipes {
@@ -123,9 +134,7 @@ fn spec_case(name: &'static str, resolution: usize, spec: Spec) -> Case {
         name,
         resolution,
         Box::new(move || {
-            let cancel = AtomicBool::new(false);
-            let control = Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None };
-            let report = run::run(&spec, control).expect("the validation specs pass pre-flight");
+            let report = run_quietly(&spec);
             Row {
                 case: name.into(),
                 resolution,
@@ -137,25 +146,31 @@ fn spec_case(name: &'static str, resolution: usize, spec: Spec) -> Case {
     )
 }
 
-fn case(name: &'static str, resolution: usize, run: impl Fn() -> Outcome + Send + Sync + 'static) -> Case {
-    let row = move || {
-        let o = run();
-        Row { case: name.into(), resolution, particles: o.particles, error: o.error, wall_time_s: o.wall_time_s }
-    };
-    (name, resolution, Box::new(row))
+/// Runs a validation spec without progress output.
+pub fn run_quietly(spec: &Spec) -> Report {
+    let cancel = AtomicBool::new(false);
+    let control = Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None };
+    run::run(spec, control).expect("the validation specs pass pre-flight")
 }
 
-/// The validation channel with `cells` lattice cells across a 1 mm gap.
-pub fn channel(cells: usize, flow: Flow) -> Channel {
-    Channel { layer: water_mm(cells, 0.02), flow, t_end: 0.2 }
+/// The validation channel: 1 mm of water, `cells` lattice cells across, 3 cells periodic,
+/// c = 0.02 m/s, driven by `drive` (`{"body_force": ..}` or `{"wall_velocity": ..}`),
+/// compared at t = 0.2 s = 0.2 L²/ν.
+pub fn channel(cells: usize, drive: serde_json::Value) -> Spec {
+    let dl = 1e-3 / cells as f64;
+    Spec::from_value(serde_json::json!({
+        "scene": "channel",
+        "fluid": {"rho0": 1000.0, "c": 0.02, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": dl},
+        "geometry": {"gap": 1e-3, "length_x": 3.0 * dl, "length_z": 3.0 * dl},
+        "drive": drive,
+        "run": {"t_end": 0.2}
+    }))
+    .expect("a valid spec")
 }
 
 /// The validation column with `cells` lattice cells in 1 mm of height.
 pub fn column(cells: usize) -> Column {
-    Column { layer: water_mm(cells, 1.0), g: 9.81, t_end: 0.01 }
-}
-
-/// 1 mm of water, `cells` lattice cells thick, 3 cells periodic, sound speed `c` (m/s).
-fn water_mm(cells: usize, c: f64) -> Layer {
-    Layer { dl: 1e-3 / cells as f64, cells, periodic_cells: 3, rho0: 1000.0, c, mu: 1e-3 }
+    let layer = Layer { dl: 1e-3 / cells as f64, cells, periodic_cells: 3, rho0: 1000.0, c: 1.0, mu: 1e-3 };
+    Column { layer, g: 9.81, t_end: 0.01 }
 }

@@ -8,4 +8,3 @@ pub mod oscillatory;
 pub mod pipe;
 pub mod run;
 pub mod slab;
-pub mod spec_channel;

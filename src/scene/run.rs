@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use serde_json::Value;
 
-use super::{collapse, oscillatory, pipe, spec_channel};
+use super::{channel, collapse, oscillatory, pipe};
 use crate::analysis::groups;
 use crate::model::{CosineSquared, Elastic, Lattice, Model, Soft, System, Tait, ViscosityModel};
 use crate::report::{Groups, Reference, Report, Status, VERSION};
@@ -79,7 +79,7 @@ fn build(spec: &Spec) -> (System, Box<dyn Experiment>) {
         Scene::OscillatoryShear { geometry, drive } => oscillatory::build(spec, geometry, drive),
         Scene::Pipe { geometry, drive } => pipe::build(spec, geometry, drive),
         Scene::Collapse { geometry, drive } => collapse::build(spec, geometry, drive),
-        Scene::Channel { geometry, drive } => spec_channel::build(spec, geometry, drive),
+        Scene::Channel { geometry, drive } => channel::build(spec, geometry, drive),
     }
 }
 

@@ -8,26 +8,31 @@
 //! about 15 % headroom (the runs are laminar and deterministic, so the headroom only covers
 //! changes of the engine that move the error slightly), plus the order itself.
 
-use rheolab::scene::channel::Flow;
-use rheolab::validate::{channel, column};
+use rheolab::validate::{channel, column, run_quietly};
+use serde_json::json;
+
+/// The error of a channel run against its series solution.
+fn channel_error(cells: usize, drive: serde_json::Value) -> f64 {
+    run_quietly(&channel(cells, drive)).reference.expect("a completed channel run has a reference").error
+}
 
 #[test]
 fn startup_poiseuille_converges_to_the_series_solution() {
-    let coarse = channel(10, Flow::Poiseuille { body_force: 8e-3 }).run();
-    let fine = channel(20, Flow::Poiseuille { body_force: 8e-3 }).run();
-    eprintln!("poiseuille error: {:.3e} (10 cells), {:.3e} (20 cells)", coarse.error, fine.error);
-    assert!(coarse.error < 0.19 && fine.error < 0.095);
+    let (coarse, fine) =
+        (channel_error(10, json!({"body_force": 8e-3})), channel_error(20, json!({"body_force": 8e-3})));
+    eprintln!("poiseuille error: {:.3e} (10 cells), {:.3e} (20 cells)", coarse, fine);
+    assert!(coarse < 0.19 && fine < 0.095);
     // First order in dL: halving it at least nearly halves the error.
-    assert!(fine.error < 0.55 * coarse.error);
+    assert!(fine < 0.55 * coarse);
 }
 
 #[test]
 fn startup_couette_converges_to_the_series_solution() {
-    let coarse = channel(10, Flow::Couette { wall_velocity: 1e-3 }).run();
-    let fine = channel(20, Flow::Couette { wall_velocity: 1e-3 }).run();
-    eprintln!("couette error: {:.3e} (10 cells), {:.3e} (20 cells)", coarse.error, fine.error);
-    assert!(coarse.error < 0.066 && fine.error < 0.032);
-    assert!(fine.error < 0.55 * coarse.error);
+    let (coarse, fine) =
+        (channel_error(10, json!({"wall_velocity": 1e-3})), channel_error(20, json!({"wall_velocity": 1e-3})));
+    eprintln!("couette error: {:.3e} (10 cells), {:.3e} (20 cells)", coarse, fine);
+    assert!(coarse < 0.066 && fine < 0.032);
+    assert!(fine < 0.55 * coarse);
 }
 
 #[test]
