@@ -9,6 +9,7 @@ use crate::scene::hydrostatic::Column;
 use crate::scene::run::{self, Control};
 use crate::scene::slab::Layer;
 use crate::spec::Spec;
+use serde_json::{json, Value};
 
 /// One validation run.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -37,8 +38,8 @@ pub fn cases(quick: bool) -> Vec<Case> {
     let resolutions: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40] };
     let mut out: Vec<Case> = Vec::new();
     for &cells in resolutions {
-        out.push(spec_case("poiseuille_startup", cells, channel(cells, serde_json::json!({"body_force": 8e-3}))));
-        out.push(spec_case("couette_startup", cells, channel(cells, serde_json::json!({"wall_velocity": 1e-3}))));
+        out.push(spec_case("poiseuille_startup", cells, channel(cells, json!({"body_force": 8e-3}))));
+        out.push(spec_case("couette_startup", cells, channel(cells, json!({"wall_velocity": 1e-3}))));
         let col = column(cells);
         out.push((
             "hydrostatic_column",
@@ -87,27 +88,29 @@ pub fn cases(quick: bool) -> Vec<Case> {
 /// with the start-up series at t = 0.5 R²/ν (still developing).
 pub fn pipe_spec(cells: usize) -> Spec {
     let dl = 1.5e-3 / cells as f64;
-    Spec::from_value(serde_json::json!({
-        "scene": "pipe",
-        "fluid": {"rho0": 1000.0, "c": 0.05, "viscosity": {"model": "morris", "mu": 1e-3}},
-        "lattice": {"kind": "fcc", "dl": dl},
-        "geometry": {"radius": 1.5e-3, "length": 3.0 * dl},
-        "drive": {"body_force": 0.01},
-        "run": {"t_end": 1.125}
-    }))
-    .expect("a valid spec")
+    let geometry = json!({"radius": 1.5e-3, "length": 3.0 * dl});
+    water("pipe", 0.05, dl, geometry, json!({"body_force": 0.01}), json!({"t_end": 1.125}))
 }
 
 /// Newtonian oscillatory shear of water in a 2 mm gap of `cells` lattice cells, ω = 0.5 rad/s
 /// (|q| = 1.4), against the exact finite-gap answer at the fixed wall.
 pub fn oscillatory_spec(cells: usize) -> Spec {
     let dl = 2e-3 / cells as f64;
-    Spec::from_value(serde_json::json!({
-        "scene": "oscillatory_shear",
-        "fluid": {"rho0": 1000.0, "c": 0.01, "viscosity": {"model": "morris", "mu": 1e-3}},
+    let geometry = json!({"gap": 2e-3, "length_x": 3.0 * dl, "length_z": 3.0 * dl});
+    let drive = json!({"strain_amplitude": 0.05, "angular_frequency": 0.5, "periods": 3, "discard_periods": 1});
+    water("oscillatory_shear", 0.01, dl, geometry, drive, json!({}))
+}
+
+/// A spec of water (ρ0 = 1000 kg/m³, Morris μ = 1e-3 Pa s) at sound speed `c` (m/s) on an FCC
+/// lattice of constant `dl` (m).
+fn water(scene: &str, c: f64, dl: f64, geometry: Value, drive: Value, run: Value) -> Spec {
+    Spec::from_value(json!({
+        "scene": scene,
+        "fluid": {"rho0": 1000.0, "c": c, "viscosity": {"model": "morris", "mu": 1e-3}},
         "lattice": {"kind": "fcc", "dl": dl},
-        "geometry": {"gap": 2e-3, "length_x": 3.0 * dl, "length_z": 3.0 * dl},
-        "drive": {"strain_amplitude": 0.05, "angular_frequency": 0.5, "periods": 3, "discard_periods": 1}
+        "geometry": geometry,
+        "drive": drive,
+        "run": run
     }))
     .expect("a valid spec")
 }
@@ -156,17 +159,10 @@ pub fn run_quietly(spec: &Spec) -> Report {
 /// The validation channel: 1 mm of water, `cells` lattice cells across, 3 cells periodic,
 /// c = 0.02 m/s, driven by `drive` (`{"body_force": ..}` or `{"wall_velocity": ..}`),
 /// compared at t = 0.2 s = 0.2 L²/ν.
-pub fn channel(cells: usize, drive: serde_json::Value) -> Spec {
+pub fn channel(cells: usize, drive: Value) -> Spec {
     let dl = 1e-3 / cells as f64;
-    Spec::from_value(serde_json::json!({
-        "scene": "channel",
-        "fluid": {"rho0": 1000.0, "c": 0.02, "viscosity": {"model": "morris", "mu": 1e-3}},
-        "lattice": {"kind": "fcc", "dl": dl},
-        "geometry": {"gap": 1e-3, "length_x": 3.0 * dl, "length_z": 3.0 * dl},
-        "drive": drive,
-        "run": {"t_end": 0.2}
-    }))
-    .expect("a valid spec")
+    let geometry = json!({"gap": 1e-3, "length_x": 3.0 * dl, "length_z": 3.0 * dl});
+    water("channel", 0.02, dl, geometry, drive, json!({"t_end": 0.2}))
 }
 
 /// The validation column with `cells` lattice cells in 1 mm of height.
