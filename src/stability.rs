@@ -114,7 +114,11 @@ pub fn preflight(
         ));
     }
     if let Some(q) = scales.gap_loading {
-        if q > 0.5 {
+        if q >= crate::analysis::oscillation::UNIQUE_GAP_LOADING {
+            warnings.push(format!(
+                "gap loading |q| = {q:.3} ≥ 2: the inertia correction is not unique there and will not be reported; use a smaller gap or a lower frequency"
+            ));
+        } else if q > 0.5 {
             warnings.push(format!(
                 "gap loading |q| = {q:.3}: fluid inertia shapes the measured stress (the corrected moduli undo it)"
             ));

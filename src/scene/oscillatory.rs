@@ -113,7 +113,14 @@ impl Experiment for Shear {
         let derived = oscillation::derived(fit.g_storage, fit.g_loss, self.omega);
         let i3_i1 = oscillation::third_harmonic_ratio(&t, &tau, self.omega);
         let apparent = Complex64::new(fit.g_storage, fit.g_loss);
-        let corrected = oscillation::correct_for_inertia(apparent, self.rho, self.omega, self.gap, Wall::Fixed);
+        // Above |q| = 2 several materials show the same stress at the wall, and a root with
+        // G'' < 0 is no passive material: no correction is reported then.
+        let corrected =
+            oscillation::correct_for_inertia(apparent, self.rho, self.omega, self.gap, Wall::Fixed).filter(|g| {
+                g.im >= 0.0
+                    && oscillation::gap_loading(g.norm(), self.rho, self.omega, self.gap)
+                        < oscillation::UNIQUE_GAP_LOADING
+            });
         let g_abs = corrected.map_or(derived.g_complex_abs, |g| g.norm());
         let result = json!({
             "g_storage": fit.g_storage,
