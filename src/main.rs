@@ -8,16 +8,49 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rheolab::{bench, validate};
 
 mod cli_run;
+mod service;
 
 #[derive(Parser)]
 #[command(name = "rheolab", version, about = "A virtual rheometer on the Discrete Multiphysics (SPH + elastic) model")]
 struct Cli {
+    /// What to do; none = `serve` with `./rheolab.db`.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+}
+
+/// Options of `rheolab serve`.
+#[derive(Parser)]
+struct Serve {
+    /// SQLite database path or `sqlite:` URL.
+    #[arg(long, default_value = "rheolab.db")]
+    db: String,
+    /// Address to listen on (port 0 picks a free one; the bound address is printed).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    addr: std::net::SocketAddr,
+    /// Simulations run at once.
+    #[arg(long, default_value_t = 1)]
+    workers: usize,
+    /// Rayon threads per simulation; default: every core divided among the workers.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Bearer token every POST must carry.
+    #[arg(long, env = "RHEOLAB_TOKEN")]
+    token: Option<String>,
+    /// Most particles a run may have (pre-flight count).
+    #[arg(long, default_value_t = 2_000_000)]
+    max_particles: usize,
+    /// Most time steps a run may take.
+    #[arg(long, default_value_t = 10_000_000)]
+    max_steps: u64,
+    /// Most points a sweep may expand to.
+    #[arg(long, default_value_t = rheolab::sweep::MAX_POINTS)]
+    max_sweep: usize,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The REST service (and, later, the dashboard) on a local database.
+    Serve(Serve),
     /// Particle-steps per second on the standard case (32,000 particles), optionally beside LAMMPS.
     Bench {
         /// Threads; default: 1 and then every core.
@@ -68,13 +101,37 @@ enum Command {
 }
 
 fn main() -> Result<()> {
-    match Cli::parse().command {
+    let command = Cli::parse().command.unwrap_or_else(|| Command::Serve(Serve::parse_from(["rheolab"])));
+    match command {
+        Command::Serve(options) => run_serve(options),
         Command::Bench { threads, repeats, lammps, json } => run_bench(threads, repeats.max(1), lammps, json),
         Command::Validate { quick, json } => run_validate(quick, json),
         Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
         Command::Check { spec, json } => cli_run::check(&spec, json),
         Command::Sweep { sweep, json } => cli_run::sweep(&sweep, json),
     }
+}
+
+fn run_serve(o: Serve) -> Result<()> {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()),
+        )
+        .init();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let workers = o.workers.max(1);
+    let config = service::Config {
+        db: o.db,
+        addr: o.addr,
+        workers,
+        threads: o.threads.unwrap_or((cores / workers).max(1)),
+        token: o.token.filter(|t| !t.is_empty()),
+        max_particles: o.max_particles,
+        max_steps: o.max_steps,
+        max_sweep: o.max_sweep,
+    };
+    tokio::runtime::Builder::new_multi_thread().enable_all().build()?.block_on(service::serve(config))
 }
 
 pub(crate) fn progress(len: usize) -> ProgressBar {

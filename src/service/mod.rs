@@ -1,0 +1,141 @@
+//! The REST service under `/api/v1` (see `api/openapi.yaml`): the router, its layers, the
+//! token check on POSTs, and `serve`, which opens the store, starts the workers and listens.
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::sync::atomic::AtomicUsize;
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::extract::{DefaultBodyLimit, Request, State};
+use axum::http::{header, Method, StatusCode};
+use axum::middleware::{self, Next};
+use axum::response::Response;
+use axum::routing::{get, post};
+use axum::Router;
+use tower_http::compression::CompressionLayer;
+use tower_http::limit::RequestBodyLimitLayer;
+use tower_http::services::ServeDir;
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::TraceLayer;
+
+mod csv;
+mod experiments;
+mod jobs;
+mod problem;
+mod results;
+mod runs;
+mod store;
+mod sweeps;
+
+use problem::Problem;
+use store::Store;
+
+/// Largest request body (bytes); larger gets 413.
+const BODY_LIMIT: usize = 1 << 20;
+/// Longest a request may take (SSE streams excepted).
+const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// How the service runs.
+pub struct Config {
+    /// SQLite path or `sqlite:` URL.
+    pub db: String,
+    pub addr: SocketAddr,
+    /// Simulations run at once.
+    pub workers: usize,
+    /// Rayon threads per simulation.
+    pub threads: usize,
+    /// Bearer token every POST must carry, if set.
+    pub token: Option<String>,
+    /// Most particles a run may have (pre-flight count).
+    pub max_particles: usize,
+    /// Most time steps a run may take.
+    pub max_steps: u64,
+    /// Most points a sweep may expand to.
+    pub max_sweep: usize,
+}
+
+/// What the handlers share.
+#[derive(Clone)]
+pub struct AppState {
+    pub store: Store,
+    pub config: Arc<Config>,
+    /// Workers running a simulation now.
+    pub busy: Arc<AtomicUsize>,
+}
+
+/// Opens the store, starts the workers, and serves until interrupted. Prints `listening on
+/// http://ADDR` on stdout once bound.
+pub async fn serve(config: Config) -> anyhow::Result<()> {
+    let store = Store::open(&config.db).await?;
+    let busy = Arc::new(AtomicUsize::new(0));
+    jobs::start(store.clone(), config.workers, config.threads.max(1), busy.clone())?;
+    let listener = tokio::net::TcpListener::bind(config.addr).await?;
+    let state = AppState { store, config: Arc::new(config), busy };
+    let app = router(state, Path::new("web"));
+    println!("listening on http://{}", listener.local_addr()?);
+    axum::serve(listener, app)
+        .with_graceful_shutdown(async {
+            tokio::signal::ctrl_c().await.ok();
+        })
+        .await?;
+    Ok(())
+}
+
+/// The whole application: the API under `/api/v1`, and `web/` at `/` if that folder exists.
+pub fn router(state: AppState, web: &Path) -> Router {
+    let api = Router::new()
+        .route("/health", get(runs::health))
+        .route("/experiments", post(experiments::submit))
+        .route("/check", post(experiments::check))
+        .route("/sweeps", post(sweeps::submit))
+        .route("/sweeps/{id}", get(sweeps::show))
+        .route("/sweeps/{id}/moduli", get(results::sweep_moduli))
+        .route("/sweeps/{id}/phase-map", get(sweeps::phase_map))
+        .route("/runs", get(runs::list))
+        .route("/runs/{id}", get(runs::show))
+        .route("/runs/{id}/cancel", post(runs::cancel))
+        .route("/runs/{id}/moduli", get(results::run_moduli))
+        .route("/runs/{id}/profile", get(results::profile))
+        .route("/runs/{id}/energy", get(results::energy))
+        .layer(CompressionLayer::new())
+        .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, REQUEST_TIMEOUT))
+        // The event stream lasts as long as its run: no timeout, no compression buffering.
+        .route("/runs/{id}/events", get(runs::events))
+        .fallback(not_found);
+    let mut app = Router::new().nest("/api/v1", api);
+    app = if web.is_dir() {
+        app.fallback_service(ServeDir::new(web).fallback(axum::routing::any(not_found).with_state(())))
+    } else {
+        app.fallback(not_found)
+    };
+    app.layer(middleware::from_fn_with_state(state.clone(), authorize))
+        .layer(DefaultBodyLimit::disable())
+        .layer(RequestBodyLimitLayer::new(BODY_LIMIT))
+        .layer(TraceLayer::new_for_http())
+        .with_state(state)
+}
+
+async fn not_found() -> Problem {
+    Problem::not_found("such resource")
+}
+
+/// With a token configured, every POST needs `Authorization: Bearer <token>`.
+async fn authorize(State(state): State<AppState>, request: Request, next: Next) -> Result<Response, Problem> {
+    if let (Some(token), &Method::POST) = (&state.config.token, request.method()) {
+        let given = request.headers().get(header::AUTHORIZATION).and_then(|v| v.to_str().ok());
+        if given.and_then(|v| v.strip_prefix("Bearer ")) != Some(token.as_str()) {
+            return Err(Problem::new(
+                StatusCode::UNAUTHORIZED,
+                "unauthorized",
+                "POST needs Authorization: Bearer <token>",
+            ));
+        }
+    }
+    Ok(next.run(request).await)
+}
+
+/// A path id, or 404.
+fn id(text: &str) -> Result<i64, Problem> {
+    text.parse().map_err(|_| Problem::not_found(&format!("resource with id {text:?}")))
+}

@@ -1,0 +1,142 @@
+//! `POST /sweeps` (a base spec and axes, expanded to queued runs), `GET /sweeps/{id}` and
+//! `GET /sweeps/{id}/phase-map`.
+
+use std::collections::BTreeMap;
+
+use axum::body::Bytes;
+use axum::extract::{Path, Query, State};
+use axum::http::StatusCode;
+use axum::Json;
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use super::experiments::{admit, parse};
+use super::problem::Problem;
+use super::store::{RunRow, ENDED};
+use super::{id, AppState};
+use rheolab::report::VERSION;
+use rheolab::sweep;
+
+/// Expands and queues a sweep: 201 {id, runs: [ids]}.
+pub async fn submit(State(state): State<AppState>, body: Bytes) -> Result<(StatusCode, Json<Value>), Problem> {
+    let value = parse(&body)?;
+    let (base, axes) =
+        (value.get("base").cloned().unwrap_or(Value::Null), value.get("axes").cloned().unwrap_or(Value::Null));
+    let points = sweep::expand(value)?;
+    let max = state.config.max_sweep;
+    if points.len() > max {
+        return Err(Problem::invalid("axes", points.len(), format!("a sweep may have at most {max} points")));
+    }
+    let mut runs = Vec::with_capacity(points.len());
+    for (k, point) in points.into_iter().enumerate() {
+        let (spec, _) = admit(&state, point.spec.to_value()).await.map_err(|mut p| {
+            p.0.field = p.0.field.take().map(|f| format!("point {k}: {f}"));
+            p
+        })?;
+        runs.push((spec.to_value(), spec.canonical_hash(), spec.scene.name().to_string()));
+    }
+    let (sweep_id, ids) = state.store.insert_sweep(&base, &axes, &runs, VERSION).await?;
+    Ok((StatusCode::CREATED, Json(json!({"id": sweep_id, "runs": ids}))))
+}
+
+async fn runs_of(state: &AppState, text: &str) -> Result<(i64, Vec<RunRow>), Problem> {
+    let sweep_id = id(text)?;
+    if state.store.sweep(sweep_id).await?.is_none() {
+        return Err(Problem::not_found(&format!("sweep {text}")));
+    }
+    Ok((sweep_id, state.store.sweep_runs(sweep_id).await?))
+}
+
+/// A sweep's state (`completed` once every run ended), its run counts by state and its
+/// progress (0 to 1).
+pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Value>, Problem> {
+    let sweep_id = id(&sweep)?;
+    let (base, axes, created_ms) =
+        state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
+    let counts = state.store.sweep_counts(sweep_id).await?;
+    let total: i64 = counts.iter().map(|c| c.1).sum();
+    let ended: i64 = counts.iter().filter(|c| ENDED.contains(&c.0.as_str())).map(|c| c.1).sum();
+    let done: f64 = counts.iter().map(|c| if ENDED.contains(&c.0.as_str()) { c.1 as f64 } else { c.2 }).sum();
+    let running = counts.iter().any(|c| c.0 == "running");
+    let sweep_state = if ended == total {
+        "completed"
+    } else if running || ended > 0 {
+        "running"
+    } else {
+        "queued"
+    };
+    let by_state: BTreeMap<&str, i64> = counts.iter().map(|c| (c.0.as_str(), c.1)).collect();
+    Ok(Json(json!({
+        "id": sweep_id,
+        "state": sweep_state,
+        "runs": total,
+        "counts": by_state,
+        "progress": if total == 0 { 1.0 } else { done / total as f64 },
+        "base": base,
+        "axes": axes,
+        "created_ms": created_ms,
+    })))
+}
+
+#[derive(Deserialize)]
+pub struct MapQuery {
+    x: String,
+    y: String,
+    color: Option<String>,
+}
+
+/// The dimensionless groups a map axis may name.
+const GROUPS: [&str; 4] = ["pi1", "pi2", "ga", "mu"];
+
+/// The value at a dotted path of JSON.
+fn at<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
+    path.split('.').try_fold(v, |node, key| node.get(key))
+}
+
+/// An axis value of a run: a group from its report, or a dotted path of its spec.
+fn axis(run: &RunRow, path: &str) -> Value {
+    let found = if GROUPS.contains(&path) {
+        run.report.as_ref().and_then(|r| at(r, &format!("groups.{path}")))
+    } else {
+        at(&run.spec, path)
+    };
+    found.cloned().unwrap_or(Value::Null)
+}
+
+/// Points {run_id, x, y, color, state} of a sweep: x and y are dotted spec paths
+/// (`fluid.eps_cs`) or groups (`pi1`, `pi2`, `ga`, `mu`); color is `regime`, `status` or a
+/// result field (default `status`).
+pub async fn phase_map(
+    State(state): State<AppState>,
+    Path(sweep): Path<String>,
+    Query(q): Query<MapQuery>,
+) -> Result<Json<Value>, Problem> {
+    let (sweep_id, runs) = runs_of(&state, &sweep).await?;
+    let color = q.color.unwrap_or_else(|| "status".into());
+    for (name, path) in [("x", &q.x), ("y", &q.y)] {
+        let known = GROUPS.contains(&path.as_str()) || runs.iter().any(|r| at(&r.spec, path).is_some());
+        if !known && !runs.is_empty() {
+            return Err(Problem::invalid(
+                name,
+                path,
+                "a dotted spec path (e.g. fluid.eps_cs) or one of pi1, pi2, ga, mu",
+            ));
+        }
+    }
+    let points: Vec<Value> = runs
+        .iter()
+        .map(|r| {
+            let c = match color.as_str() {
+                "status" => Value::from(r.state.clone()),
+                field => r
+                    .report
+                    .as_ref()
+                    .and_then(|rep| at(rep, &format!("result.{field}")))
+                    .cloned()
+                    .unwrap_or(Value::Null),
+            };
+            json!({"run_id": r.id, "x": axis(r, &q.x), "y": axis(r, &q.y), "color": c, "state": r.state})
+        })
+        .collect();
+    Ok(Json(json!({"sweep_id": sweep_id, "x": q.x, "y": q.y, "color": color, "points": points})))
+}
