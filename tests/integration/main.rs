@@ -6,4 +6,5 @@
 mod engine;
 mod experiments;
 mod parity;
+mod service;
 mod validation;

@@ -1,0 +1,393 @@
+openapi: 3.1.0
+info:
+  title: rheolab
+  version: 0.1.0
+  description: >
+    A virtual rheometer as a service. Specs and sweeps are queued in the database and run by
+    workers; results are read back as JSON or CSV. SI units everywhere. With a token configured
+    (`--token` or RHEOLAB_TOKEN) every POST needs `Authorization: Bearer <token>`.
+servers:
+  - url: /api/v1
+paths:
+  /health:
+    get:
+      summary: Database reachable, queue depth, workers busy.
+      responses:
+        "200":
+          description: health
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+  /experiments:
+    post:
+      summary: Queue one spec (de-duplicated by its canonical hash and the code version).
+      parameters:
+        - {name: rerun, in: query, schema: {type: boolean}, description: run again even if cached}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Spec"}
+      responses:
+        "201":
+          description: queued
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Submitted"}
+        "200":
+          description: the same spec already ran; that run (cached true)
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Submitted"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Problem"}
+        "413": {description: body too large}
+        "422": {$ref: "#/components/responses/Problem"}
+  /check:
+    post:
+      summary: The pre-flight verdict of a spec; runs nothing.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Spec"}
+      responses:
+        "200":
+          description: verdict
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Verdict"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+  /sweeps:
+    post:
+      summary: Expand a base spec and axes to queued runs.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/SweepRequest"}
+      responses:
+        "201":
+          description: queued
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SweepCreated"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+  /sweeps/{id}:
+    get:
+      summary: A sweep's state (completed once every run ended), counts by state, progress.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: sweep
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Sweep"}
+        "404": {$ref: "#/components/responses/Problem"}
+  /sweeps/{id}/moduli:
+    get:
+      summary: The sweep's rheometer table (JSON, or CSV with format=csv or Accept text/csv).
+      parameters:
+        - {$ref: "#/components/parameters/Id"}
+        - {$ref: "#/components/parameters/Format"}
+      responses:
+        "200":
+          description: table
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ModuliTable"}
+            text/csv:
+              schema: {type: string}
+        "404": {$ref: "#/components/responses/Problem"}
+  /sweeps/{id}/phase-map:
+    get:
+      summary: Points of a sweep on two axes, coloured by regime, status or a result field.
+      parameters:
+        - {$ref: "#/components/parameters/Id"}
+        - {name: x, in: query, required: true, schema: {type: string}, description: "dotted spec path (fluid.eps_cs) or pi1, pi2, ga, mu"}
+        - {name: y, in: query, required: true, schema: {type: string}}
+        - {name: color, in: query, schema: {type: string, default: status}, description: "regime, status or a result field"}
+      responses:
+        "200":
+          description: map
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/PhaseMap"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
+  /runs:
+    get:
+      summary: Runs, newest first, filtered and paginated.
+      parameters:
+        - {name: sweep, in: query, schema: {type: integer}}
+        - {name: scene, in: query, schema: {type: string}}
+        - {name: state, in: query, schema: {type: string}}
+        - {name: limit, in: query, schema: {type: integer, default: 50, maximum: 500}}
+        - {name: offset, in: query, schema: {type: integer, default: 0}}
+      responses:
+        "200":
+          description: page
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/RunList"}
+  /runs/{id}:
+    get:
+      summary: One run; its report once it ended.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: run
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Run"}
+        "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/cancel:
+    post:
+      summary: Cancel a run (queued at once, running within a second).
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: requested
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Cancelled"}
+        "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/events:
+    get:
+      summary: Server-sent events, `progress` every half second and one `end`.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: event stream of {id, state, progress, eta_s}
+          content:
+            text/event-stream:
+              schema: {type: string}
+        "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/moduli:
+    get:
+      summary: The run's rheometer-table row (oscillatory shear).
+      parameters:
+        - {$ref: "#/components/parameters/Id"}
+        - {$ref: "#/components/parameters/Format"}
+      responses:
+        "200":
+          description: table
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/ModuliTable"}
+            text/csv:
+              schema: {type: string}
+        "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/profile:
+    get:
+      summary: A pipe run's velocity profile.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: profile
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [profile]
+                properties:
+                  profile:
+                    type: array
+                    items:
+                      type: object
+                      required: [r, u, u_std, n]
+                      properties:
+                        r: {type: number, description: radius (m)}
+                        u: {type: [number, "null"], description: mean axial velocity (m/s)}
+                        u_std: {type: [number, "null"], description: its standard deviation (m/s)}
+                        n: {type: integer, description: particles in the bin}
+        "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/energy:
+    get:
+      summary: A collapse run's energy series.
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: energy
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [energy]
+                properties:
+                  energy:
+                    type: array
+                    items:
+                      type: object
+                      required: [t, kinetic, gravitational, internal, elastic, total]
+                      properties:
+                        t: {type: number, description: time (s)}
+                        kinetic: {type: [number, "null"], description: J}
+                        gravitational: {type: [number, "null"], description: J}
+                        internal: {type: [number, "null"], description: J}
+                        elastic: {type: [number, "null"], description: J}
+                        total: {type: [number, "null"], description: J}
+        "404": {$ref: "#/components/responses/Problem"}
+components:
+  parameters:
+    Id: {name: id, in: path, required: true, schema: {type: integer}}
+    Format: {name: format, in: query, schema: {type: string, enum: [json, csv]}}
+  responses:
+    Problem:
+      description: an error (RFC 9457)
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+  schemas:
+    Problem:
+      type: object
+      required: [type, title, status, detail]
+      properties:
+        type: {type: string}
+        title: {type: string}
+        status: {type: integer}
+        detail: {type: string}
+        field: {type: string, description: dotted path of the wrong field}
+        value: {type: string, description: the value given}
+        allowed: {type: string, description: what is allowed}
+        errors:
+          type: array
+          items: {type: object, required: [field, value, allowed]}
+    Spec:
+      type: object
+      description: An experiment spec (DESIGN.md "Contracts"); unknown fields are an error.
+      required: [scene]
+      properties:
+        scene: {type: string, enum: [oscillatory_shear, pipe, collapse, channel]}
+        fluid: {type: object}
+        lattice: {type: object}
+        geometry: {type: object}
+        drive: {type: object}
+        run: {type: object}
+    SweepRequest:
+      type: object
+      required: [base, axes]
+      properties:
+        base: {$ref: "#/components/schemas/Spec"}
+        axes:
+          type: object
+          description: "dotted path -> list of values, {log_from, log_to, points} or {from, to, points}"
+    Submitted:
+      type: object
+      required: [id, state, spec_hash, cached]
+      properties:
+        id: {type: integer}
+        state: {type: string}
+        spec_hash: {type: string}
+        cached: {type: boolean}
+    SweepCreated:
+      type: object
+      required: [id, runs]
+      properties:
+        id: {type: integer}
+        runs: {type: array, items: {type: integer}}
+    Sweep:
+      type: object
+      required: [id, state, runs, counts, progress, base, axes]
+      properties:
+        id: {type: integer}
+        state: {type: string, enum: [queued, running, completed]}
+        runs: {type: integer}
+        counts: {type: object, additionalProperties: {type: integer}}
+        progress: {type: number, description: fraction done (0 to 1)}
+        base: {type: object}
+        axes: {type: object}
+        created_ms: {type: integer}
+    Run:
+      type: object
+      required: [id, scene, spec_hash, state, progress, created_ms, version, spec]
+      properties:
+        id: {type: integer}
+        sweep_id: {type: [integer, "null"]}
+        scene: {type: string}
+        spec_hash: {type: string}
+        state: {type: string, enum: [queued, running, completed, unstable, failed, cancelled]}
+        progress: {type: number, description: fraction done (0 to 1)}
+        eta_s: {type: [number, "null"], description: estimated seconds to the end}
+        created_ms: {type: integer}
+        started_ms: {type: [integer, "null"]}
+        finished_ms: {type: [integer, "null"]}
+        wall_time_s: {type: [number, "null"]}
+        version: {type: string}
+        error: {type: [string, "null"]}
+        cancel_requested: {type: boolean}
+        attempts: {type: integer}
+        spec: {type: object, description: the normalised spec}
+        report: {type: [object, "null"], description: the report (DESIGN.md "Contracts")}
+    RunList:
+      type: object
+      required: [runs, limit, offset]
+      properties:
+        runs: {type: array, items: {$ref: "#/components/schemas/Run"}}
+        limit: {type: integer}
+        offset: {type: integer}
+    Cancelled:
+      type: object
+      required: [id, state, cancel_requested]
+      properties:
+        id: {type: integer}
+        state: {type: string}
+        cancel_requested: {type: boolean}
+    Verdict:
+      type: object
+      required: [dt, limiting, limits, mach, cost, warnings]
+      properties:
+        dt: {type: number, description: time step (s)}
+        limiting: {type: string}
+        limits: {type: object, additionalProperties: {type: number}}
+        mach: {type: number}
+        gap_loading: {type: [number, "null"]}
+        cost: {type: object, required: [particles, steps, particle_steps, estimated_seconds]}
+        warnings: {type: array, items: {type: string}}
+    Modulus:
+      type: object
+      required: [run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected]
+      properties:
+        run_id: {type: integer}
+        gamma0: {type: number, description: strain amplitude (-); the CSV shows it in %}
+        omega: {type: number, description: angular frequency (rad/s)}
+        g_storage: {type: [number, "null"], description: "G' (Pa)"}
+        g_loss: {type: [number, "null"], description: "G'' (Pa)"}
+        tan_delta: {type: [number, "null"]}
+        phase_angle_deg: {type: [number, "null"], description: degrees}
+        g_complex_abs: {type: [number, "null"], description: "|G*| (Pa)"}
+        eta_complex_abs: {type: [number, "null"], description: "|eta*| (Pa s)"}
+        i3_i1: {type: [number, "null"]}
+        clean: {type: boolean}
+        corrected: {type: boolean, description: moduli corrected for fluid inertia (else apparent)}
+    ModuliTable:
+      type: object
+      required: [moduli]
+      properties:
+        moduli: {type: array, items: {$ref: "#/components/schemas/Modulus"}}
+    PhaseMap:
+      type: object
+      required: [sweep_id, x, y, color, points]
+      properties:
+        sweep_id: {type: integer}
+        x: {type: string}
+        y: {type: string}
+        color: {type: string}
+        points:
+          type: array
+          items:
+            type: object
+            required: [run_id, x, y, color, state]
+    Health:
+      type: object
+      required: [status, db, queue_depth, workers, workers_busy, version]
+      properties:
+        status: {type: string}
+        db: {type: boolean}
+        queue_depth: {type: integer}
+        workers: {type: integer}
+        workers_busy: {type: integer}
+        threads_per_worker: {type: integer}
+        version: {type: string}

@@ -1,0 +1,330 @@
+//! The service end to end: the real binary on a real SQLite file, over HTTP.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+
+/// A running `rheolab serve`, killed on drop.
+struct Server {
+    child: Child,
+    base: String,
+    agent: ureq::Agent,
+}
+
+impl Server {
+    /// Starts the binary on a free loopback port with the database `db` and reads the bound
+    /// address from its first line.
+    fn start(db: &Path, extra: &[&str]) -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_rheolab"))
+            .args(["serve", "--addr", "127.0.0.1:0", "--db", db.to_str().unwrap(), "--threads", "1"])
+            .args(extra)
+            .env_remove("RHEOLAB_TOKEN")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("the rheolab binary starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+        let base = line.trim().strip_prefix("listening on ").unwrap_or_else(|| panic!("no address in {line:?}"));
+        let agent = ureq::Agent::config_builder()
+            .http_status_as_error(false)
+            .timeout_global(Some(Duration::from_secs(30)))
+            .build()
+            .into();
+        Server { child, base: format!("{base}/api/v1"), agent }
+    }
+
+    /// GET: (status, content type, body).
+    fn get(&self, path: &str) -> (u16, String, String) {
+        self.get_with(path, "application/json")
+    }
+
+    fn get_with(&self, path: &str, accept: &str) -> (u16, String, String) {
+        let response = self.agent.get(format!("{}{path}", self.base)).header("Accept", accept).call().unwrap();
+        answer(response)
+    }
+
+    fn post(&self, path: &str, body: &str, token: Option<&str>) -> (u16, String, String) {
+        let mut request = self.agent.post(format!("{}{path}", self.base)).header("Content-Type", "application/json");
+        if let Some(t) = token {
+            request = request.header("Authorization", format!("Bearer {t}"));
+        }
+        answer(request.send(body).unwrap())
+    }
+
+    fn json(&self, path: &str) -> Value {
+        let (status, _, body) = self.get(path);
+        assert_eq!(status, 200, "GET {path}: {body}");
+        serde_json::from_str(&body).unwrap()
+    }
+
+    fn post_json(&self, path: &str, body: &Value) -> (u16, Value) {
+        let (status, _, text) = self.post(path, &body.to_string(), None);
+        (status, serde_json::from_str(&text).unwrap_or(Value::Null))
+    }
+
+    /// Polls `GET path` until `done` holds, for at most `seconds`.
+    fn wait(&self, path: &str, seconds: f64, done: impl Fn(&Value) -> bool) -> Value {
+        let start = Instant::now();
+        loop {
+            let v = self.json(path);
+            if done(&v) {
+                return v;
+            }
+            assert!(start.elapsed().as_secs_f64() < seconds, "{path} not done after {seconds} s: {v}");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.child.kill().ok();
+        self.child.wait().ok();
+    }
+}
+
+fn answer(mut response: ureq::http::Response<ureq::Body>) -> (u16, String, String) {
+    let status = response.status().as_u16();
+    let kind = response.headers().get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("").to_string();
+    (status, kind, response.body_mut().read_to_string().unwrap())
+}
+
+/// Status of a POST that announces a 2 MB body (over the 1 MiB limit) and sends none: the
+/// server must answer before reading it.
+fn announce_big_body(base: &str) -> u16 {
+    use std::io::{Read, Write};
+    let rest = base.strip_prefix("http://").unwrap();
+    let (host, prefix) = rest.split_once('/').unwrap();
+    let mut stream = std::net::TcpStream::connect(host).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let head = format!(
+        "POST /{prefix}/experiments HTTP/1.1\r\nHost: {host}\r\nAuthorization: Bearer s3cret\r\n\
+         Content-Type: application/json\r\nContent-Length: 2000000\r\n\r\n"
+    );
+    stream.write_all(head.as_bytes()).unwrap();
+    let mut reply = [0u8; 12];
+    stream.read_exact(&mut reply).unwrap();
+    String::from_utf8_lossy(&reply[9..12]).parse().unwrap()
+}
+
+/// A small oscillatory run (about 0.5 s per period on one thread).
+fn tiny(periods: u32, strain: f64) -> Value {
+    json!({
+        "scene": "oscillatory_shear",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 1e-15},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4},
+        "drive": {"strain_amplitude": strain, "angular_frequency": 8.0, "periods": periods, "discard_periods": 1}
+    })
+}
+
+fn sweep3() -> Value {
+    json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.1, 1.0]}})
+}
+
+fn ended(v: &Value) -> bool {
+    ["completed", "unstable", "failed", "cancelled"].contains(&v["state"].as_str().unwrap_or(""))
+}
+
+#[test]
+fn service_runs_a_sweep_and_serves_its_tables_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(&dir.path().join("r.db"), &["--workers", "2"]);
+    let started = Instant::now();
+    let (status, created) = server.post_json("/sweeps", &sweep3());
+    assert_eq!(status, 201, "{created}");
+    let sweep = created["id"].as_i64().unwrap();
+    let runs: Vec<i64> = created["runs"].as_array().unwrap().iter().map(|r| r.as_i64().unwrap()).collect();
+    assert_eq!(runs.len(), 3);
+    let done = server.wait(&format!("/sweeps/{sweep}"), 40.0, |v| v["state"] == "completed");
+    eprintln!("3-point sweep end to end: {:.2} s", started.elapsed().as_secs_f64());
+    assert_eq!(done["counts"]["completed"], 3, "{done}");
+    assert_eq!(done["progress"], 1.0);
+
+    let table = server.json(&format!("/sweeps/{sweep}/moduli"));
+    let rows = table["moduli"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for (row, gamma0) in rows.iter().zip([0.01, 0.1, 1.0]) {
+        assert_eq!(row["gamma0"], gamma0);
+        assert_eq!(row["omega"], 8.0);
+        assert!(row["g_loss"].is_f64() && row["g_storage"].is_f64(), "{row}");
+    }
+    let (status, kind, csv) = server.get(&format!("/sweeps/{sweep}/moduli?format=csv"));
+    assert_eq!(status, 200);
+    assert!(kind.starts_with("text/csv"), "{kind}");
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    for unit in ["gamma0 (%)", "omega (rad/s)", "G' (Pa)", "G'' (Pa)", "|eta*| (Pa s)"] {
+        assert!(header.contains(unit), "{header}");
+    }
+    assert_eq!(lines.count(), 3);
+    let (_, kind, one) = server.get_with(&format!("/runs/{}/moduli", runs[2]), "text/csv");
+    assert!(kind.starts_with("text/csv") && one.lines().count() == 2, "{one}");
+
+    let map = server.json(&format!("/sweeps/{sweep}/phase-map?x=drive.strain_amplitude&y=mu&color=clean"));
+    let points = map["points"].as_array().unwrap();
+    assert_eq!(points.len(), 3);
+    assert_eq!(points[1]["x"], 0.1);
+    assert_eq!(points[1]["y"], 1e-3);
+
+    let run = server.json(&format!("/runs/{}", runs[0]));
+    assert_eq!(run["state"], "completed");
+    assert_eq!(run["report"]["status"], "completed");
+    assert!(run["report"]["result"]["g_loss"].is_f64());
+    let (status, _, events) = server.get_with(&format!("/runs/{}/events", runs[0]), "text/event-stream");
+    assert_eq!(status, 200);
+    assert!(events.contains("event: end") && events.contains("\"completed\""), "{events}");
+    let page = server.json(&format!("/runs?sweep={sweep}&state=completed&limit=2"));
+    assert_eq!(page["runs"].as_array().unwrap().len(), 2);
+
+    // The same spec again is served from the store, unless asked to run again.
+    let (status, again) = server.post_json("/experiments", &tiny(2, 0.01));
+    assert_eq!(status, 200, "{again}");
+    assert_eq!(again["cached"], true);
+    assert_eq!(again["id"], runs[0]);
+    let (status, rerun) = server.post_json("/experiments?rerun=true", &tiny(2, 0.01));
+    assert_eq!(status, 201, "{rerun}");
+    assert_ne!(rerun["id"], runs[0]);
+}
+
+#[test]
+fn service_rejects_bad_input_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(&dir.path().join("r.db"), &["--token", "s3cret", "--max-particles", "1000"]);
+    let post = |path: &str, body: &Value| {
+        let (status, kind, text) = server.post(path, &body.to_string(), Some("s3cret"));
+        (status, kind, serde_json::from_str::<Value>(&text).unwrap_or(Value::Null))
+    };
+    // POSTs need the token; GETs do not.
+    assert_eq!(server.post("/experiments", &tiny(2, 0.01).to_string(), None).0, 401);
+    assert_eq!(server.post("/experiments", &tiny(2, 0.01).to_string(), Some("wrong")).0, 401);
+    assert_eq!(server.get("/health").0, 200);
+
+    let mut bad = tiny(2, 0.01);
+    bad["fluid"]["c"] = json!(-1.0);
+    let (status, kind, problem) = post("/experiments", &bad);
+    assert_eq!(status, 422);
+    assert_eq!(kind, "application/problem+json");
+    assert_eq!(problem["field"], "fluid.c");
+    assert_eq!(problem["value"], "-1");
+    assert!(problem["allowed"].as_str().unwrap().contains("> 0"), "{problem}");
+
+    let (status, _, problem) = post("/sweeps", &json!({"base": bad, "axes": {"drive.strain_amplitude": [0.1]}}));
+    assert_eq!(status, 422);
+    assert!(problem["field"].as_str().unwrap().contains("fluid.c"), "{problem}");
+
+    // The tiny spec has a few hundred particles; a finer lattice is over the limit.
+    let mut big = tiny(2, 0.01);
+    big["lattice"]["dl"] = json!(5e-5);
+    let (status, _, problem) = post("/experiments", &big);
+    assert_eq!(status, 422, "{problem}");
+    assert_eq!(problem["field"], "lattice.dl");
+
+    let (status, _, verdict) = post("/check", &tiny(2, 0.01));
+    assert_eq!(status, 200);
+    assert!(verdict["dt"].as_f64().unwrap() > 0.0 && verdict["cost"]["particles"].as_u64().unwrap() > 0);
+
+    let (status, _, text) = server.post("/experiments", "{not json", Some("s3cret"));
+    assert_eq!(status, 400, "{text}");
+    assert!(text.contains("JSON"));
+    assert_eq!(announce_big_body(&server.base), 413);
+
+    for path in ["/runs/999", "/runs/abc", "/sweeps/999", "/sweeps/999/moduli", "/no/such/route"] {
+        let (status, kind, _) = server.get(path);
+        assert_eq!((status, kind.as_str()), (404, "application/problem+json"), "{path}");
+    }
+    assert_eq!(server.get("/runs?limit=0").0, 422);
+}
+
+#[test]
+fn service_cancels_and_finishes_a_run_after_a_kill() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("r.db");
+    let server = Server::start(&db, &["--workers", "1"]);
+    // A long run, cancelled once it runs; a second one, queued behind it, cancelled at once.
+    let (_, long) = server.post_json("/experiments", &tiny(200, 0.05));
+    let (_, queued) = server.post_json("/experiments", &tiny(201, 0.05));
+    let long = format!("/runs/{}", long["id"]);
+    server.wait(&long, 20.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    let (status, cancelled) = server.post_json(&format!("/runs/{}/cancel", queued["id"]), &json!({}));
+    assert_eq!((status, cancelled["state"].as_str()), (200, Some("cancelled")), "{cancelled}");
+    let asked = Instant::now();
+    let (status, _) = server.post_json(&format!("{long}/cancel"), &json!({}));
+    assert_eq!(status, 200);
+    let run = server.wait(&long, 5.0, ended);
+    assert_eq!(run["state"], "cancelled", "{run}");
+    assert!(asked.elapsed() < Duration::from_secs(3), "cancelled after {:?}", asked.elapsed());
+
+    // Killed mid-run, the server requeues the run on restart and finishes it.
+    let (_, next) = server.post_json("/experiments", &tiny(8, 0.05));
+    let next = format!("/runs/{}", next["id"]);
+    server.wait(&next, 20.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    let mut server = server;
+    let pid = server.child.id().to_string();
+    assert!(Command::new("kill").args(["-9", &pid]).status().unwrap().success());
+    server.child.wait().unwrap();
+    drop(server);
+    let server = Server::start(&db, &["--workers", "1"]);
+    let run = server.wait(&next, 40.0, ended);
+    assert_eq!(run["state"], "completed", "{run}");
+    assert_eq!(run["attempts"], 2);
+}
+
+/// Resolves a local `$ref` of the OpenAPI document.
+fn resolve<'a>(doc: &'a serde_yaml::Value, node: &'a serde_yaml::Value) -> &'a serde_yaml::Value {
+    match node.get("$ref").and_then(|r| r.as_str()) {
+        Some(r) => {
+            let target = r.trim_start_matches("#/").split('/').fold(doc, |n, k| &n[k]);
+            resolve(doc, target)
+        }
+        None => node,
+    }
+}
+
+#[test]
+fn service_answers_every_path_of_its_openapi_document() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/api/openapi.yaml")).unwrap();
+    let doc: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
+    let sweep = json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.02]}});
+    let (_, created) = server.post_json("/sweeps", &sweep);
+    let (sweep_id, run_id) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
+    server.wait(&format!("/sweeps/{sweep_id}"), 30.0, |v| v["state"] == "completed");
+
+    let paths = doc["paths"].as_mapping().unwrap();
+    assert_eq!(paths.len(), 14, "the document names every route");
+    for (path, item) in paths {
+        let path = path.as_str().unwrap();
+        let id = if path.starts_with("/sweeps/") { sweep_id } else { run_id };
+        let mut url = path.replace("{id}", &id.to_string());
+        if path.ends_with("phase-map") {
+            url.push_str("?x=drive.strain_amplitude&y=fluid.c");
+        }
+        for (method, op) in item.as_mapping().unwrap() {
+            let method = method.as_str().unwrap();
+            let (status, kind, body) = match method {
+                "get" => server.get(&url),
+                "post" if path == "/sweeps" => server.post(&url, &sweep.to_string(), None),
+                "post" => server.post(&url, &tiny(2, 0.01).to_string(), None),
+                other => panic!("unexpected method {other}"),
+            };
+            assert!(status != 404 && status != 405, "{method} {url}: {status} {body}");
+            let documented = &op["responses"][status.to_string().as_str()];
+            assert!(!documented.is_null(), "{method} {url}: status {status} is not in the document");
+            if kind != "application/json" {
+                continue;
+            }
+            let schema = resolve(&doc, &resolve(&doc, documented)["content"]["application/json"]["schema"]);
+            let value: Value = serde_json::from_str(&body).unwrap();
+            for field in schema["required"].as_sequence().into_iter().flatten() {
+                let field = field.as_str().unwrap();
+                assert!(value.get(field).is_some(), "{method} {url}: no {field} in {body}");
+            }
+        }
+    }
+}
