@@ -83,8 +83,11 @@ async fn execute(store: &Store, pool: &Arc<rayon::ThreadPool>, id: i64, spec: Va
                 let (s, n) = (step.load(Ordering::Relaxed), steps.load(Ordering::Relaxed));
                 let fraction = if n == 0 { 0.0 } else { s as f64 / n as f64 };
                 let eta = (fraction > 0.0).then(|| started.elapsed().as_secs_f64() * (1.0 - fraction) / fraction);
-                if store.set_progress(id, fraction, eta).await? {
-                    cancel.store(true, Ordering::Relaxed);
+                match store.set_progress(id, fraction, eta).await {
+                    Ok(true) => cancel.store(true, Ordering::Relaxed),
+                    Ok(false) => {}
+                    // The run goes on; its end is written when it comes.
+                    Err(e) => tracing::warn!(run = id, "writing progress: {e}"),
                 }
             }
         }

@@ -169,7 +169,8 @@ fn run_row(row: &SqliteRow, with_report: bool) -> RunRow {
 
 impl Store {
     /// Opens (creating) the database at a path or `sqlite:` URL, migrates it, and puts runs
-    /// left `running` by a crash back in the queue.
+    /// left `running` by a crash back in the queue (or ends them as cancelled, if that was
+    /// asked).
     pub async fn open(db: &str) -> anyhow::Result<Store> {
         let url = if db.starts_with("sqlite:") { db.to_string() } else { format!("sqlite://{db}") };
         let options = SqliteConnectOptions::from_str(&url)?
@@ -179,9 +180,12 @@ impl Store {
             .foreign_keys(true);
         let pool = SqlitePoolOptions::new().max_connections(8).connect_with(options).await?;
         sqlx::migrate!("./migrations").run(&pool).await?;
-        sqlx::query("UPDATE runs SET state = 'queued', progress = 0, eta_s = NULL WHERE state = 'running'")
-            .execute(&pool)
-            .await?;
+        sqlx::query(
+            "UPDATE runs SET progress = 0, eta_s = NULL, \
+             state = CASE WHEN cancel_requested THEN 'cancelled' ELSE 'queued' END WHERE state = 'running'",
+        )
+        .execute(&pool)
+        .await?;
         Ok(Store { pool })
     }
 
