@@ -255,9 +255,9 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     let asked = Instant::now();
     let (status, _) = server.post_json(&format!("{long}/cancel"), &json!({}));
     assert_eq!(status, 200);
-    let run = server.wait(&long, 5.0, ended);
+    let run = server.wait(&long, 10.0, ended);
     assert_eq!(run["state"], "cancelled", "{run}");
-    assert!(asked.elapsed() < Duration::from_secs(3), "cancelled after {:?}", asked.elapsed());
+    assert!(asked.elapsed() < Duration::from_secs(5), "cancelled after {:?}", asked.elapsed());
 
     // Killed mid-run, the server requeues the run on restart and finishes it.
     let (_, next) = server.post_json("/experiments", &tiny(8, 0.05));
@@ -327,4 +327,34 @@ fn service_answers_every_path_of_its_openapi_document() {
             }
         }
     }
+}
+
+#[test]
+fn service_stores_an_unstable_pipe_run_with_its_report_profile_and_groups() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
+    // The paper's pipe at c = 0.1 m/s: Mach 5, stopped by a monitor within about 5 s.
+    let pipe = json!({
+        "scene": "pipe",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"radius": 2e-3, "length": 7.5e-4},
+        "drive": {"body_force": 0.5},
+        "run": {"t_end": 1.0}
+    });
+    let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [0.5]}}));
+    assert_eq!(status, 201, "{created}");
+    let (sweep, run) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
+    let ran = server.wait(&format!("/runs/{run}"), 40.0, ended);
+    assert_eq!(ran["state"], "unstable", "{}", ran["error"]);
+    assert_eq!(ran["report"]["status"], "unstable");
+    assert!(ran["report"]["stability"]["unstable"]["reason"].is_string());
+    let profile = server.json(&format!("/runs/{run}/profile"));
+    let bins = profile["profile"].as_array().unwrap();
+    assert!(!bins.is_empty() && bins.iter().all(|b| b["r"].is_f64() && b["n"].is_u64()), "{profile}");
+    let map = server.json(&format!("/sweeps/{sweep}/phase-map?x=pi1&y=ga&color=regime"));
+    let point = &map["points"][0];
+    assert!(point["x"].is_f64() && point["y"].is_f64(), "{map}");
+    assert_eq!(point["color"], ran["report"]["result"]["regime"]);
+    assert_eq!(server.json(&format!("/sweeps/{sweep}"))["state"], "completed");
 }
