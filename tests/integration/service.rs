@@ -250,6 +250,11 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     let (_, queued) = server.post_json("/experiments", &tiny(201, 0.05));
     let long = format!("/runs/{}", long["id"]);
     server.wait(&long, 20.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    // Follow the long run's events until it ends.
+    let events = {
+        let (agent, url) = (server.agent.clone(), format!("{}{long}/events", server.base));
+        std::thread::spawn(move || answer(agent.get(url).call().unwrap()).2)
+    };
     let (status, cancelled) = server.post_json(&format!("/runs/{}/cancel", queued["id"]), &json!({}));
     assert_eq!((status, cancelled["state"].as_str()), (200, Some("cancelled")), "{cancelled}");
     let asked = Instant::now();
@@ -258,6 +263,9 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     let run = server.wait(&long, 10.0, ended);
     assert_eq!(run["state"], "cancelled", "{run}");
     assert!(asked.elapsed() < Duration::from_secs(5), "cancelled after {:?}", asked.elapsed());
+    let events = events.join().unwrap();
+    assert!(events.contains("event: progress") && events.contains("\"running\""), "{events}");
+    assert!(events.trim_end().ends_with("\"state\":\"cancelled\"}"), "{events}");
 
     // Killed mid-run, the server requeues the run on restart and finishes it.
     let (_, next) = server.post_json("/experiments", &tiny(8, 0.05));
