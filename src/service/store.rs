@@ -1,5 +1,6 @@
 //! The store: the only place with SQL. SQLite (WAL) through sqlx; the schema is in
-//! `migrations/`. The SQL is kept portable (no SQLite-only functions) for PostgreSQL later.
+//! `migrations/`. The SQL is kept portable for PostgreSQL later: `$n` placeholders, no
+//! SQLite-only functions, optional filters cast so their type is known.
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -386,8 +387,9 @@ impl Store {
         let sql = concat!(
             "SELECT ",
             run_columns!(),
-            " FROM runs WHERE ($1 IS NULL OR sweep_id = $1) AND ($2 IS NULL OR scene = $2) \
-             AND ($3 IS NULL OR state = $3) ORDER BY id DESC LIMIT $4 OFFSET $5"
+            " FROM runs WHERE (CAST($1 AS BIGINT) IS NULL OR sweep_id = $1) \
+             AND (CAST($2 AS TEXT) IS NULL OR scene = $2) AND (CAST($3 AS TEXT) IS NULL OR state = $3) \
+             ORDER BY id DESC LIMIT $4 OFFSET $5"
         );
         let rows = sqlx::query(sql)
             .bind(f.sweep)
@@ -433,7 +435,8 @@ impl Store {
     pub async fn moduli(&self, run: Option<i64>, sweep: Option<i64>) -> sqlx::Result<Vec<Modulus>> {
         let rows = sqlx::query(
             "SELECT m.* FROM moduli m JOIN runs r ON r.id = m.run_id \
-             WHERE ($1 IS NULL OR m.run_id = $1) AND ($2 IS NULL OR r.sweep_id = $2) ORDER BY m.run_id",
+             WHERE (CAST($1 AS BIGINT) IS NULL OR m.run_id = $1) AND (CAST($2 AS BIGINT) IS NULL OR r.sweep_id = $2) \
+             ORDER BY m.run_id",
         )
         .bind(run)
         .bind(sweep)
