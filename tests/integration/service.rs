@@ -338,7 +338,7 @@ fn service_answers_every_path_of_its_openapi_document() {
 }
 
 #[test]
-fn service_stores_an_unstable_pipe_run_with_its_report_profile_and_groups() {
+fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     let dir = tempfile::tempdir().unwrap();
     let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
     // The paper's pipe at c = 0.1 m/s: Mach 5, stopped by a monitor within about 5 s.
@@ -365,4 +365,23 @@ fn service_stores_an_unstable_pipe_run_with_its_report_profile_and_groups() {
     assert!(point["x"].is_f64() && point["y"].is_f64(), "{map}");
     assert_eq!(point["color"], ran["report"]["result"]["regime"]);
     assert_eq!(server.json(&format!("/sweeps/{sweep}"))["state"], "completed");
+
+    // A fluid column's first 10 ms (16,368 particles, 381 steps): its energy series.
+    let mut collapse: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/fluid_collapse.json")).unwrap(),
+    )
+    .unwrap();
+    collapse["run"]["t_end"] = json!(0.01);
+    let (status, created) = server.post_json("/experiments", &collapse);
+    assert_eq!(status, 201, "{created}");
+    let ran = server.wait(&format!("/runs/{}", created["id"]), 40.0, ended);
+    assert_eq!(ran["state"], "completed", "{}", ran["error"]);
+    let energy = server.json(&format!("/runs/{}/energy", created["id"]));
+    let series = energy["energy"].as_array().unwrap();
+    assert_eq!(series.len(), ran["report"]["result"]["energy"].as_array().unwrap().len());
+    let last = series.last().unwrap();
+    for key in ["t", "kinetic", "gravitational", "internal", "elastic", "total"] {
+        assert!(last[key].is_f64(), "{key} in {last}");
+    }
+    assert!(last["kinetic"].as_f64().unwrap() > 0.0, "the column moves: {last}");
 }
