@@ -18,6 +18,19 @@ fn shear(eps_cs: f64, mu: f64, c: f64, gamma0: f64, omega: f64) -> Value {
     })
 }
 
+/// The paper's pipe of figure 23 at c = 0.1 m/s (μ = 1e-3 Pa s, f = 0.5 m/s², R = 2 mm):
+/// a Newtonian centre-line speed of 0.5 m/s, Mach 5.
+pub fn papers_pipe() -> Value {
+    json!({
+        "scene": "pipe",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"radius": 2e-3, "length": 7.5e-4},
+        "drive": {"body_force": 0.5},
+        "run": {"t_end": 1.0}
+    })
+}
+
 fn errors(v: Value) -> String {
     Spec::from_value(v).expect_err("the spec is invalid").to_string()
 }
@@ -96,14 +109,7 @@ fn a_stiff_elastic_potential_sets_the_time_step() {
 
 #[test]
 fn the_papers_pipe_at_c_0_1_is_flagged_before_and_stopped_while_running() {
-    let v = json!({
-        "scene": "pipe",
-        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}},
-        "lattice": {"kind": "fcc", "dl": 2.5e-4},
-        "geometry": {"radius": 2e-3, "length": 7.5e-4},
-        "drive": {"body_force": 0.5},
-        "run": {"t_end": 1.0}
-    });
+    let v = papers_pipe();
     let verdict = run::check(&Spec::from_value(v.clone()).unwrap()).unwrap();
     // u = f R²/(4ν) = 0.5 m/s against c = 0.1 m/s.
     assert!((verdict.mach - 5.0).abs() < 1e-9, "{}", verdict.mach);

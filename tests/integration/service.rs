@@ -342,14 +342,7 @@ fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     let dir = tempfile::tempdir().unwrap();
     let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
     // The paper's pipe at c = 0.1 m/s: Mach 5, stopped by a monitor within about 5 s.
-    let pipe = json!({
-        "scene": "pipe",
-        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}},
-        "lattice": {"kind": "fcc", "dl": 2.5e-4},
-        "geometry": {"radius": 2e-3, "length": 7.5e-4},
-        "drive": {"body_force": 0.5},
-        "run": {"t_end": 1.0}
-    });
+    let pipe = crate::experiments::papers_pipe();
     let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [0.5]}}));
     assert_eq!(status, 201, "{created}");
     let (sweep, run) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
