@@ -195,15 +195,6 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
         "{:>5} {:>10} {:>10} {:>11} {:>11} {:>9} {:>9} {:>11} {:>11} {:>8}  status",
         "point", "gamma0(%)", "w(rad/s)", "G'(Pa)", "G''(Pa)", "tan_d", "d(deg)", "|G*|(Pa)", "|eta*|(Pa s)", "I3/I1"
     );
-    // The moduli with fluid inertia undone where the inversion exists (|q| below ~2), else the
-    // apparent ones, marked with a star.
-    let moduli = |r: &Report| {
-        let get = |v: &serde_json::Value, key: &str| v.get(key).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
-        match r.result.get("corrected").filter(|c| !c.is_null()) {
-            Some(c) => (get(c, "g_storage"), get(c, "g_loss"), ""),
-            None => (get(&r.result, "g_storage"), get(&r.result, "g_loss"), "*"),
-        }
-    };
     let mut rows = Vec::new();
     for (k, (p, r)) in points.iter().zip(reports).enumerate() {
         let (gamma0, omega) = match p.spec.scene {
@@ -216,7 +207,9 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
         } else {
             format!("{:?} (not clean)", r.status).to_lowercase()
         };
-        let (g1, g2, star) = moduli(r);
+        // Apparent values, where no unique inertia correction exists, are starred.
+        let (g1, g2, corrected) = r.table_moduli();
+        let (g1, g2, star) = (g1.unwrap_or(f64::NAN), g2.unwrap_or(f64::NAN), if corrected { "" } else { "*" });
         let d = rheolab::analysis::oscillation::derived(g1, g2, omega);
         let i3 = r.result.get("i3_i1").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
         println!(

@@ -70,5 +70,18 @@ pub struct Report {
     pub error: Option<String>,
 }
 
+impl Report {
+    /// The G′ and G″ (Pa) a rheometer table shows for an oscillatory run: corrected for
+    /// fluid inertia where the correction exists, else the apparent ones; and whether they are
+    /// the corrected ones.
+    pub fn table_moduli(&self) -> (Option<f64>, Option<f64>, bool) {
+        let num = |v: &Value, key: &str| v.get(key).and_then(Value::as_f64);
+        match self.result.get("corrected").filter(|c| !c.is_null()) {
+            Some(c) => (num(c, "g_storage"), num(c, "g_loss"), true),
+            None => (num(&self.result, "g_storage"), num(&self.result, "g_loss"), false),
+        }
+    }
+}
+
 /// The code version stamped on reports.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

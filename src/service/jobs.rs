@@ -140,11 +140,7 @@ fn results(spec: &Spec, report: &Report) -> Results {
     let num = |v: &Value, key: &str| v.get(key).and_then(Value::as_f64);
     let mut out = Results::default();
     if let Scene::OscillatoryShear { drive, .. } = spec.scene {
-        let corrected = r.get("corrected").filter(|c| !c.is_null());
-        let (g1, g2) = match corrected {
-            Some(c) => (num(c, "g_storage"), num(c, "g_loss")),
-            None => (num(r, "g_storage"), num(r, "g_loss")),
-        };
+        let (g1, g2, corrected) = report.table_moduli();
         let mut row = Modulus {
             run_id: 0,
             gamma0: drive.strain_amplitude,
@@ -153,7 +149,7 @@ fn results(spec: &Spec, report: &Report) -> Results {
             g_loss: g2,
             i3_i1: num(r, "i3_i1"),
             clean: r.get("clean").and_then(Value::as_bool).unwrap_or(false),
-            corrected: corrected.is_some(),
+            corrected,
             ..Modulus::default()
         };
         if let (Some(g1), Some(g2)) = (g1, g2) {
