@@ -180,7 +180,7 @@ impl Store {
             .busy_timeout(Duration::from_secs(10))
             .foreign_keys(true);
         let pool = SqlitePoolOptions::new().max_connections(8).connect_with(options).await?;
-        sqlx::migrate!("./migrations").run(&pool).await?;
+        sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
         sqlx::query(
             "UPDATE runs SET progress = 0, eta_s = NULL, \
              state = CASE WHEN cancel_requested THEN 'cancelled' ELSE 'queued' END WHERE state = 'running'",
