@@ -61,7 +61,13 @@ paths:
         "422": {$ref: "#/components/responses/Problem"}
   /sweeps:
     post:
-      summary: Expand a base spec and axes to queued runs.
+      summary: >-
+        Expand a base spec and axes to queued runs. Every point is validated; points are
+        pre-flighted in order up to about 2e6 particles in all, the rest by the workers when
+        they claim them. A point whose spec already completed at this code version takes that
+        run's report and results (cached_from) unless rerun=true.
+      parameters:
+        - {name: rerun, in: query, schema: {type: boolean}, description: run every point even if cached}
       requestBody:
         required: true
         content:
@@ -126,12 +132,20 @@ paths:
         - {name: state, in: query, schema: {type: string}}
         - {name: limit, in: query, schema: {type: integer, default: 50, maximum: 500}}
         - {name: offset, in: query, schema: {type: integer, default: 0}}
+        - name: min.PATH
+          in: query
+          schema: {type: number}
+          description: >-
+            lower bound on a parameter: any numeric dotted spec path (min.fluid.viscosity.mu=1e-3)
+            or a group (min.pi1, min.ga, min.pi2, min.mu); max.PATH likewise
       responses:
         "200":
           description: page
           content:
             application/json:
               schema: {$ref: "#/components/schemas/RunList"}
+        "400": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
   /runs/{id}:
     get:
       summary: One run; its report once it ended.
@@ -284,10 +298,12 @@ components:
         cached: {type: boolean}
     SweepCreated:
       type: object
-      required: [id, runs]
+      required: [id, runs, cached, preflighted]
       properties:
         id: {type: integer}
         runs: {type: array, items: {type: integer}}
+        cached: {type: integer, description: points answered from the store}
+        preflighted: {type: integer, description: points pre-flighted at submission (the rest by the workers)}
     Sweep:
       type: object
       required: [id, state, runs, counts, progress, base, axes]
@@ -319,6 +335,7 @@ components:
         error: {type: [string, "null"]}
         cancel_requested: {type: boolean}
         attempts: {type: integer}
+        cached_from: {type: [integer, "null"], description: the run whose report and results this one took}
         spec: {type: object, description: the normalised spec}
         report: {type: [object, "null"], description: the report (DESIGN.md "Contracts")}
     RunList:

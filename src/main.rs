@@ -127,8 +127,7 @@ fn run_serve(o: Serve) -> Result<()> {
         workers,
         threads: o.threads.unwrap_or((cores / workers).max(1)),
         token: o.token.filter(|t| !t.is_empty()),
-        max_particles: o.max_particles,
-        max_steps: o.max_steps,
+        limits: service::Limits { max_particles: o.max_particles, max_steps: o.max_steps },
         max_sweep: o.max_sweep,
     };
     tokio::runtime::Builder::new_multi_thread().enable_all().build()?.block_on(service::serve(config))

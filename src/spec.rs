@@ -444,6 +444,12 @@ impl Spec {
         digest.iter().map(|b| format!("{b:02x}")).collect()
     }
 
+    /// Particles the scene will hold, fluid and walls, estimated from its volumes without
+    /// building it.
+    pub fn estimated_particles(&self) -> f64 {
+        estimated_particles(&self.scene, self.lattice.kind, self.lattice.dl, self.lattice.h)
+    }
+
     /// Kinematic viscosity ν (m²/s): μ/ρ0, with μ from paper eq. 17 for the artificial
     /// viscosity.
     pub fn kinematic_viscosity(&self) -> f64 {

@@ -83,8 +83,8 @@ fn build(spec: &Spec) -> (System, Box<dyn Experiment>) {
     }
 }
 
-/// The groups that apply to the scene.
-fn groups(spec: &Spec) -> Groups {
+/// The paper's dimensionless groups that apply to the scene.
+pub fn groups(spec: &Spec) -> Groups {
     let mu = spec.dynamic_viscosity();
     let alpha = match spec.fluid.viscosity {
         Viscosity::Artificial { alpha } => Some(alpha),

@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
+use super::limits::Limits;
 use super::store::{EnergySample, Modulus, Outcome, ProfileBin, Results, Store};
 use rheolab::analysis::oscillation;
 use rheolab::report::{Report, Status};
@@ -21,25 +22,31 @@ const PROGRESS_EVERY: Duration = Duration::from_millis(500);
 const IDLE: Duration = Duration::from_millis(200);
 
 /// Starts `workers` workers of `threads` threads each; `busy` counts those running a run.
-pub fn start(store: Store, workers: usize, threads: usize, busy: Arc<AtomicUsize>) -> anyhow::Result<()> {
+pub fn start(
+    store: Store,
+    workers: usize,
+    threads: usize,
+    limits: Limits,
+    busy: Arc<AtomicUsize>,
+) -> anyhow::Result<()> {
     for k in 0..workers {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .thread_name(move |t| format!("worker{k}-rayon{t}"))
             .build()?;
         let (store, busy) = (store.clone(), busy.clone());
-        tokio::spawn(work(store, Arc::new(pool), busy));
+        tokio::spawn(work(store, Arc::new(pool), limits, busy));
     }
     Ok(())
 }
 
-async fn work(store: Store, pool: Arc<rayon::ThreadPool>, busy: Arc<AtomicUsize>) {
+async fn work(store: Store, pool: Arc<rayon::ThreadPool>, limits: Limits, busy: Arc<AtomicUsize>) {
     loop {
         match store.claim().await {
             Ok(Some(claimed)) => {
                 busy.fetch_add(1, Ordering::Relaxed);
                 let id = claimed.id;
-                if let Err(e) = execute(&store, &pool, id, claimed.spec).await {
+                if let Err(e) = execute(&store, &pool, limits, id, claimed.spec).await {
                     tracing::error!(run = id, "could not store the run's end: {e}");
                 }
                 busy.fetch_sub(1, Ordering::Relaxed);
@@ -53,8 +60,15 @@ async fn work(store: Store, pool: Arc<rayon::ThreadPool>, busy: Arc<AtomicUsize>
     }
 }
 
-/// Runs one claimed run to its end and stores the outcome.
-async fn execute(store: &Store, pool: &Arc<rayon::ThreadPool>, id: i64, spec: Value) -> sqlx::Result<()> {
+/// Runs one claimed run to its end and stores the outcome. A run over the service's limits
+/// (a sweep point not pre-flighted at submission) fails with the reason, before it starts.
+async fn execute(
+    store: &Store,
+    pool: &Arc<rayon::ThreadPool>,
+    limits: Limits,
+    id: i64,
+    spec: Value,
+) -> sqlx::Result<()> {
     let spec = match Spec::from_value(spec) {
         Ok(s) => s,
         Err(e) => return store.finish(id, failed(&e.to_string())).await,
@@ -69,8 +83,10 @@ async fn execute(store: &Store, pool: &Arc<rayon::ThreadPool>, id: i64, spec: Va
                 step.store(s, Ordering::Relaxed);
                 steps.store(n, Ordering::Relaxed);
             };
-            let report =
-                pool.install(|| run::run(&spec, Control { progress: &progress, cancel: &cancel, snapshot: None }));
+            let report = pool.install(|| {
+                limits.admit(&run::check(&spec)?)?;
+                run::run(&spec, Control { progress: &progress, cancel: &cancel, snapshot: None })
+            });
             (spec, report)
         })
     };

@@ -22,12 +22,15 @@ use tower_http::trace::TraceLayer;
 mod csv;
 mod experiments;
 mod jobs;
+mod limits;
+mod params;
 mod problem;
 mod results;
 mod runs;
 mod store;
 mod sweeps;
 
+pub use limits::Limits;
 use problem::Problem;
 use store::Store;
 
@@ -47,10 +50,8 @@ pub struct Config {
     pub threads: usize,
     /// Bearer token every POST must carry, if set.
     pub token: Option<String>,
-    /// Most particles a run may have (pre-flight count).
-    pub max_particles: usize,
-    /// Most time steps a run may take.
-    pub max_steps: u64,
+    /// Largest run taken.
+    pub limits: Limits,
     /// Most points a sweep may expand to.
     pub max_sweep: usize,
 }
@@ -69,7 +70,7 @@ pub struct AppState {
 pub async fn serve(config: Config) -> anyhow::Result<()> {
     let store = Store::open(&config.db).await?;
     let busy = Arc::new(AtomicUsize::new(0));
-    jobs::start(store.clone(), config.workers, config.threads.max(1), busy.clone())?;
+    jobs::start(store.clone(), config.workers, config.threads.max(1), config.limits, busy.clone())?;
     let listener = tokio::net::TcpListener::bind(config.addr).await?;
     let state = AppState { store, config: Arc::new(config), busy };
     let app = router(state, Path::new("web"));

@@ -1,8 +1,11 @@
 //! Errors as RFC 9457 `application/problem+json`: type, title, status, detail, and for a bad
 //! spec the field, the value given and what is allowed.
 
+use axum::extract::FromRequestParts;
+use axum::http::request::Parts;
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
+use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use rheolab::spec::SpecErrors;
@@ -64,6 +67,19 @@ impl Problem {
         p
     }
 
+    /// A query parameter that cannot be read: 400 naming it, its value and what is allowed.
+    pub fn bad_query(field: &str, value: &str, allowed: &str) -> Problem {
+        let mut p = Problem::new(
+            StatusCode::BAD_REQUEST,
+            "bad-query",
+            format!("query parameter {field} = {value:?}: {allowed}"),
+        );
+        p.0.field = Some(field.into());
+        p.0.value = Some(value.into());
+        p.0.allowed = Some(allowed.into());
+        p
+    }
+
     pub fn internal(e: impl std::fmt::Display) -> Problem {
         Problem::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string())
     }
@@ -93,5 +109,34 @@ impl IntoResponse for Problem {
         let status = StatusCode::from_u16(self.0.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
         let body = serde_json::to_string(&self.0).unwrap_or_default();
         (status, [(header::CONTENT_TYPE, "application/problem+json")], body).into_response()
+    }
+}
+
+/// `axum::extract::Query` whose rejection is a problem+json 400 naming the parameter.
+pub struct Query<T>(pub T);
+
+impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for Query<T> {
+    type Rejection = Problem;
+
+    async fn from_request_parts(parts: &mut Parts, state: &S) -> Result<Self, Problem> {
+        match axum::extract::Query::<T>::from_request_parts(parts, state).await {
+            Ok(q) => Ok(Query(q.0)),
+            Err(e) => {
+                // serde_urlencoded says "Failed to deserialize query string: FIELD: why".
+                let text = e.body_text();
+                let (field, why) = text
+                    .split_once("query string: ")
+                    .and_then(|(_, rest)| rest.split_once(": "))
+                    .unwrap_or(("query", text.as_str()));
+                let value = parts
+                    .uri
+                    .query()
+                    .into_iter()
+                    .flat_map(|q| q.split('&'))
+                    .find_map(|pair| pair.strip_prefix(field).and_then(|v| v.strip_prefix('=')))
+                    .unwrap_or("");
+                Err(Problem::bad_query(field, value, why))
+            }
+        }
     }
 }

@@ -1,14 +1,14 @@
 //! The typed result tables: `GET /runs/{id}/moduli`, `GET /sweeps/{id}/moduli` (JSON, or CSV
 //! with `?format=csv` or `Accept: text/csv`), `GET /runs/{id}/profile`, `GET /runs/{id}/energy`.
 
-use axum::extract::{Path, Query, State};
+use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Deserialize;
 use serde_json::json;
 
-use super::problem::Problem;
+use super::problem::{Problem, Query};
 use super::store::Modulus;
 use super::{csv, id, AppState};
 

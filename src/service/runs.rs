@@ -1,20 +1,21 @@
 //! `GET /runs`, `GET /runs/{id}`, `POST /runs/{id}/cancel`, `GET /runs/{id}/events` (SSE) and
 //! `GET /health`.
 
+use std::collections::HashMap;
 use std::convert::Infallible;
 use std::sync::atomic::Ordering;
 use std::time::Duration;
 
-use axum::extract::{Path, Query, State};
+use axum::extract::{Path, State};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::Json;
 use futures_util::stream::{self, Stream};
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-use super::problem::Problem;
+use super::problem::{Problem, Query};
 use super::store::{RunFilter, RunRow, ENDED};
-use super::{id, AppState};
+use super::{id, params, AppState};
 use rheolab::report::VERSION;
 
 /// How often the event stream looks at its run.
@@ -46,14 +47,20 @@ pub struct ListQuery {
     offset: Option<i64>,
 }
 
-/// Runs, newest first, filtered by sweep, scene and state, paginated (`limit` ≤ 500).
-pub async fn list(State(state): State<AppState>, Query(q): Query<ListQuery>) -> Result<Json<Value>, Problem> {
+/// Runs, newest first, filtered by sweep, scene, state and parameter ranges (`min.PATH`,
+/// `max.PATH`: spec paths or groups, see `params`), paginated (`limit` ≤ 500).
+pub async fn list(
+    State(state): State<AppState>,
+    Query(q): Query<ListQuery>,
+    Query(all): Query<HashMap<String, String>>,
+) -> Result<Json<Value>, Problem> {
     let limit = q.limit.unwrap_or(50);
     if !(1..=MAX_LIMIT).contains(&limit) {
         return Err(Problem::invalid("limit", limit, format!("1 to {MAX_LIMIT}")));
     }
     let offset = q.offset.unwrap_or(0).max(0);
-    let filter = RunFilter { sweep: q.sweep, scene: q.scene, state: q.state, limit, offset };
+    let ranges = params::ranges(&all)?;
+    let filter = RunFilter { sweep: q.sweep, scene: q.scene, state: q.state, ranges, limit, offset };
     let runs = state.store.runs(&filter).await?;
     Ok(Json(json!({"runs": runs, "limit": limit, "offset": offset})))
 }

@@ -6,6 +6,8 @@ use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use serde::Serialize;
+
+use super::params::Range;
 use serde_json::Value;
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow};
 use sqlx::{Connection, Row};
@@ -44,6 +46,8 @@ pub struct RunRow {
     pub error: Option<String>,
     pub cancel_requested: bool,
     pub attempts: i64,
+    /// The run whose report and results this one took, when it was answered from the store.
+    pub cached_from: Option<i64>,
     /// The normalised spec.
     pub spec: Value,
     /// The report, once the run ended with one.
@@ -133,15 +137,28 @@ pub struct RunFilter {
     pub sweep: Option<i64>,
     pub scene: Option<String>,
     pub state: Option<String>,
+    /// Parameter ranges the run must lie in.
+    pub ranges: Vec<Range>,
     pub limit: i64,
     pub offset: i64,
+}
+
+/// A run to queue: its normalised spec, canonical hash, scene name and parameters; with
+/// `cached`, a finished run of the same spec whose report and results it takes instead of
+/// running.
+pub struct NewRun {
+    pub spec: Value,
+    pub spec_hash: String,
+    pub scene: String,
+    pub params: Vec<(String, f64)>,
+    pub cached: Option<i64>,
 }
 
 /// The columns of a run, for `concat!` into static SQL.
 macro_rules! run_columns {
     () => {
         "id, sweep_id, scene, spec_hash, state, progress, eta_s, created_ms, started_ms, finished_ms, wall_time_s, \
-         version, error, cancel_requested, attempts, spec, report"
+         version, error, cancel_requested, attempts, cached_from, spec, report"
     };
 }
 
@@ -163,6 +180,7 @@ fn run_row(row: &SqliteRow, with_report: bool) -> RunRow {
         error: row.get("error"),
         cancel_requested: row.get("cancel_requested"),
         attempts: row.get("attempts"),
+        cached_from: row.get("cached_from"),
         spec: json(row.get("spec")).unwrap_or(Value::Null),
         report: if with_report { json(row.get("report")) } else { None },
     }
@@ -196,53 +214,32 @@ impl Store {
     }
 
     /// Queues one run outside a sweep; returns its id.
-    pub async fn insert_run(&self, spec: &Value, spec_hash: &str, scene: &str, version: &str) -> sqlx::Result<i64> {
-        let row = sqlx::query(
-            "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, created_ms, version) \
-             VALUES (NULL, $1, $2, $3, 'queued', $4, $5) RETURNING id",
-        )
-        .bind(spec.to_string())
-        .bind(spec_hash)
-        .bind(scene)
-        .bind(now_ms())
-        .bind(version)
-        .fetch_one(&self.pool)
-        .await?;
-        Ok(row.get("id"))
+    pub async fn insert_run(&self, run: &NewRun, version: &str) -> sqlx::Result<i64> {
+        let mut tx = self.pool.begin().await?;
+        let id = insert(&mut tx, None, run, version).await?;
+        tx.commit().await?;
+        Ok(id)
     }
 
-    /// Stores a sweep and queues its runs, `(spec, spec_hash, scene)` each, in one transaction.
+    /// Stores a sweep and its runs in one transaction: (sweep id, run ids).
     pub async fn insert_sweep(
         &self,
         base: &Value,
         axes: &Value,
-        runs: &[(Value, String, String)],
+        runs: &[NewRun],
         version: &str,
     ) -> sqlx::Result<(i64, Vec<i64>)> {
         let mut tx = self.pool.begin().await?;
-        let now = now_ms();
         let row = sqlx::query("INSERT INTO sweeps (base, axes, created_ms) VALUES ($1, $2, $3) RETURNING id")
             .bind(base.to_string())
             .bind(axes.to_string())
-            .bind(now)
+            .bind(now_ms())
             .fetch_one(&mut *tx)
             .await?;
         let sweep: i64 = row.get("id");
         let mut ids = Vec::with_capacity(runs.len());
-        for (spec, hash, scene) in runs {
-            let row = sqlx::query(
-                "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, created_ms, version) \
-                 VALUES ($1, $2, $3, $4, 'queued', $5, $6) RETURNING id",
-            )
-            .bind(sweep)
-            .bind(spec.to_string())
-            .bind(hash)
-            .bind(scene)
-            .bind(now)
-            .bind(version)
-            .fetch_one(&mut *tx)
-            .await?;
-            ids.push(row.get("id"));
+        for run in runs {
+            ids.push(insert(&mut tx, Some(sweep), run, version).await?);
         }
         tx.commit().await?;
         Ok((sweep, ids))
@@ -384,21 +381,33 @@ impl Store {
 
     /// Runs by filter, newest first, without their reports.
     pub async fn runs(&self, f: &RunFilter) -> sqlx::Result<Vec<RunRow>> {
-        let sql = concat!(
+        let mut sql = concat!(
             "SELECT ",
             run_columns!(),
             " FROM runs WHERE (CAST($1 AS BIGINT) IS NULL OR sweep_id = $1) \
-             AND (CAST($2 AS TEXT) IS NULL OR scene = $2) AND (CAST($3 AS TEXT) IS NULL OR state = $3) \
-             ORDER BY id DESC LIMIT $4 OFFSET $5"
-        );
-        let rows = sqlx::query(sql)
-            .bind(f.sweep)
-            .bind(f.scene.as_deref())
-            .bind(f.state.as_deref())
-            .bind(f.limit)
-            .bind(f.offset)
-            .fetch_all(&self.pool)
-            .await?;
+             AND (CAST($2 AS TEXT) IS NULL OR scene = $2) AND (CAST($3 AS TEXT) IS NULL OR state = $3)"
+        )
+        .to_string();
+        // One sub-select per range, its three placeholders numbered after the fixed ones.
+        for k in 0..f.ranges.len() {
+            let p = 4 + 3 * k;
+            sql += &format!(
+                " AND id IN (SELECT run_id FROM run_params WHERE path = ${p} \
+                 AND (CAST(${} AS DOUBLE PRECISION) IS NULL OR value >= ${0}) \
+                 AND (CAST(${} AS DOUBLE PRECISION) IS NULL OR value <= ${1}))",
+                p + 1,
+                p + 2
+            );
+        }
+        let p = 4 + 3 * f.ranges.len();
+        sql += &format!(" ORDER BY id DESC LIMIT ${p} OFFSET ${}", p + 1);
+        // Safe: only placeholders are formatted in; every value is bound.
+        let mut query =
+            sqlx::query(sqlx::AssertSqlSafe(sql)).bind(f.sweep).bind(f.scene.as_deref()).bind(f.state.as_deref());
+        for r in &f.ranges {
+            query = query.bind(r.path.as_str()).bind(r.min).bind(r.max);
+        }
+        let rows = query.bind(f.limit).bind(f.offset).fetch_all(&self.pool).await?;
         Ok(rows.iter().map(|r| run_row(r, false)).collect())
     }
 
@@ -499,4 +508,67 @@ impl Store {
         let row = sqlx::query("SELECT COUNT(*) AS n FROM runs WHERE state = 'queued'").fetch_one(&self.pool).await?;
         Ok(row.get("n"))
     }
+}
+
+/// Inserts one run of a transaction: queued, or, when `cached`, a copy of that run's end and
+/// typed results. Returns its id.
+async fn insert(
+    tx: &mut sqlx::Transaction<'_, sqlx::Sqlite>,
+    sweep: Option<i64>,
+    run: &NewRun,
+    version: &str,
+) -> sqlx::Result<i64> {
+    let now = now_ms();
+    let row = match run.cached {
+        None => {
+            sqlx::query(
+                "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, created_ms, version) \
+                 VALUES ($1, $2, $3, $4, 'queued', $5, $6) RETURNING id",
+            )
+            .bind(sweep)
+            .bind(run.spec.to_string())
+            .bind(&run.spec_hash)
+            .bind(&run.scene)
+            .bind(now)
+            .bind(version)
+            .fetch_one(&mut **tx)
+            .await?
+        }
+        Some(from) => {
+            sqlx::query(
+                "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, progress, created_ms, started_ms, \
+                 finished_ms, wall_time_s, report, verdict, version, error, attempts, cached_from) \
+                 SELECT $1, $2, spec_hash, scene, state, progress, $3, started_ms, finished_ms, wall_time_s, report, \
+                 verdict, version, error, 0, id FROM runs WHERE id = $4 RETURNING id",
+            )
+            .bind(sweep)
+            .bind(run.spec.to_string())
+            .bind(now)
+            .bind(from)
+            .fetch_one(&mut **tx)
+            .await?
+        }
+    };
+    let id: i64 = row.get("id");
+    if let Some(from) = run.cached {
+        for copy in [
+            "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, g_complex_abs, \
+             eta_complex_abs, i3_i1, clean, corrected) SELECT $1, gamma0, omega, g_storage, g_loss, tan_delta, \
+             phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected FROM moduli WHERE run_id = $2",
+            "INSERT INTO profile (run_id, r, u, u_std, n) SELECT $1, r, u, u_std, n FROM profile WHERE run_id = $2",
+            "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
+             SELECT $1, t, kinetic, gravitational, internal, elastic, total FROM energy WHERE run_id = $2",
+        ] {
+            sqlx::query(copy).bind(id).bind(from).execute(&mut **tx).await?;
+        }
+    }
+    for (path, value) in &run.params {
+        sqlx::query("INSERT INTO run_params (run_id, path, value) VALUES ($1, $2, $3)")
+            .bind(id)
+            .bind(path)
+            .bind(value)
+            .execute(&mut **tx)
+            .await?;
+    }
+    Ok(id)
 }

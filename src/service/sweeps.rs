@@ -4,21 +4,32 @@
 use std::collections::BTreeMap;
 
 use axum::body::Bytes;
-use axum::extract::{Path, Query, State};
+use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::Json;
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-use super::experiments::{admit, parse};
-use super::problem::Problem;
+use super::experiments::{new_run, parse, preflight, validate, Rerun};
+use super::problem::{Problem, Query};
 use super::store::{RunRow, ENDED};
 use super::{id, AppState};
 use rheolab::report::VERSION;
 use rheolab::sweep;
 
-/// Expands and queues a sweep: 201 {id, runs: [ids]}.
-pub async fn submit(State(state): State<AppState>, body: Bytes) -> Result<(StatusCode, Json<Value>), Problem> {
+/// Total estimated particles of the sweep points pre-flighted within the request (building
+/// takes about 1.5 µs a particle, so this is about 3 s); the workers pre-flight the rest when
+/// they claim them, and a point over the limits then fails with the same message.
+const PREFLIGHT_BUDGET: f64 = 2e6;
+
+/// Expands and queues a sweep: 201 {id, runs: [ids], cached, preflighted}. Every point is
+/// validated; points are pre-flighted in order until [`PREFLIGHT_BUDGET`]; points whose spec
+/// already completed at this code version take that run's results (unless `?rerun=true`).
+pub async fn submit(
+    State(state): State<AppState>,
+    Query(q): Query<Rerun>,
+    body: Bytes,
+) -> Result<(StatusCode, Json<Value>), Problem> {
     let value = parse(&body)?;
     let (base, axes) =
         (value.get("base").cloned().unwrap_or(Value::Null), value.get("axes").cloned().unwrap_or(Value::Null));
@@ -27,16 +38,32 @@ pub async fn submit(State(state): State<AppState>, body: Bytes) -> Result<(Statu
     if points.len() > max {
         return Err(Problem::invalid("axes", points.len(), format!("a sweep may have at most {max} points")));
     }
-    let mut runs = Vec::with_capacity(points.len());
-    for (k, point) in points.into_iter().enumerate() {
-        let (spec, _) = admit(&state, point.spec.to_value()).await.map_err(|mut p| {
+    let at_point = |k: usize| {
+        move |mut p: Problem| {
             p.0.field = p.0.field.take().map(|f| format!("point {k}: {f}"));
             p
-        })?;
-        runs.push((spec.to_value(), spec.canonical_hash(), spec.scene.name().to_string()));
+        }
+    };
+    let specs = points
+        .into_iter()
+        .enumerate()
+        .map(|(k, point)| validate(&state, point.spec.to_value()).map_err(at_point(k)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (mut runs, mut built, mut preflighted) = (Vec::with_capacity(specs.len()), 0.0, 0);
+    for (k, spec) in specs.into_iter().enumerate() {
+        let spec = if built + spec.estimated_particles() <= PREFLIGHT_BUDGET {
+            built += spec.estimated_particles();
+            preflighted += 1;
+            preflight(&state, spec).await.map_err(at_point(k))?.0
+        } else {
+            spec
+        };
+        runs.push(new_run(&state, &spec, q.rerun).await?);
     }
+    let cached = runs.iter().filter(|r| r.cached.is_some()).count();
     let (sweep_id, ids) = state.store.insert_sweep(&base, &axes, &runs, VERSION).await?;
-    Ok((StatusCode::CREATED, Json(json!({"id": sweep_id, "runs": ids}))))
+    let body = json!({"id": sweep_id, "runs": ids, "cached": cached, "preflighted": preflighted});
+    Ok((StatusCode::CREATED, Json(body)))
 }
 
 async fn runs_of(state: &AppState, text: &str) -> Result<(i64, Vec<RunRow>), Problem> {

@@ -189,6 +189,26 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
     let (status, rerun) = server.post_json("/experiments?rerun=true", &tiny(2, 0.01));
     assert_eq!(status, 201, "{rerun}");
     assert_ne!(rerun["id"], runs[0]);
+
+    // The same sweep again is answered from the store: ended at once, the same table.
+    let (status, again) = server.post_json("/sweeps", &sweep3());
+    assert_eq!((status, again["cached"].as_u64()), (201, Some(3)), "{again}");
+    let copy = again["id"].as_i64().unwrap();
+    assert_eq!(server.json(&format!("/sweeps/{copy}"))["state"], "completed");
+    let first = server.json(&format!("/runs/{}", again["runs"][0]));
+    assert_eq!((first["cached_from"].as_i64(), first["attempts"].as_i64()), (Some(runs[0]), Some(0)), "{first}");
+    let copied = server.json(&format!("/sweeps/{copy}/moduli"));
+    for (a, b) in copied["moduli"].as_array().unwrap().iter().zip(rows) {
+        assert_eq!((&a["g_storage"], &a["g_loss"]), (&b["g_storage"], &b["g_loss"]));
+    }
+
+    // Parameter ranges: spec paths and groups.
+    let within =
+        server.json(&format!("/runs?sweep={sweep}&min.drive.strain_amplitude=0.05&max.drive.strain_amplitude=0.5"));
+    let ids: Vec<i64> = within["runs"].as_array().unwrap().iter().map(|r| r["id"].as_i64().unwrap()).collect();
+    assert_eq!(ids, vec![runs[1]]);
+    assert_eq!(server.json(&format!("/runs?sweep={sweep}&max.mu=1e-3"))["runs"].as_array().unwrap().len(), 3);
+    assert!(server.json(&format!("/runs?sweep={sweep}&min.mu=2e-3"))["runs"].as_array().unwrap().is_empty());
 }
 
 #[test]
@@ -238,6 +258,12 @@ fn service_rejects_bad_input_naming_the_field() {
         assert_eq!((status, kind.as_str()), (404, "application/problem+json"), "{path}");
     }
     assert_eq!(server.get("/runs?limit=0").0, 422);
+    for (query, field) in [("limit=ten", "limit"), ("min.pi1=lots", "min.pi1")] {
+        let (status, kind, body) = server.get(&format!("/runs?{query}"));
+        assert_eq!((status, kind.as_str()), (400, "application/problem+json"), "{query}: {body}");
+        let problem: Value = serde_json::from_str(&body).unwrap();
+        assert_eq!(problem["field"], field, "{problem}");
+    }
 }
 
 #[test]

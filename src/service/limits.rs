@@ -1,0 +1,47 @@
+//! The service's size limits on a run, checked on its pre-flight verdict: at submission, and
+//! again by the worker for sweep points whose pre-flight was left to it.
+
+use rheolab::spec::{SpecError, SpecErrors};
+use rheolab::stability::Verdict;
+
+/// Largest run the service takes.
+#[derive(Clone, Copy, Debug)]
+pub struct Limits {
+    /// Most particles (pre-flight count).
+    pub max_particles: usize,
+    /// Most time steps (pre-flight count).
+    pub max_steps: u64,
+}
+
+impl Limits {
+    /// Refuses a spec estimated (before building) to exceed the particle limit.
+    pub fn admit_estimate(&self, particles: f64) -> Result<(), SpecErrors> {
+        if particles > self.max_particles as f64 {
+            return Err(too_many(format!("about {particles:.3e}"), self.max_particles));
+        }
+        Ok(())
+    }
+
+    /// Refuses a pre-flight verdict over either limit.
+    pub fn admit(&self, verdict: &Verdict) -> Result<(), SpecErrors> {
+        if verdict.cost.particles > self.max_particles {
+            return Err(too_many(verdict.cost.particles.to_string(), self.max_particles));
+        }
+        if verdict.cost.steps > self.max_steps {
+            return Err(SpecErrors(vec![SpecError {
+                field: "run.t_end".into(),
+                value: format!("{} time steps", verdict.cost.steps),
+                allowed: format!("at most {} time steps (pre-flight count); use a shorter run", self.max_steps),
+            }]));
+        }
+        Ok(())
+    }
+}
+
+fn too_many(value: String, max: usize) -> SpecErrors {
+    SpecErrors(vec![SpecError {
+        field: "lattice.dl".into(),
+        value: format!("{value} particles"),
+        allowed: format!("at most {max} particles (pre-flight count); use a larger lattice.dl or a smaller geometry"),
+    }])
+}
