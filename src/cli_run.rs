@@ -238,7 +238,7 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
         let g1: Vec<f64> = rows.iter().map(|r| r.2).collect();
         let g2: Vec<f64> = rows.iter().map(|r| r.3).collect();
         if amplitude {
-            match reduce::linear_limit(&x, &g1, 0.05) {
+            match reduce::linear_limit(&x, &g1, reduce::LINEAR_TOLERANCE) {
                 Some(l) => {
                     println!("linear-viscoelastic limit (G' off its plateau by 5 %): gamma0 = {:.4} %", 100.0 * l)
                 }
@@ -251,4 +251,25 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
             None => println!("no G' = G'' crossover in the sweep"),
         }
     }
+}
+
+/// `rheolab plot`: every figure of a run's report, as `out/NAME.svg`.
+pub fn plot(report: &Path, out: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(report).with_context(|| format!("reading {}", report.display()))?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", report.display()))?;
+    // A run as the service returns it holds the report under `report`.
+    let report_value =
+        if value.get("scene").is_some() && value.get("result").is_some() { &value } else { &value["report"] };
+    let names = rheolab::plot::figures::run_figure_names(report_value);
+    anyhow::ensure!(!names.is_empty(), "{} is not a report with figures (no scene and result)", report.display());
+    std::fs::create_dir_all(out)?;
+    for name in names {
+        if let Some(figure) = rheolab::plot::figures::run_figure(report_value, &name) {
+            let path = out.join(format!("{name}.svg"));
+            std::fs::write(&path, figure.to_svg())?;
+            println!("{}", path.display());
+        }
+    }
+    Ok(())
 }

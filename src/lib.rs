@@ -12,6 +12,7 @@
 pub mod analysis;
 pub mod bench;
 pub mod model;
+pub mod plot;
 pub mod report;
 pub mod scene;
 pub mod spec;

@@ -89,6 +89,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Draw a run's figures (by its scene) from its report as SVG files `DIR/NAME.svg`.
+    Plot {
+        /// A report, as `rheolab run --json` prints it or `GET /api/v1/runs/{id}` holds it
+        /// under `report`.
+        report: std::path::PathBuf,
+        /// Folder to write into.
+        #[arg(long, default_value = ".")]
+        out: std::path::PathBuf,
+    },
     /// The analytic validation cases at several resolutions: error against run time.
     Validate {
         /// Leave out the finest resolution.
@@ -109,6 +118,7 @@ fn main() -> Result<()> {
         Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
         Command::Check { spec, json } => cli_run::check(&spec, json),
         Command::Sweep { sweep, json } => cli_run::sweep(&sweep, json),
+        Command::Plot { report, out } => cli_run::plot(&report, &out),
     }
 }
 

@@ -1,6 +1,10 @@
 //! Reductions of amplitude and frequency sweeps: the end of the linear-viscoelastic region and
 //! the G′ = G″ crossover.
 
+/// How far G′ may leave its plateau inside the linear-viscoelastic region (–): 5 %, the usual
+/// rheometer criterion for the end of the LVE region.
+pub const LINEAR_TOLERANCE: f64 = 0.05;
+
 /// Interpolates y at `x` between (x0, y0) and (x1, y1) on log-log axes (linear when a value
 /// is ≤ 0, where logarithms do not exist).
 fn interpolate_x_for_y(x0: f64, y0: f64, x1: f64, y1: f64, y: f64) -> f64 {

@@ -7,7 +7,7 @@
 //! the start, elastic, total), its drift relative to the released potential energy scale
 //! M g H/2, τ (the first time the internal energy reaches 99 % of its final value), the front
 //! (largest x of the prism, largest radius of the cylinder) and the residual height (99th
-//! percentile of the fluid heights at the end).
+//! percentile of the fluid heights at the end), and side views (x, z, speed) at four times.
 
 use serde_json::{json, Value};
 
@@ -20,6 +20,10 @@ use crate::stability::Scales;
 
 /// Energy and front samples over the run.
 const SAMPLES: u64 = 200;
+/// Side views over the run: at the first step, a third, two thirds and the end.
+const SNAPSHOTS: u64 = 4;
+/// Most particles a side view keeps (every k-th fluid particle).
+const SNAPSHOT_PARTICLES: usize = 1500;
 
 struct Collapse {
     shape: Shape,
@@ -30,6 +34,9 @@ struct Collapse {
     start: Option<(f64, f64)>,
     series: Vec<[f64; 6]>,
     front: Vec<(f64, f64)>,
+    /// Steps at which a side view is kept.
+    snapshot_steps: Vec<u64>,
+    snapshots: Vec<Value>,
 }
 
 /// Builds the box, the column and the experiment.
@@ -70,6 +77,8 @@ pub fn build(spec: &Spec, g: CollapseGeometry, d: CollapseDrive) -> (System, Box
         start: None,
         series: Vec::new(),
         front: Vec::new(),
+        snapshot_steps: (0..SNAPSHOTS).map(|k| (k * steps / (SNAPSHOTS - 1)).max(1)).collect(),
+        snapshots: Vec::new(),
     };
     (system, Box::new(collapse))
 }
@@ -82,6 +91,21 @@ impl Collapse {
             Shape::Cylinder => ((x[0] - self.centre[0]).powi(2) + (x[1] - self.centre[1]).powi(2)).sqrt(),
         };
         p.of_kind(Kind::Fluid).map(|i| reach(p.x[i])).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// A side view: x and z (m) and speed |v| (m/s) of every k-th fluid particle, as f32.
+    fn side_view(system: &System) -> Value {
+        let p = &system.particles;
+        let fluid: Vec<usize> = p.of_kind(Kind::Fluid).collect();
+        let stride = fluid.len().div_ceil(SNAPSHOT_PARTICLES).max(1);
+        let kept: Vec<usize> = fluid.into_iter().step_by(stride).collect();
+        let speed = |i: usize| (p.v[i][0].powi(2) + p.v[i][1].powi(2) + p.v[i][2].powi(2)).sqrt();
+        json!({
+            "t": system.time(),
+            "x": kept.iter().map(|&i| p.x[i][0] as f32).collect::<Vec<_>>(),
+            "z": kept.iter().map(|&i| p.x[i][2] as f32).collect::<Vec<_>>(),
+            "speed": kept.iter().map(|&i| speed(i) as f32).collect::<Vec<_>>(),
+        })
     }
 
     fn fluid_mass(system: &System) -> f64 {
@@ -104,6 +128,9 @@ impl Experiment for Collapse {
     }
 
     fn sample(&mut self, system: &System) {
+        if self.snapshot_steps.contains(&system.steps()) {
+            self.snapshots.push(Self::side_view(system));
+        }
         if !system.steps().is_multiple_of(self.every) {
             return;
         }
@@ -126,6 +153,10 @@ impl Experiment for Collapse {
         let mut z: Vec<f64> = p.of_kind(Kind::Fluid).map(|i| p.x[i][2]).collect();
         z.sort_by(f64::total_cmp);
         let residual = z.get((0.99 * z.len() as f64) as usize).or(z.last()).copied().unwrap_or(f64::NAN);
+        // A run stopped early still shows where it got to.
+        if self.snapshot_steps.last().is_some_and(|&s| system.steps() < s) {
+            self.snapshots.push(Self::side_view(system));
+        }
         let result = json!({
             "energy": self.series.iter().map(|s| json!({
                 "t": s[0], "kinetic": s[1], "gravitational": s[2], "internal": s[3], "elastic": s[4], "total": s[5]
@@ -135,6 +166,7 @@ impl Experiment for Collapse {
             "tau_s": energy::characteristic_time(&t, &internal),
             "front": self.front.iter().map(|&(t, x)| json!({"t": t, "x": x})).collect::<Vec<_>>(),
             "residual_height": residual,
+            "snapshots": std::mem::take(&mut self.snapshots),
         });
         (result, None)
     }

@@ -139,6 +139,7 @@ impl Experiment for Pipe {
             "u_mean": flow_rate / (std::f64::consts::PI * self.radius * self.radius),
             "flow_rate": flow_rate,
             "wall_shear_stress": g_drive * self.radius / 2.0,
+            "driving": g_drive,
             "bingham": fit,
             "no_slip_radius": no_slip_radius,
             "buckingham_reiner_flow_rate": br,

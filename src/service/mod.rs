@@ -24,6 +24,7 @@ mod experiments;
 mod jobs;
 mod limits;
 mod params;
+mod plots;
 mod problem;
 mod results;
 mod runs;
@@ -89,7 +90,7 @@ pub fn router(state: AppState, web: &Path) -> Router {
         .route("/health", get(runs::health))
         .route("/experiments", post(experiments::submit))
         .route("/check", post(experiments::check))
-        .route("/sweeps", post(sweeps::submit))
+        .route("/sweeps", post(sweeps::submit).get(sweeps::list))
         .route("/sweeps/{id}", get(sweeps::show))
         .route("/sweeps/{id}/moduli", get(results::sweep_moduli))
         .route("/sweeps/{id}/phase-map", get(sweeps::phase_map))
@@ -99,6 +100,9 @@ pub fn router(state: AppState, web: &Path) -> Router {
         .route("/runs/{id}/moduli", get(results::run_moduli))
         .route("/runs/{id}/profile", get(results::profile))
         .route("/runs/{id}/energy", get(results::energy))
+        .route("/runs/{id}/plots", get(plots::run_names))
+        .route("/runs/{id}/plots/{name}", get(plots::run_plot))
+        .route("/sweeps/{id}/plots/{name}", get(plots::sweep_plot))
         .layer(CompressionLayer::new())
         .layer(TimeoutLayer::with_status_code(StatusCode::REQUEST_TIMEOUT, REQUEST_TIMEOUT))
         // The event stream lasts as long as its run: no timeout, no compression buffering.

@@ -430,6 +430,32 @@ impl Store {
         }))
     }
 
+    /// The newest sweeps: (id, created_ms, [(state, count, summed progress)]) each.
+    pub async fn sweeps(&self, limit: i64, offset: i64) -> sqlx::Result<Vec<(i64, i64, Vec<(String, i64, f64)>)>> {
+        let rows = sqlx::query(
+            "SELECT s.id AS id, s.created_ms AS created_ms, r.state AS state, COUNT(r.id) AS n, SUM(r.progress) AS p \
+             FROM sweeps s LEFT JOIN runs r ON r.sweep_id = s.id \
+             WHERE s.id IN (SELECT id FROM sweeps ORDER BY id DESC LIMIT $1 OFFSET $2) \
+             GROUP BY s.id, s.created_ms, r.state ORDER BY s.id DESC",
+        )
+        .bind(limit)
+        .bind(offset)
+        .fetch_all(&self.pool)
+        .await?;
+        let mut out: Vec<(i64, i64, Vec<(String, i64, f64)>)> = Vec::new();
+        for r in &rows {
+            let id: i64 = r.get("id");
+            if out.last().is_none_or(|s| s.0 != id) {
+                out.push((id, r.get("created_ms"), Vec::new()));
+            }
+            if let Some(state) = r.get::<Option<String>, _>("state") {
+                let p = r.get::<Option<f64>, _>("p").unwrap_or(0.0);
+                out.last_mut().expect("pushed above").2.push((state, r.get("n"), p));
+            }
+        }
+        Ok(out)
+    }
+
     /// Per state of a sweep's runs: (state, count, summed progress).
     pub async fn sweep_counts(&self, id: i64) -> sqlx::Result<Vec<(String, i64, f64)>> {
         let rows =

@@ -66,7 +66,8 @@ pub async fn submit(
     Ok((StatusCode::CREATED, Json(body)))
 }
 
-async fn runs_of(state: &AppState, text: &str) -> Result<(i64, Vec<RunRow>), Problem> {
+/// A sweep's id and runs (with reports), or 404.
+pub async fn runs_of(state: &AppState, text: &str) -> Result<(i64, Vec<RunRow>), Problem> {
     let sweep_id = id(text)?;
     if state.store.sweep(sweep_id).await?.is_none() {
         return Err(Problem::not_found(&format!("sweep {text}")));
@@ -74,13 +75,9 @@ async fn runs_of(state: &AppState, text: &str) -> Result<(i64, Vec<RunRow>), Pro
     Ok((sweep_id, state.store.sweep_runs(sweep_id).await?))
 }
 
-/// A sweep's state (`completed` once every run ended), its run counts by state and its
-/// progress (0 to 1).
-pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Value>, Problem> {
-    let sweep_id = id(&sweep)?;
-    let (base, axes, created_ms) =
-        state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
-    let counts = state.store.sweep_counts(sweep_id).await?;
+/// A sweep's state (`completed` once every run ended), run count, counts by state and
+/// progress (0 to 1), from its (state, count, summed progress) rows.
+fn summary(counts: &[(String, i64, f64)]) -> Value {
     let total: i64 = counts.iter().map(|c| c.1).sum();
     let ended: i64 = counts.iter().filter(|c| ENDED.contains(&c.0.as_str())).map(|c| c.1).sum();
     let done: f64 = counts.iter().map(|c| if ENDED.contains(&c.0.as_str()) { c.1 as f64 } else { c.2 }).sum();
@@ -93,23 +90,60 @@ pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> R
         "queued"
     };
     let by_state: BTreeMap<&str, i64> = counts.iter().map(|c| (c.0.as_str(), c.1)).collect();
-    Ok(Json(json!({
-        "id": sweep_id,
+    json!({
         "state": sweep_state,
         "runs": total,
         "counts": by_state,
         "progress": if total == 0 { 1.0 } else { done / total as f64 },
-        "base": base,
-        "axes": axes,
-        "created_ms": created_ms,
-    })))
+    })
+}
+
+/// A sweep: its summary (see [`summary`]), base and axes.
+pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Value>, Problem> {
+    let sweep_id = id(&sweep)?;
+    let (base, axes, created_ms) =
+        state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
+    let mut body = summary(&state.store.sweep_counts(sweep_id).await?);
+    body["id"] = sweep_id.into();
+    body["base"] = base;
+    body["axes"] = axes;
+    body["created_ms"] = created_ms.into();
+    Ok(Json(body))
+}
+
+#[derive(Deserialize)]
+pub struct Page {
+    limit: Option<i64>,
+    offset: Option<i64>,
+}
+
+/// The newest sweeps with their summaries, paginated (`limit` ≤ 500).
+pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Result<Json<Value>, Problem> {
+    let limit = q.limit.unwrap_or(50);
+    if !(1..=500).contains(&limit) {
+        return Err(Problem::invalid("limit", limit, "1 to 500"));
+    }
+    let offset = q.offset.unwrap_or(0).max(0);
+    let sweeps: Vec<Value> = state
+        .store
+        .sweeps(limit, offset)
+        .await?
+        .into_iter()
+        .map(|(id, created_ms, counts)| {
+            let mut s = summary(&counts);
+            s["id"] = id.into();
+            s["created_ms"] = created_ms.into();
+            s
+        })
+        .collect();
+    Ok(Json(json!({"sweeps": sweeps, "limit": limit, "offset": offset})))
 }
 
 #[derive(Deserialize)]
 pub struct MapQuery {
-    x: String,
-    y: String,
-    color: Option<String>,
+    pub x: String,
+    pub y: String,
+    pub color: Option<String>,
 }
 
 /// The dimensionless groups a map axis may name.
@@ -130,18 +164,12 @@ fn axis(run: &RunRow, path: &str) -> Value {
     found.cloned().unwrap_or(Value::Null)
 }
 
-/// Points {run_id, x, y, color, state} of a sweep: x and y are dotted spec paths
-/// (`fluid.eps_cs`) or groups (`pi1`, `pi2`, `ga`, `mu`); color is `regime`, `status` or a
-/// result field (default `status`).
-pub async fn phase_map(
-    State(state): State<AppState>,
-    Path(sweep): Path<String>,
-    Query(q): Query<MapQuery>,
-) -> Result<Json<Value>, Problem> {
-    let (sweep_id, runs) = runs_of(&state, &sweep).await?;
-    let color = q.color.unwrap_or_else(|| "status".into());
-    for (name, path) in [("x", &q.x), ("y", &q.y)] {
-        let known = GROUPS.contains(&path.as_str()) || runs.iter().any(|r| at(&r.spec, path).is_some());
+/// The points of a sweep's phase map: x and y are dotted spec paths (`fluid.eps_cs`) or groups
+/// (`pi1`, `pi2`, `ga`, `mu`); color is `status`, `regime` or a result field. Each is
+/// (run, x, y, colour) as JSON values (null where a run has none).
+pub fn map_points(runs: &[RunRow], x: &str, y: &str, color: &str) -> Result<Vec<(i64, Value, Value, Value)>, Problem> {
+    for (name, path) in [("x", x), ("y", y)] {
+        let known = GROUPS.contains(&path) || runs.iter().any(|r| at(&r.spec, path).is_some());
         if !known && !runs.is_empty() {
             return Err(Problem::invalid(
                 name,
@@ -150,10 +178,10 @@ pub async fn phase_map(
             ));
         }
     }
-    let points: Vec<Value> = runs
+    Ok(runs
         .iter()
         .map(|r| {
-            let c = match color.as_str() {
+            let c = match color {
                 "status" => Value::from(r.state.clone()),
                 field => r
                     .report
@@ -162,8 +190,24 @@ pub async fn phase_map(
                     .cloned()
                     .unwrap_or(Value::Null),
             };
-            json!({"run_id": r.id, "x": axis(r, &q.x), "y": axis(r, &q.y), "color": c, "state": r.state})
+            (r.id, axis(r, x), axis(r, y), c)
         })
+        .collect())
+}
+
+/// Points {run_id, x, y, color, state} of a sweep (see [`map_points`]; color defaults to
+/// `status`).
+pub async fn phase_map(
+    State(state): State<AppState>,
+    Path(sweep): Path<String>,
+    Query(q): Query<MapQuery>,
+) -> Result<Json<Value>, Problem> {
+    let (sweep_id, runs) = runs_of(&state, &sweep).await?;
+    let color = q.color.unwrap_or_else(|| "status".into());
+    let points: Vec<Value> = map_points(&runs, &q.x, &q.y, &color)?
+        .into_iter()
+        .zip(&runs)
+        .map(|((id, x, y, c), r)| json!({"run_id": id, "x": x, "y": y, "color": c, "state": r.state}))
         .collect();
     Ok(Json(json!({"sweep_id": sweep_id, "x": q.x, "y": q.y, "color": color, "points": points})))
 }

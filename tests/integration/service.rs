@@ -8,16 +8,16 @@ use std::time::{Duration, Instant};
 use serde_json::{json, Value};
 
 /// A running `rheolab serve`, killed on drop.
-struct Server {
+pub struct Server {
     child: Child,
-    base: String,
+    pub base: String,
     agent: ureq::Agent,
 }
 
 impl Server {
     /// Starts the binary on a free loopback port with the database `db` and reads the bound
     /// address from its first line.
-    fn start(db: &Path, extra: &[&str]) -> Server {
+    pub fn start(db: &Path, extra: &[&str]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_rheolab"))
             .args(["serve", "--addr", "127.0.0.1:0", "--db", db.to_str().unwrap(), "--threads", "1"])
             .args(extra)
@@ -55,19 +55,19 @@ impl Server {
         answer(request.send(body).unwrap())
     }
 
-    fn json(&self, path: &str) -> Value {
+    pub fn json(&self, path: &str) -> Value {
         let (status, _, body) = self.get(path);
         assert_eq!(status, 200, "GET {path}: {body}");
         serde_json::from_str(&body).unwrap()
     }
 
-    fn post_json(&self, path: &str, body: &Value) -> (u16, Value) {
+    pub fn post_json(&self, path: &str, body: &Value) -> (u16, Value) {
         let (status, _, text) = self.post(path, &body.to_string(), None);
         (status, serde_json::from_str(&text).unwrap_or(Value::Null))
     }
 
     /// Polls `GET path` until `done` holds, for at most `seconds`.
-    fn wait(&self, path: &str, seconds: f64, done: impl Fn(&Value) -> bool) -> Value {
+    pub fn wait(&self, path: &str, seconds: f64, done: impl Fn(&Value) -> bool) -> Value {
         let start = Instant::now();
         loop {
             let v = self.json(path);
@@ -112,7 +112,7 @@ fn announce_big_body(base: &str) -> u16 {
 }
 
 /// A small oscillatory run (about 0.5 s per period on one thread).
-fn tiny(periods: u32, strain: f64) -> Value {
+pub fn tiny(periods: u32, strain: f64) -> Value {
     json!({
         "scene": "oscillatory_shear",
         "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 1e-15},
@@ -126,7 +126,7 @@ fn sweep3() -> Value {
     json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.1, 1.0]}})
 }
 
-fn ended(v: &Value) -> bool {
+pub fn ended(v: &Value) -> bool {
     ["completed", "unstable", "failed", "cancelled"].contains(&v["state"].as_str().unwrap_or(""))
 }
 

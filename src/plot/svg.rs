@@ -1,0 +1,536 @@
+//! A small SVG chart: linear or logarithmic axes with ticks and labelled units, line and
+//! marker series, an optional right-hand axis, marker lines, a legend, and points coloured by
+//! a value (with a colour bar). Every point carries its data (`data-x`, `data-y`, and the
+//! point's own attributes), a `<title>` for hovering and, if given, a link.
+
+use std::fmt::Write;
+
+/// Width of the plot area and height of a figure (px of the SVG view box); the figure is as
+/// wide as its legend needs.
+const AREA_WIDTH: f64 = 560.0;
+const HEIGHT: f64 = 430.0;
+/// Plot area margins (px): left, top, bottom (the right one holds the legend).
+const MARGIN: [f64; 3] = [78.0, 36.0, 54.0];
+/// Series colours (Okabe–Ito, readable by colour-blind viewers).
+const PALETTE: [&str; 7] = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"];
+
+/// How an axis maps values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    Linear,
+    Log,
+}
+
+/// One axis: its label (with the unit, e.g. "G′, G″ (Pa)") and scale.
+#[derive(Clone, Debug)]
+pub struct Axis {
+    pub label: String,
+    pub scale: Scale,
+}
+
+impl Axis {
+    pub fn linear(label: &str) -> Axis {
+        Axis { label: label.into(), scale: Scale::Linear }
+    }
+    pub fn log(label: &str) -> Axis {
+        Axis { label: label.into(), scale: Scale::Log }
+    }
+}
+
+/// One point: where it is, its hover text, an optional link and data attributes.
+#[derive(Clone, Debug, Default)]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+    /// Hover text.
+    pub label: Option<String>,
+    pub href: Option<String>,
+    /// Extra `data-*` attributes (name without the `data-` prefix, value).
+    pub data: Vec<(String, String)>,
+    /// A value mapped to the figure's colour ramp.
+    pub value: Option<f64>,
+}
+
+impl Point {
+    pub fn at(x: f64, y: f64) -> Point {
+        Point { x, y, ..Point::default() }
+    }
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    Line,
+    Dashed,
+    Markers,
+    LineAndMarkers,
+}
+
+/// A named series of points.
+#[derive(Clone, Debug)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<Point>,
+    pub style: Style,
+    /// Drawn against the right-hand axis.
+    pub right: bool,
+}
+
+impl Series {
+    pub fn new(name: &str, style: Style, points: Vec<Point>) -> Series {
+        Series { name: name.into(), points, style, right: false }
+    }
+
+    /// A series of plain (x, y) points.
+    pub fn xy(name: &str, style: Style, xy: impl IntoIterator<Item = (f64, f64)>) -> Series {
+        Series::new(name, style, xy.into_iter().map(|(x, y)| Point::at(x, y)).collect())
+    }
+}
+
+/// A vertical or horizontal reference line with a label.
+#[derive(Clone, Debug)]
+pub enum Mark {
+    X(f64, String),
+    Y(f64, String),
+}
+
+/// A chart.
+#[derive(Clone, Debug)]
+pub struct Figure {
+    /// What the figure shows, also its `data-plot` attribute.
+    pub kind: String,
+    pub title: String,
+    pub x: Axis,
+    pub y: Axis,
+    pub y2: Option<Axis>,
+    pub series: Vec<Series>,
+    pub marks: Vec<Mark>,
+    /// Label (with unit) of the colour bar of the points' values.
+    pub colour_bar: Option<String>,
+    /// Shown in the middle when there is nothing to draw.
+    pub empty_note: String,
+}
+
+impl Figure {
+    pub fn new(kind: &str, title: &str, x: Axis, y: Axis) -> Figure {
+        Figure {
+            kind: kind.into(),
+            title: title.into(),
+            x,
+            y,
+            y2: None,
+            series: Vec::new(),
+            marks: Vec::new(),
+            colour_bar: None,
+            empty_note: "no data".into(),
+        }
+    }
+
+    /// The figure as a standalone SVG document.
+    pub fn to_svg(&self) -> String {
+        let mut out = String::new();
+        let esc = escape;
+        let longest = self
+            .series
+            .iter()
+            .map(|s| s.name.chars().count())
+            .chain(self.colour_bar.iter().map(|c| c.chars().count()))
+            .max()
+            .unwrap_or(0);
+        let axis2 = if self.y2.is_some() { 66.0 } else { 12.0 };
+        let right = axis2 + 36.0 + 6.6 * longest as f64;
+        let width = MARGIN[0] + AREA_WIDTH + right;
+        let _ = write!(
+            out,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" class="plot" data-plot="{}" viewBox="0 0 {width:.0} {HEIGHT}" width="{width:.0}" height="{HEIGHT}" font-family="sans-serif" font-size="12"><title>{}</title><rect width="100%" height="100%" fill="white"/>"#,
+            esc(&self.kind),
+            esc(&self.title)
+        );
+        let _ = write!(
+            out,
+            r#"<text x="{}" y="22" font-size="14" font-weight="bold">{}</text>"#,
+            MARGIN[0],
+            esc(&self.title)
+        );
+        let (x0, x1, y0, y1) = (MARGIN[0], MARGIN[0] + AREA_WIDTH, MARGIN[1], HEIGHT - MARGIN[2]);
+        let visible = |s: &&Series| !s.right;
+        let left: Vec<&Series> = self.series.iter().filter(visible).collect();
+        let right: Vec<&Series> = self.series.iter().filter(|s| s.right).collect();
+        let xs: Vec<f64> = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.x)).collect();
+        let mark_x = self.marks.iter().filter_map(|m| if let Mark::X(x, _) = m { Some(*x) } else { None });
+        let mark_y = self.marks.iter().filter_map(|m| if let Mark::Y(y, _) = m { Some(*y) } else { None });
+        let Some(xr) = range(xs.iter().copied().chain(mark_x), self.x.scale) else {
+            let _ = write!(
+                out,
+                r##"<text class="empty" x="{}" y="{}" text-anchor="middle" fill="#666">{}</text></svg>"##,
+                width / 2.0,
+                HEIGHT / 2.0,
+                esc(&self.empty_note)
+            );
+            return out;
+        };
+        let ys = left.iter().flat_map(|s| s.points.iter().map(|p| p.y));
+        let yr = range(ys.chain(mark_y), self.y.scale).unwrap_or((0.0, 1.0));
+        let xmap = Map { lo: xr.0, hi: xr.1, scale: self.x.scale, a: x0, b: x1 };
+        let ymap = Map { lo: yr.0, hi: yr.1, scale: self.y.scale, a: y1, b: y0 };
+        let y2map = self.y2.as_ref().map(|axis| {
+            let r = range(right.iter().flat_map(|s| s.points.iter().map(|p| p.y)), axis.scale).unwrap_or((0.0, 1.0));
+            Map { lo: r.0, hi: r.1, scale: axis.scale, a: y1, b: y0 }
+        });
+        // Frame, grid and ticks.
+        let _ = write!(
+            out,
+            r##"<rect x="{x0}" y="{y0}" width="{}" height="{}" fill="none" stroke="#444"/>"##,
+            x1 - x0,
+            y1 - y0
+        );
+        for t in ticks(xmap.lo, xmap.hi, xmap.scale) {
+            let px = xmap.px(t);
+            let _ = write!(
+                out,
+                r##"<line x1="{px:.1}" y1="{y0}" x2="{px:.1}" y2="{y1}" stroke="#e4e4e4"/><text class="tick-x" x="{px:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                y1 + 16.0,
+                number(t)
+            );
+        }
+        for t in ticks(ymap.lo, ymap.hi, ymap.scale) {
+            let py = ymap.px(t);
+            let _ = write!(
+                out,
+                r##"<line x1="{x0}" y1="{py:.1}" x2="{x1}" y2="{py:.1}" stroke="#e4e4e4"/><text class="tick-y" x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+                x0 - 5.0,
+                py + 4.0,
+                number(t)
+            );
+        }
+        let _ = write!(
+            out,
+            r#"<text class="label-x" x="{}" y="{}" text-anchor="middle">{}</text>"#,
+            (x0 + x1) / 2.0,
+            HEIGHT - 14.0,
+            esc(&self.x.label)
+        );
+        let _ = write!(
+            out,
+            r#"<text class="label-y" transform="translate(18 {}) rotate(-90)" text-anchor="middle">{}</text>"#,
+            (y0 + y1) / 2.0,
+            esc(&self.y.label)
+        );
+        if let (Some(axis), Some(map)) = (&self.y2, &y2map) {
+            for t in ticks(map.lo, map.hi, map.scale) {
+                let py = map.px(t);
+                let _ =
+                    write!(out, r#"<text class="tick-y2" x="{}" y="{:.1}">{}</text>"#, x1 + 5.0, py + 4.0, number(t));
+            }
+            let _ = write!(
+                out,
+                r#"<text class="label-y2" transform="translate({} {}) rotate(90)" text-anchor="middle">{}</text>"#,
+                x1 + 52.0,
+                (y0 + y1) / 2.0,
+                esc(&axis.label)
+            );
+        }
+        // Reference lines.
+        for m in &self.marks {
+            let (line, text) = match m {
+                Mark::X(x, label) if x.is_finite() => {
+                    let px = xmap.px(*x);
+                    (
+                        format!(r#"x1="{px:.1}" y1="{y0}" x2="{px:.1}" y2="{y1}""#),
+                        format!(r#"x="{:.1}" y="{}""#, px + 3.0, y0 + 14.0),
+                    )
+                }
+                Mark::Y(y, label) if y.is_finite() => {
+                    let py = ymap.px(*y);
+                    let _ = label;
+                    (
+                        format!(r#"x1="{x0}" y1="{py:.1}" x2="{x1}" y2="{py:.1}""#),
+                        format!(r#"x="{}" y="{:.1}""#, x0 + 4.0, py - 4.0),
+                    )
+                }
+                _ => continue,
+            };
+            let label = match m {
+                Mark::X(_, l) | Mark::Y(_, l) => l,
+            };
+            let _ = write!(
+                out,
+                r##"<g class="mark"><line {line} stroke="#777" stroke-dasharray="5 4"/><text {text} fill="#333">{}</text></g>"##,
+                esc(label)
+            );
+        }
+        let values: Vec<f64> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter_map(|p| p.value))
+            .filter(|v| v.is_finite())
+            .collect();
+        let vr =
+            values.iter().fold(None, |r: Option<(f64, f64)>, &v| Some(r.map_or((v, v), |(a, b)| (a.min(v), b.max(v)))));
+        let hidden = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(move |p| (s.right, p)))
+            .filter(|(right, p)| {
+                let map = if *right { y2map.as_ref().unwrap_or(&ymap) } else { &ymap };
+                p.x.is_finite() && p.y.is_finite() && !(xmap.shows(p.x) && map.shows(p.y))
+            })
+            .count();
+        if hidden > 0 {
+            let _ = write!(
+                out,
+                r##"<text class="hidden-note" x="{x1}" y="{}" text-anchor="end" fill="#9a4d00">{hidden} point(s) ≤ 0 not shown on the log axes</text>"##,
+                y0 - 4.0
+            );
+        }
+        // Series, clipped to the plot area.
+        let _ = write!(
+            out,
+            r#"<clipPath id="area"><rect x="{x0}" y="{y0}" width="{}" height="{}"/></clipPath><g clip-path="url(#area)">"#,
+            x1 - x0,
+            y1 - y0
+        );
+        for (k, s) in self.series.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            let map = if s.right { y2map.as_ref().unwrap_or(&ymap) } else { &ymap };
+            let inside = |p: &&Point| p.x.is_finite() && p.y.is_finite() && xmap.shows(p.x) && map.shows(p.y);
+            let _ = write!(out, r#"<g class="series" data-name="{}">"#, esc(&s.name));
+            if matches!(s.style, Style::Line | Style::Dashed | Style::LineAndMarkers) {
+                let mut d = String::new();
+                for (j, p) in s.points.iter().filter(inside).enumerate() {
+                    let _ = write!(d, "{}{:.1},{:.1}", if j == 0 { "M" } else { " L" }, xmap.px(p.x), map.px(p.y));
+                }
+                let dash = if s.style == Style::Dashed { r#" stroke-dasharray="7 4""# } else { "" };
+                let _ = write!(out, r#"<path d="{d}" fill="none" stroke="{colour}" stroke-width="1.8"{dash}/>"#);
+            }
+            if matches!(s.style, Style::Markers | Style::LineAndMarkers) {
+                for p in s.points.iter().filter(inside) {
+                    let fill = match (p.value, vr) {
+                        (Some(v), Some((lo, hi))) if v.is_finite() => {
+                            ramp(if hi > lo { (v - lo) / (hi - lo) } else { 0.5 })
+                        }
+                        _ => colour.to_string(),
+                    };
+                    let radius = if s.points.len() > 400 { 1.6 } else { 4.5 };
+                    let mut attrs = format!(r#"data-x="{}" data-y="{}""#, p.x, p.y);
+                    for (name, value) in &p.data {
+                        let _ = write!(attrs, r#" data-{}="{}""#, esc(name), esc(value));
+                    }
+                    let title = p.label.as_ref().map(|l| format!("<title>{}</title>", esc(l))).unwrap_or_default();
+                    let circle = format!(
+                        r#"<circle class="point" cx="{:.1}" cy="{:.1}" r="{radius}" fill="{fill}" {attrs}>{title}</circle>"#,
+                        xmap.px(p.x),
+                        map.px(p.y)
+                    );
+                    match &p.href {
+                        Some(href) => {
+                            let _ = write!(out, r#"<a href="{}">{circle}</a>"#, esc(href));
+                        }
+                        None => out.push_str(&circle),
+                    }
+                }
+            }
+            out.push_str("</g>");
+        }
+        out.push_str("</g>");
+        // Legend, right of the plot area.
+        let mut ly = y0 + 10.0;
+        let lx = x1 + axis2;
+        for (k, s) in self.series.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            let swatch = match s.style {
+                Style::Markers => format!(r#"<circle cx="{}" cy="{ly}" r="4.5" fill="{colour}"/>"#, lx + 9.0),
+                Style::Dashed => format!(
+                    r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{colour}" stroke-width="2" stroke-dasharray="5 3"/>"#,
+                    lx + 18.0
+                ),
+                _ => format!(
+                    r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{colour}" stroke-width="2"/>"#,
+                    lx + 18.0
+                ),
+            };
+            let _ = write!(
+                out,
+                r#"<g class="legend-item">{swatch}<text x="{}" y="{}">{}</text></g>"#,
+                lx + 24.0,
+                ly + 4.0,
+                esc(&s.name)
+            );
+            ly += 18.0;
+        }
+        if let (Some(label), Some((lo, hi))) = (&self.colour_bar, vr) {
+            let (top, h) = (ly + 12.0, 120.0);
+            for j in 0..24 {
+                let f = 1.0 - j as f64 / 23.0;
+                let _ = write!(
+                    out,
+                    r#"<rect x="{lx}" y="{:.1}" width="14" height="{:.1}" fill="{}"/>"#,
+                    top + j as f64 * h / 24.0,
+                    h / 24.0 + 0.5,
+                    ramp(f)
+                );
+            }
+            let _ = write!(
+                out,
+                r#"<g class="colour-bar"><text x="{}" y="{}">{}</text><text x="{}" y="{}">{}</text><text x="{lx}" y="{}">{}</text></g>"#,
+                lx + 18.0,
+                top + 8.0,
+                number(hi),
+                lx + 18.0,
+                top + h,
+                number(lo),
+                top + h + 18.0,
+                esc(label)
+            );
+        }
+        out.push_str("</svg>");
+        out
+    }
+}
+
+/// A data-to-pixel map of one axis.
+struct Map {
+    lo: f64,
+    hi: f64,
+    scale: Scale,
+    a: f64,
+    b: f64,
+}
+
+impl Map {
+    fn t(&self, v: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => v,
+            Scale::Log => v.log10(),
+        }
+    }
+    fn px(&self, v: f64) -> f64 {
+        let (lo, hi) = (self.t(self.lo), self.t(self.hi));
+        self.a + (self.t(v) - lo) / (hi - lo) * (self.b - self.a)
+    }
+    fn shows(&self, v: f64) -> bool {
+        self.scale == Scale::Linear || v > 0.0
+    }
+}
+
+/// The range of finite (and, on a log axis, positive) values, widened a little and never
+/// empty.
+fn range(values: impl Iterator<Item = f64>, scale: Scale) -> Option<(f64, f64)> {
+    let ok = |v: &f64| v.is_finite() && (scale == Scale::Linear || *v > 0.0);
+    let (lo, hi) = values.filter(ok).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if lo > hi {
+        return None;
+    }
+    Some(match scale {
+        Scale::Linear => {
+            let pad = if hi > lo { 0.05 * (hi - lo) } else { lo.abs().max(1e-300) * 0.1 };
+            (lo - pad, hi + pad)
+        }
+        Scale::Log => {
+            let (a, b) = (lo.log10(), hi.log10());
+            let pad = if b > a { 0.05 * (b - a) } else { 0.5 };
+            (10f64.powf(a - pad), 10f64.powf(b + pad))
+        }
+    })
+}
+
+/// Tick positions: 1-2-5 steps on a linear axis, decades (or 1-2-5 within a narrow decade
+/// span) on a log axis.
+fn ticks(lo: f64, hi: f64, scale: Scale) -> Vec<f64> {
+    match scale {
+        Scale::Linear => {
+            let raw = (hi - lo) / 6.0;
+            let mag = 10f64.powf(raw.log10().floor());
+            let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
+            let first = (lo / step).ceil() as i64;
+            let last = (hi / step).floor() as i64;
+            (first..=last).map(|k| if k == 0 { 0.0 } else { k as f64 * step }).collect()
+        }
+        Scale::Log => {
+            let (a, b) = (lo.log10().ceil() as i32, hi.log10().floor() as i32);
+            let decades: Vec<f64> = (a..=b).map(|e| 10f64.powi(e)).collect();
+            if decades.len() >= 2 {
+                return decades;
+            }
+            let (e0, e1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+            let within = |mantissas: &[f64]| -> Vec<f64> {
+                (e0..=e1)
+                    .flat_map(|e| mantissas.iter().map(move |m| m * 10f64.powi(e)))
+                    .filter(|t| *t >= lo && *t <= hi)
+                    .collect()
+            };
+            let coarse = within(&[1.0, 2.0, 5.0]);
+            if coarse.len() >= 3 {
+                coarse
+            } else {
+                within(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+            }
+        }
+    }
+}
+
+/// A tick or legend number, short: 0.25, 120, 1e-3, 2.5e4.
+pub fn number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if (1e-2..1e4).contains(&a) {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        let s = format!("{v:.2e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+    }
+}
+
+/// A colour of a blue–yellow ramp (viridis endpoints and middle) at f in [0, 1].
+fn ramp(f: f64) -> String {
+    let stops = [(68.0, 1.0, 84.0), (33.0, 145.0, 140.0), (253.0, 231.0, 37.0)];
+    let f = f.clamp(0.0, 1.0) * 2.0;
+    let (i, t) = if f >= 1.0 { (1, f - 1.0) } else { (0, f) };
+    let (a, b) = (stops[i], stops[i + 1]);
+    let mix = |p: f64, q: f64| (p + t * (q - p)).round() as u8;
+    format!("#{:02x}{:02x}{:02x}", mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Escapes text for XML.
+pub fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_figure_carries_its_points_and_links() {
+        let mut f = Figure::new("demo", "G′ & G″", Axis::log("γ0 (–)"), Axis::log("G (Pa)"));
+        let mut p = Point::at(0.1, 2.0);
+        p.href = Some("/run.html?id=3".into());
+        p.data.push(("run".into(), "3".into()));
+        f.series.push(Series::new("G′", Style::LineAndMarkers, vec![p, Point::at(1.0, 3.0)]));
+        f.marks.push(Mark::X(0.5, "linear limit".into()));
+        let svg = f.to_svg();
+        assert!(svg.contains(r#"data-plot="demo""#) && svg.contains("G′ &amp; G″"));
+        assert_eq!(svg.matches("<circle class=\"point\"").count(), 2);
+        assert!(svg.contains(r#"<a href="/run.html?id=3">"#) && svg.contains(r#"data-run="3""#));
+        assert!(svg.contains("linear limit"));
+    }
+
+    #[test]
+    fn ticks_are_round_and_inside() {
+        let labels: Vec<String> = ticks(0.0, 1.0, Scale::Linear).into_iter().map(number).collect();
+        assert_eq!(labels, ["0", "0.2", "0.4", "0.6", "0.8", "1"]);
+        assert_eq!(ticks(0.05, 20.0, Scale::Log), vec![0.1, 1.0, 10.0]);
+        assert_eq!(number(0.25), "0.25");
+        assert_eq!(number(1.5e-5), "1.5e-5");
+    }
+
+    #[test]
+    fn an_empty_figure_says_so() {
+        let f = Figure::new("none", "nothing", Axis::linear("x (m)"), Axis::linear("y (m)"));
+        assert!(f.to_svg().contains("no data"));
+    }
+}

@@ -1,0 +1,104 @@
+//! The dashboard's figures as SVG (`image/svg+xml`), drawn on the server by `rheolab::plot`:
+//! `GET /runs/{id}/plots` (their names), `GET /runs/{id}/plots/{name}`, and
+//! `GET /sweeps/{id}/plots/{moduli | phase-map | convergence}`.
+
+use axum::extract::{Path, State};
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use super::problem::{Problem, Query};
+use super::sweeps::{map_points, runs_of};
+use super::{id, AppState};
+use rheolab::plot::figures::{self, MapPoint, ModuliRow, SweepRun};
+use rheolab::plot::svg::Figure;
+
+fn svg(figure: Figure) -> Response {
+    ([(header::CONTENT_TYPE, "image/svg+xml")], figure.to_svg()).into_response()
+}
+
+async fn report_of(state: &AppState, text: &str) -> Result<Value, Problem> {
+    let run = state.store.run(id(text)?).await?.ok_or_else(|| Problem::not_found(&format!("run {text}")))?;
+    Ok(run.report.unwrap_or(Value::Null))
+}
+
+/// The names of a run's figures (none until it has a report).
+pub async fn run_names(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<Value>, Problem> {
+    let report = report_of(&state, &run).await?;
+    Ok(Json(json!({"plots": figures::run_figure_names(&report)})))
+}
+
+/// One figure of a run.
+pub async fn run_plot(
+    State(state): State<AppState>,
+    Path((run, name)): Path<(String, String)>,
+) -> Result<Response, Problem> {
+    let report = report_of(&state, &run).await?;
+    let figure = figures::run_figure(&report, &name)
+        .ok_or_else(|| Problem::not_found(&format!("figure {name} of run {run}")))?;
+    Ok(svg(figure))
+}
+
+#[derive(Deserialize)]
+pub struct PlotQuery {
+    against: Option<String>,
+    x: Option<String>,
+    y: Option<String>,
+    color: Option<String>,
+}
+
+/// A sweep's figure: `moduli` (`?against=gamma0|omega`, default the axis that varies),
+/// `phase-map` (`?x=&y=&color=`), `convergence`.
+pub async fn sweep_plot(
+    State(state): State<AppState>,
+    Path((sweep, name)): Path<(String, String)>,
+    Query(q): Query<PlotQuery>,
+) -> Result<Response, Problem> {
+    let (sweep_id, runs) = runs_of(&state, &sweep).await?;
+    let figure = match name.as_str() {
+        "moduli" => {
+            let rows: Vec<ModuliRow> = state
+                .store
+                .moduli(None, Some(sweep_id))
+                .await?
+                .into_iter()
+                .map(|m| ModuliRow {
+                    run_id: m.run_id,
+                    gamma0: m.gamma0,
+                    omega: m.omega,
+                    g_storage: m.g_storage,
+                    g_loss: m.g_loss,
+                    clean: m.clean,
+                })
+                .collect();
+            let varies = |f: fn(&ModuliRow) -> f64| rows.windows(2).any(|w| f(&w[0]) != f(&w[1]));
+            let by = q.against.unwrap_or_else(|| {
+                if varies(|r| r.omega) && !varies(|r| r.gamma0) { "omega" } else { "gamma0" }.into()
+            });
+            if by != "gamma0" && by != "omega" {
+                return Err(Problem::bad_query("against", &by, "gamma0 or omega"));
+            }
+            figures::moduli(&rows, &by)
+        }
+        "phase-map" => {
+            let axes = "a dotted spec path (e.g. fluid.eps_cs) or one of pi1, pi2, ga, mu";
+            let x = q.x.ok_or_else(|| Problem::bad_query("x", "", axes))?;
+            let y = q.y.ok_or_else(|| Problem::bad_query("y", "", axes))?;
+            let color = q.color.unwrap_or_else(|| "status".into());
+            let points: Vec<MapPoint> = map_points(&runs, &x, &y, &color)?
+                .into_iter()
+                .filter_map(|(run_id, x, y, colour)| Some(MapPoint { run_id, x: x.as_f64()?, y: y.as_f64()?, colour }))
+                .collect();
+            figures::phase_map(&points, &x, &y, &color)
+        }
+        "convergence" => {
+            let runs: Vec<SweepRun> =
+                runs.iter().map(|r| SweepRun { id: r.id, spec: &r.spec, report: r.report.as_ref() }).collect();
+            figures::convergence(&runs)
+        }
+        other => return Err(Problem::not_found(&format!("sweep figure {other:?} (moduli, phase-map, convergence)"))),
+    };
+    Ok(svg(figure))
+}

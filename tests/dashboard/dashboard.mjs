@@ -1,0 +1,113 @@
+// Drives the dashboard in Debian's chromium against a running rheolab server that holds a
+// finished sweep and finished pipe and collapse runs; every page kind is checked for its plots
+// and screenshotted. Usage: node dashboard.mjs SITE_URL OUT_DIR SWEEP_ID OSC_RUN PIPE_RUN COLLAPSE_RUN
+// Prints one JSON line of what it saw; exits non-zero on the first failed check.
+import { chromium } from 'playwright-core';
+import { mkdirSync } from 'node:fs';
+
+const [site, out, sweep, oscRun, pipeRun, collapseRun] = process.argv.slice(2);
+mkdirSync(out, { recursive: true });
+const seen = { pages: {}, foreign: [] };
+const host = new URL(site).host;
+
+function check(ok, what) {
+  if (!ok) throw new Error('check failed: ' + what);
+}
+
+const browser = await chromium.launch({
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+try {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 } });
+  // No request may leave localhost: anything else is recorded and refused.
+  await context.route('**/*', (route) => {
+    const url = new URL(route.request().url());
+    if (url.host === host || url.protocol === 'data:') return route.continue();
+    seen.foreign.push(url.href);
+    return route.abort();
+  });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+
+  async function shot(name) {
+    await page.screenshot({ path: `${out}/${name}.png`, fullPage: true });
+  }
+  async function points(selector) {
+    return page.locator(`${selector} circle.point`).count();
+  }
+
+  // The list: the sweep and its runs with progress bars.
+  await page.goto(`${site}/`);
+  await page.waitForSelector(`#sweeps tr[data-sweep="${sweep}"]`);
+  await page.waitForSelector(`#runs tr[data-run="${oscRun}"] .bar`);
+  seen.pages.list = { sweeps: await page.locator('#sweeps tbody tr').count(), runs: await page.locator('#runs tbody tr').count() };
+  await shot('list');
+  // Filter by scene: only pipe runs stay.
+  await page.selectOption('select[name=scene]', 'pipe');
+  await page.click('#filters button');
+  await page.waitForFunction(() => {
+    const cells = [...document.querySelectorAll('#runs tbody tr td:nth-child(3)')];
+    return cells.length > 0 && cells.every((td) => td.textContent === 'pipe');
+  });
+
+  // The sweep: table, moduli plot with data points, phase map, hover and click.
+  await page.goto(`${site}/sweep.html?id=${sweep}`);
+  await page.waitForSelector('svg[data-plot="moduli"] circle.point');
+  await page.waitForSelector('svg[data-plot="phase-map"] circle.point');
+  await page.waitForSelector('#moduli-table tr:nth-child(2)');
+  const moduliPoints = await points('svg[data-plot="moduli"]');
+  const rows = (await page.locator('#moduli-table tr').count()) - 1;
+  // Log axes show the positive moduli only (a Newtonian fluid's G' may come out ≤ 0).
+  const table = (await (await page.request.get(`${site}/api/v1/sweeps/${sweep}/moduli`)).json()).moduli;
+  const positive = table.flatMap((m) => [m.g_storage, m.g_loss]).filter((g) => g > 0).length;
+  check(rows === table.length && rows >= 3, `the table has a row per run (${rows})`);
+  check(moduliPoints === positive, `the moduli plot has a point per positive G', G'' (${moduliPoints} of ${positive})`);
+  const csv = await page.request.get(`${site}/api/v1/sweeps/${sweep}/moduli?format=csv`);
+  check(csv.ok() && (await csv.text()).includes("G' (Pa)"), 'the table downloads as CSV');
+  const first = page.locator('svg[data-plot="phase-map"] circle.point').first();
+  await first.hover();
+  const hover = await page.locator('#hover').textContent();
+  check(/^run \d+/.test(hover), `hovering a point shows its run (${hover})`);
+  seen.pages.sweep = { moduliPoints, rows, phaseMapPoints: await points('svg[data-plot="phase-map"]'), hover };
+  await shot('sweep');
+  await first.click();
+  await page.waitForURL(/run\.html\?id=\d+/);
+  seen.pages.sweep.clickedTo = page.url();
+
+  // A run of each scene: its plots carry data; the verdict and the error are shown.
+  for (const [name, run, figures] of [['oscillatory', oscRun, ['stress']], ['pipe', pipeRun, ['profile']],
+    ['collapse', collapseRun, ['energy', 'front', 'snapshot-0']]]) {
+    await page.goto(`${site}/run.html?id=${run}`);
+    for (const f of figures) await page.waitForSelector(`svg[data-plot="${f}"] path, svg[data-plot="${f}"] circle.point`);
+    await page.waitForSelector('#stable');
+    const accuracy = await page.locator('#accuracy').textContent();
+    check(accuracy.startsWith('Error against the exact answer'), `${name}: the error against the exact answer is shown`);
+    const verdict = await page.locator('#verdict').textContent();
+    check(verdict.includes('time step dt') && verdict.includes('verdict'), `${name}: the stability verdict is shown`);
+    seen.pages[name] = { figures: await page.locator('svg.plot').count(), accuracy, stable: await page.locator('#stable').textContent() };
+    await shot(`run-${name}`);
+  }
+
+  // The form: check (pre-flight shown), submit, follow the new sweep to its end, find it in the list.
+  await page.goto(`${site}/new.html`);
+  await page.click('#check');
+  await page.waitForSelector('#verdict dd[data-key="limiting term"]');
+  seen.pages.form = { limiting: await page.locator('#verdict dd[data-key="limiting term"]').textContent() };
+  await shot('form');
+  await page.click('#submit');
+  await page.waitForURL(/sweep\.html\?id=\d+/);
+  const created = new URL(page.url()).searchParams.get('id');
+  await page.waitForFunction(() => document.querySelector('#status .state')?.textContent === 'completed', null, { timeout: 120000 });
+  await page.waitForSelector('svg[data-plot="moduli"] circle.point');
+  await page.goto(`${site}/`);
+  await page.waitForSelector(`#sweeps tr[data-sweep="${created}"] .state.completed`);
+  seen.pages.form.sweep = created;
+  check(errors.length === 0, 'no script errors: ' + errors.join('; '));
+  check(seen.foreign.length === 0, 'no request left localhost: ' + seen.foreign.join(', '));
+  console.log(JSON.stringify(seen));
+} finally {
+  await browser.close();
+}

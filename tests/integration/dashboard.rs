@@ -1,0 +1,58 @@
+//! The dashboard in a real browser: Debian's chromium driven by npm `playwright-core`
+//! (`tests/dashboard/dashboard.mjs`) against the real server holding a finished sweep and
+//! finished pipe and collapse runs. Screenshots go to `target/dashboard-screenshots/`.
+
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::{json, Value};
+
+use crate::service::{ended, tiny, Server};
+
+#[test]
+fn dashboard_pages_render_their_plots_in_chromium() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let script = root.join("tests/dashboard/dashboard.mjs");
+    assert!(
+        root.join("tests/dashboard/node_modules/playwright-core").is_dir(),
+        "playwright-core is missing: run `npm ci --prefix tests/dashboard` (.ci/run does), and install Debian's chromium"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(&dir.path().join("r.db"), &["--workers", "2"]);
+    // μ = 10 mPa s keeps the gap loading below 1, so the moduli come out positive.
+    let mut base = tiny(2, 0.01);
+    base["fluid"]["viscosity"]["mu"] = json!(1e-2);
+    let sweep = json!({"base": base, "axes": {"drive.strain_amplitude": [0.01, 0.1, 1.0]}});
+    let (status, created) = server.post_json("/sweeps", &sweep);
+    assert_eq!(status, 201, "{created}");
+    let sweep_id = created["id"].as_i64().unwrap();
+    let osc = created["runs"][0].as_i64().unwrap();
+    // A pipe run stopped by its monitor within seconds (Mach 5), and a short collapse.
+    let (_, pipe) = server.post_json("/experiments", &crate::experiments::papers_pipe());
+    let mut collapse: Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("cases/fluid_collapse.json")).unwrap()).unwrap();
+    collapse["run"]["t_end"] = json!(0.01);
+    let (_, collapse) = server.post_json("/experiments", &collapse);
+    let (pipe, collapse) = (pipe["id"].as_i64().unwrap(), collapse["id"].as_i64().unwrap());
+    server.wait(&format!("/sweeps/{sweep_id}"), 60.0, |v| v["state"] == "completed");
+    for run in [pipe, collapse] {
+        server.wait(&format!("/runs/{run}"), 60.0, ended);
+    }
+    let site = server.base.trim_end_matches("/api/v1").to_string();
+    let out = root.join("target/dashboard-screenshots");
+    let output = Command::new("node")
+        .arg(&script)
+        .args([&site, out.to_str().unwrap()])
+        .args([sweep_id, osc, pipe, collapse].map(|n| n.to_string()))
+        .output()
+        .expect("node runs (Node.js is on the rust machine image)");
+    let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
+    assert!(output.status.success(), "the browser checks failed:\n{stdout}\n{stderr}");
+    let seen: Value = serde_json::from_str(stdout.lines().last().unwrap_or("")).unwrap();
+    eprintln!("dashboard: {seen}\nscreenshots in {}", out.display());
+    assert_eq!(seen["foreign"], json!([]), "no request left localhost");
+    assert_eq!(seen["pages"]["sweep"]["rows"], 3);
+    for page in ["list", "sweep", "run-oscillatory", "run-pipe", "run-collapse", "form"] {
+        assert!(out.join(format!("{page}.png")).is_file(), "screenshot {page}");
+    }
+}

@@ -1,0 +1,92 @@
+// Shared helpers of the dashboard pages: API calls, formatting, inline SVG plots with hover.
+const API = '/api/v1';
+
+async function api(path, options = {}) {
+  const token = localStorage.getItem('rheolab-token');
+  const headers = Object.assign({ 'Content-Type': 'application/json' }, options.headers || {});
+  if (token && options.method === 'POST') headers.Authorization = 'Bearer ' + token;
+  const response = await fetch(API + path, Object.assign({}, options, { headers }));
+  const text = await response.text();
+  let body = null;
+  try { body = JSON.parse(text); } catch (e) { body = text; }
+  if (!response.ok) {
+    const message = body && body.detail ? body.detail : response.status + ' ' + text;
+    throw Object.assign(new Error(message), { problem: body, status: response.status });
+  }
+  return body;
+}
+
+function el(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'class') node.className = v; else if (k === 'text') node.textContent = v; else node.setAttribute(k, v);
+  }
+  for (const c of children) node.append(c instanceof Node ? c : document.createTextNode(String(c)));
+  return node;
+}
+
+function fmt(v, digits = 4) {
+  if (v === null || v === undefined || Number.isNaN(v)) return '–';
+  if (typeof v !== 'number') return String(v);
+  if (v === 0) return '0';
+  const a = Math.abs(v);
+  return a >= 1e-2 && a < 1e5 ? String(Number(v.toPrecision(digits))) : v.toExponential(digits - 1);
+}
+
+function seconds(s) {
+  if (s === null || s === undefined) return '–';
+  if (s < 90) return s.toFixed(1) + ' s';
+  if (s < 5400) return (s / 60).toFixed(1) + ' min';
+  return (s / 3600).toFixed(1) + ' h';
+}
+
+function bar(fraction) {
+  const outer = el('span', { class: 'bar', title: (100 * fraction).toFixed(0) + ' %' });
+  outer.append(el('span', { style: 'width:' + (100 * fraction).toFixed(1) + '%' }));
+  return outer;
+}
+
+function stateTag(state) { return el('span', { class: 'state ' + state, text: state }); }
+
+function param(name) { return new URLSearchParams(location.search).get(name); }
+
+// Loads an SVG figure into a box; points show their run on hover and open it on click.
+async function plot(box, path) {
+  const response = await fetch(API + path);
+  box.innerHTML = response.ok ? await response.text() : '<p class="bad">' + (await response.text()) + '</p>';
+  box.classList.add('plot-box');
+  const hover = document.getElementById('hover');
+  for (const point of box.querySelectorAll('circle.point')) {
+    const title = point.querySelector('title');
+    if (!title || !hover) continue;
+    point.addEventListener('mouseenter', (e) => {
+      hover.textContent = title.textContent;
+      hover.style.display = 'block';
+      hover.style.left = e.clientX + 12 + 'px';
+      hover.style.top = e.clientY + 12 + 'px';
+    });
+    point.addEventListener('mouseleave', () => { hover.style.display = 'none'; });
+  }
+}
+
+// A CSV download of an HTML table, made in the page.
+function csvButton(table, name) {
+  const button = el('button', { type: 'button', text: 'Download CSV' });
+  button.addEventListener('click', () => {
+    const rows = [...table.querySelectorAll('tr')].map((tr) =>
+      [...tr.children].map((c) => '"' + c.textContent.replace(/"/g, '""') + '"').join(','));
+    const link = el('a', { href: 'data:text/csv;charset=utf-8,' + encodeURIComponent(rows.join('\n')), download: name });
+    document.body.append(link);
+    link.click();
+    link.remove();
+  });
+  return button;
+}
+
+function header() {
+  document.body.prepend(el('header', {},
+    el('a', { class: 'brand', href: '/' }, 'rheolab'),
+    el('a', { href: '/' }, 'Runs and sweeps'),
+    el('a', { href: '/new.html' }, 'New sweep')));
+  document.body.append(el('div', { id: 'hover' }));
+}
