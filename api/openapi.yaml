@@ -60,6 +60,25 @@ paths:
         "400": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
   /sweeps:
+    get:
+      summary: The newest sweeps with their state, counts by state and progress, paginated.
+      parameters:
+        - {name: limit, in: query, schema: {type: integer, default: 50, maximum: 500}}
+        - {name: offset, in: query, schema: {type: integer, default: 0}}
+      responses:
+        "200":
+          description: page
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [sweeps, limit, offset]
+                properties:
+                  sweeps: {type: array, items: {$ref: "#/components/schemas/SweepSummary"}}
+                  limit: {type: integer}
+                  offset: {type: integer}
+        "400": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
     post:
       summary: >-
         Expand a base spec and axes to queued runs. Every point is validated; points are
@@ -244,6 +263,56 @@ paths:
                         elastic: {type: [number, "null"], description: J}
                         total: {type: [number, "null"], description: J}
         "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/plots:
+    get:
+      summary: The names of a run's figures (by scene; none until it has a report).
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: names
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [plots]
+                properties:
+                  plots: {type: array, items: {type: string}, description: "stress | profile | energy, front, snapshot-K"}
+        "404": {$ref: "#/components/responses/Problem"}
+  /runs/{id}/plots/{name}:
+    get:
+      summary: One figure of a run as SVG, its points carrying their data.
+      parameters:
+        - {$ref: "#/components/parameters/Id"}
+        - {name: name, in: path, required: true, schema: {type: string}}
+      responses:
+        "200":
+          description: figure
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        "404": {$ref: "#/components/responses/Problem"}
+  /sweeps/{id}/plots/{name}:
+    get:
+      summary: >-
+        A sweep's figure as SVG: moduli (G', G'' against gamma0 or omega, log-log, linear limit and
+        crossover marked), phase-map (x, y, color as for /phase-map), convergence (error against
+        wall time). Points link to their runs.
+      parameters:
+        - {$ref: "#/components/parameters/Id"}
+        - {name: name, in: path, required: true, schema: {type: string, enum: [moduli, phase-map, convergence]}}
+        - {name: against, in: query, schema: {type: string, enum: [gamma0, omega]}}
+        - {name: x, in: query, schema: {type: string}}
+        - {name: y, in: query, schema: {type: string}}
+        - {name: color, in: query, schema: {type: string}}
+      responses:
+        "200":
+          description: figure
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/Problem"}
+        "404": {$ref: "#/components/responses/Problem"}
+        "422": {$ref: "#/components/responses/Problem"}
 components:
   parameters:
     Id: {name: id, in: path, required: true, schema: {type: integer}}
@@ -304,6 +373,16 @@ components:
         runs: {type: array, items: {type: integer}}
         cached: {type: integer, description: points answered from the store}
         preflighted: {type: integer, description: points pre-flighted at submission (the rest by the workers)}
+    SweepSummary:
+      type: object
+      required: [id, state, runs, counts, progress, created_ms]
+      properties:
+        id: {type: integer}
+        state: {type: string, enum: [queued, running, completed]}
+        runs: {type: integer}
+        counts: {type: object, additionalProperties: {type: integer}}
+        progress: {type: number, description: fraction done (0 to 1)}
+        created_ms: {type: integer}
     Sweep:
       type: object
       required: [id, state, runs, counts, progress, base, axes]

@@ -54,6 +54,9 @@ pub struct RunRow {
     pub report: Option<Value>,
 }
 
+/// A sweep in a list: (id, created_ms, its runs by state as (state, count, summed progress)).
+pub type SweepRow = (i64, i64, Vec<(String, i64, f64)>);
+
 /// A run claimed by a worker.
 pub struct Claimed {
     pub id: i64,
@@ -430,8 +433,8 @@ impl Store {
         }))
     }
 
-    /// The newest sweeps: (id, created_ms, [(state, count, summed progress)]) each.
-    pub async fn sweeps(&self, limit: i64, offset: i64) -> sqlx::Result<Vec<(i64, i64, Vec<(String, i64, f64)>)>> {
+    /// The newest sweeps, newest first.
+    pub async fn sweeps(&self, limit: i64, offset: i64) -> sqlx::Result<Vec<SweepRow>> {
         let rows = sqlx::query(
             "SELECT s.id AS id, s.created_ms AS created_ms, r.state AS state, COUNT(r.id) AS n, SUM(r.progress) AS p \
              FROM sweeps s LEFT JOIN runs r ON r.sweep_id = s.id \
@@ -442,7 +445,7 @@ impl Store {
         .bind(offset)
         .fetch_all(&self.pool)
         .await?;
-        let mut out: Vec<(i64, i64, Vec<(String, i64, f64)>)> = Vec::new();
+        let mut out: Vec<SweepRow> = Vec::new();
         for r in &rows {
             let id: i64 = r.get("id");
             if out.last().is_none_or(|s| s.0 != id) {

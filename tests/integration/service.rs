@@ -331,11 +331,12 @@ fn service_answers_every_path_of_its_openapi_document() {
     server.wait(&format!("/sweeps/{sweep_id}"), 30.0, |v| v["state"] == "completed");
 
     let paths = doc["paths"].as_mapping().unwrap();
-    assert_eq!(paths.len(), 14, "the document names every route");
+    assert_eq!(paths.len(), 17, "the document names every route");
     for (path, item) in paths {
         let path = path.as_str().unwrap();
         let id = if path.starts_with("/sweeps/") { sweep_id } else { run_id };
-        let mut url = path.replace("{id}", &id.to_string());
+        let figure = if path.starts_with("/sweeps/") { "moduli" } else { "stress" };
+        let mut url = path.replace("{id}", &id.to_string()).replace("{name}", figure);
         if path.ends_with("phase-map") {
             url.push_str("?x=drive.strain_amplitude&y=fluid.c");
         }
