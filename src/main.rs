@@ -18,21 +18,52 @@ struct Cli {
     command: Option<Command>,
 }
 
-/// Options of `rheolab serve`.
-#[derive(Parser)]
-struct Serve {
-    /// SQLite database path or `sqlite:` URL.
+/// The database and the workers, shared by `serve` and `worker`.
+#[derive(clap::Args)]
+struct Queue {
+    /// SQLite database path or `sqlite:` URL, or a PostgreSQL `postgres://user:password@host/db` URL.
     #[arg(long, default_value = "rheolab.db")]
     db: String,
-    /// Address to listen on (port 0 picks a free one; the bound address is printed).
-    #[arg(long, default_value = "127.0.0.1:8080")]
-    addr: std::net::SocketAddr,
-    /// Simulations run at once.
+    /// Simulations run at once by this process (`serve --workers 0`: a pure front end).
     #[arg(long, default_value_t = 1)]
     workers: usize,
     /// Rayon threads per simulation; default: every core divided among the workers.
     #[arg(long)]
     threads: Option<usize>,
+    /// Lease of a running run (s): a worker silent for this long (dead, cut off) loses its run to
+    /// another worker. Heartbeats come every 0.5 s; at least 2 s, so that a slow database write
+    /// or two do not cost a run.
+    #[arg(long, default_value_t = 10.0, value_parser = lease_seconds)]
+    lease_s: f64,
+}
+
+fn lease_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if (2.0..=86_400.0).contains(&s) => Ok(s),
+        _ => Err(format!("{text:?}: allowed is a number of seconds from 2 to 86400")),
+    }
+}
+
+impl Queue {
+    fn jobs(&self, until_empty: bool) -> service::JobOptions {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        service::JobOptions {
+            workers: self.workers,
+            threads: self.threads.unwrap_or(cores / self.workers.max(1)).max(1),
+            lease: std::time::Duration::from_secs_f64(self.lease_s),
+            until_empty,
+        }
+    }
+}
+
+/// Options of `rheolab serve`.
+#[derive(Parser)]
+struct Serve {
+    #[command(flatten)]
+    queue: Queue,
+    /// Address to listen on (port 0 picks a free one; the bound address is printed).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    addr: std::net::SocketAddr,
     /// Bearer token every POST must carry.
     #[arg(long, env = "RHEOLAB_TOKEN")]
     token: Option<String>,
@@ -49,8 +80,16 @@ struct Serve {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The REST service (and, later, the dashboard) on a local database.
+    /// The REST service (and, later, the dashboard) on a local or shared database.
     Serve(Serve),
+    /// Workers alone on a shared database: claim queued runs and run them until stopped.
+    Worker {
+        #[command(flatten)]
+        queue: Queue,
+        /// Exit (status 0) once no run is queued and no lease has lapsed.
+        #[arg(long)]
+        until_empty: bool,
+    },
     /// Particle-steps per second on the standard case (32,000 particles), optionally beside LAMMPS.
     Bench {
         /// Threads; default: 1 and then every core.
@@ -104,6 +143,11 @@ fn main() -> Result<()> {
     let command = Cli::parse().command.unwrap_or_else(|| Command::Serve(Serve::parse_from(["rheolab"])));
     match command {
         Command::Serve(options) => run_serve(options),
+        Command::Worker { queue, until_empty } => {
+            init_tracing();
+            let jobs = queue.jobs(until_empty);
+            runtime()?.block_on(service::worker(&queue.db, jobs))
+        }
         Command::Bench { threads, repeats, lammps, json } => run_bench(threads, repeats.max(1), lammps, json),
         Command::Validate { quick, json } => run_validate(quick, json),
         Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
@@ -112,26 +156,32 @@ fn main() -> Result<()> {
     }
 }
 
-fn run_serve(o: Serve) -> Result<()> {
+/// Logs to stderr (`RUST_LOG` filters).
+fn init_tracing() {
     tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,sqlx=warn".into()),
         )
         .init();
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let workers = o.workers.max(1);
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime> {
+    Ok(tokio::runtime::Builder::new_multi_thread().enable_all().build()?)
+}
+
+fn run_serve(o: Serve) -> Result<()> {
+    init_tracing();
     let config = service::Config {
-        db: o.db,
+        jobs: o.queue.jobs(false),
+        db: o.queue.db,
         addr: o.addr,
-        workers,
-        threads: o.threads.unwrap_or((cores / workers).max(1)),
         token: o.token.filter(|t| !t.is_empty()),
         max_particles: o.max_particles,
         max_steps: o.max_steps,
         max_sweep: o.max_sweep,
     };
-    tokio::runtime::Builder::new_multi_thread().enable_all().build()?.block_on(service::serve(config))
+    runtime()?.block_on(service::serve(config))
 }
 
 pub(crate) fn progress(len: usize) -> ProgressBar {

@@ -1,13 +1,15 @@
-//! Workers: each claims queued runs from the store and runs them, one at a time, on its own
-//! rayon pool inside a blocking thread (two simulations must never share a pool: the
-//! neighbour pass broadcasts with a spin barrier). Progress and ETA go to the store every
-//! half second; the cancel flag is read back at the same pace.
+//! Workers: each claims runs from the store and runs them, one at a time, on its own rayon
+//! pool inside a blocking thread (two simulations must never share a pool: the neighbour pass
+//! broadcasts with a spin barrier). Every half second a heartbeat writes progress and ETA,
+//! renews the run's lease and reads the cancel flag back. The same loop serves `rheolab serve`
+//! and `rheolab worker`, on one machine or many.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
+use tokio::task::JoinHandle;
 
 use super::store::{EnergySample, Modulus, Outcome, ProfileBin, Results, Store};
 use rheolab::analysis::oscillation;
@@ -15,89 +17,202 @@ use rheolab::report::{Report, Status};
 use rheolab::scene::run::{self, Control};
 use rheolab::spec::{Scene, Spec};
 
-/// How often a running run's progress is written and its cancel flag read.
+/// How often a running run's heartbeat is written (progress, lease, cancel flag): the latency
+/// of a cancellation, and the granularity of a lease.
 const PROGRESS_EVERY: Duration = Duration::from_millis(500);
 /// How long an idle worker waits before looking at the queue again.
 const IDLE: Duration = Duration::from_millis(200);
 
-/// Starts `workers` workers of `threads` threads each; `busy` counts those running a run.
-pub fn start(store: Store, workers: usize, threads: usize, busy: Arc<AtomicUsize>) -> anyhow::Result<()> {
-    for k in 0..workers {
+/// What workers are given.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Workers, each running one simulation at a time.
+    pub workers: usize,
+    /// Rayon threads per simulation.
+    pub threads: usize,
+    /// How long a run stays a worker's without a heartbeat; after that another worker takes it.
+    pub lease: Duration,
+    /// Stop once nothing is claimable (no queued run, no lapsed lease), instead of waiting.
+    pub until_empty: bool,
+}
+
+/// Started workers.
+pub struct Workers {
+    stop: Arc<AtomicBool>,
+    tasks: Vec<JoinHandle<()>>,
+}
+
+impl Workers {
+    /// Asks every worker to stop: a running simulation is interrupted and its run goes back to
+    /// the queue.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// A handle that asks the workers to stop, for a signal handler.
+    pub fn stopper(&self) -> Arc<AtomicBool> {
+        self.stop.clone()
+    }
+
+    /// Waits until every worker has ended (stopped, or found nothing left with `until_empty`).
+    pub async fn join(self) {
+        for task in self.tasks {
+            if let Err(e) = task.await {
+                tracing::error!("a worker ended abnormally: {e}");
+            }
+        }
+    }
+}
+
+/// One worker's share.
+struct Worker {
+    store: Store,
+    pool: Arc<rayon::ThreadPool>,
+    /// Its name in leases: `host:pid:index:nonce`, unique across machines and restarts.
+    owner: String,
+    options: Options,
+    stop: Arc<AtomicBool>,
+    busy: Arc<AtomicUsize>,
+}
+
+/// This machine's name, for lease owners.
+fn hostname() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|h| h.trim().to_string())
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "localhost".into())
+}
+
+/// Starts the workers; `busy` counts those running a run.
+pub fn start(store: Store, options: Options, busy: Arc<AtomicUsize>) -> anyhow::Result<Workers> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let prefix = format!("{}:{}", hostname(), std::process::id());
+    let nonce: u32 = rand::random();
+    let mut tasks = Vec::with_capacity(options.workers);
+    for k in 0..options.workers {
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads(options.threads)
             .thread_name(move |t| format!("worker{k}-rayon{t}"))
             .build()?;
-        let (store, busy) = (store.clone(), busy.clone());
-        tokio::spawn(work(store, Arc::new(pool), busy));
+        let worker = Worker {
+            store: store.clone(),
+            pool: Arc::new(pool),
+            owner: format!("{prefix}:{k}:{nonce:08x}"),
+            options: options.clone(),
+            stop: stop.clone(),
+            busy: busy.clone(),
+        };
+        tasks.push(tokio::spawn(Arc::new(worker).work()));
     }
-    Ok(())
+    Ok(Workers { stop, tasks })
 }
 
-async fn work(store: Store, pool: Arc<rayon::ThreadPool>, busy: Arc<AtomicUsize>) {
-    loop {
-        match store.claim().await {
-            Ok(Some(claimed)) => {
-                busy.fetch_add(1, Ordering::Relaxed);
-                let id = claimed.id;
-                if let Err(e) = execute(&store, &pool, id, claimed.spec).await {
-                    tracing::error!(run = id, "could not store the run's end: {e}");
+impl Worker {
+    fn stopping(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    async fn work(self: Arc<Self>) {
+        while !self.stopping() {
+            match self.store.claim(&self.owner, self.options.lease).await {
+                Ok(Some(claimed)) => {
+                    self.busy.fetch_add(1, Ordering::Relaxed);
+                    let id = claimed.id;
+                    tracing::info!(run = id, attempt = claimed.attempts, owner = %self.owner, "claimed");
+                    if let Err(e) = self.execute(claimed.id, claimed.spec, claimed.cancel_requested).await {
+                        tracing::error!(run = id, "could not store the run's end: {e}");
+                    }
+                    self.busy.fetch_sub(1, Ordering::Relaxed);
                 }
-                busy.fetch_sub(1, Ordering::Relaxed);
-            }
-            Ok(None) => tokio::time::sleep(IDLE).await,
-            Err(e) => {
-                tracing::warn!("claiming a run: {e}");
-                tokio::time::sleep(IDLE).await;
-            }
-        }
-    }
-}
-
-/// Runs one claimed run to its end and stores the outcome.
-async fn execute(store: &Store, pool: &Arc<rayon::ThreadPool>, id: i64, spec: Value) -> sqlx::Result<()> {
-    let spec = match Spec::from_value(spec) {
-        Ok(s) => s,
-        Err(e) => return store.finish(id, failed(&e.to_string())).await,
-    };
-    let cancel = Arc::new(AtomicBool::new(false));
-    let step = Arc::new(AtomicU64::new(0));
-    let steps = Arc::new(AtomicU64::new(0));
-    let task = {
-        let (pool, cancel, step, steps) = (pool.clone(), cancel.clone(), step.clone(), steps.clone());
-        tokio::task::spawn_blocking(move || {
-            let progress = |s: u64, n: u64| {
-                step.store(s, Ordering::Relaxed);
-                steps.store(n, Ordering::Relaxed);
-            };
-            let report =
-                pool.install(|| run::run(&spec, Control { progress: &progress, cancel: &cancel, snapshot: None }));
-            (spec, report)
-        })
-    };
-    let started = Instant::now();
-    tokio::pin!(task);
-    let joined = loop {
-        tokio::select! {
-            joined = &mut task => break joined,
-            _ = tokio::time::sleep(PROGRESS_EVERY) => {
-                let (s, n) = (step.load(Ordering::Relaxed), steps.load(Ordering::Relaxed));
-                let fraction = if n == 0 { 0.0 } else { s as f64 / n as f64 };
-                let eta = (fraction > 0.0).then(|| started.elapsed().as_secs_f64() * (1.0 - fraction) / fraction);
-                match store.set_progress(id, fraction, eta).await {
-                    Ok(true) => cancel.store(true, Ordering::Relaxed),
-                    Ok(false) => {}
-                    // The run goes on; its end is written when it comes.
-                    Err(e) => tracing::warn!(run = id, "writing progress: {e}"),
+                // A claim can miss a run another claimer was taking: ask again before leaving.
+                Ok(None) if self.options.until_empty && matches!(self.store.claimable().await, Ok(0)) => {
+                    tracing::info!(owner = %self.owner, "nothing left to claim");
+                    return;
+                }
+                Ok(None) => tokio::time::sleep(IDLE).await,
+                Err(e) => {
+                    tracing::warn!("claiming a run: {e}");
+                    tokio::time::sleep(IDLE).await;
                 }
             }
         }
-    };
-    let error = match joined {
-        Ok((spec, Ok(report))) => return store_report(store, id, &spec, &report).await,
-        Ok((_, Err(e))) => e.to_string(),
-        Err(e) => format!("the simulation panicked: {e}"),
-    };
-    store.finish(id, failed(&error)).await
+    }
+
+    /// Ends a run this worker holds, logging a result dropped because the run was taken over.
+    async fn finish(&self, id: i64, outcome: Outcome<'_>) -> sqlx::Result<()> {
+        let state = outcome.state.to_string();
+        if self.store.finish(id, &self.owner, outcome).await? {
+            tracing::info!(run = id, state, "ended");
+        } else {
+            tracing::warn!(run = id, state, "result dropped: the run is no longer this worker's (its lease lapsed)");
+        }
+        Ok(())
+    }
+
+    /// Runs one claimed run to its end and stores the outcome, or gives it back to the queue
+    /// if the worker is stopping.
+    async fn execute(&self, id: i64, spec: Value, cancel_requested: bool) -> sqlx::Result<()> {
+        let spec = match Spec::from_value(spec) {
+            Ok(s) => s,
+            Err(e) => return self.finish(id, failed(&e.to_string())).await,
+        };
+        let cancel = Arc::new(AtomicBool::new(cancel_requested));
+        let step = Arc::new(AtomicU64::new(0));
+        let steps = Arc::new(AtomicU64::new(0));
+        let task = {
+            let (cancel, step, steps) = (cancel.clone(), step.clone(), steps.clone());
+            let pool = self.pool.clone();
+            tokio::task::spawn_blocking(move || {
+                let progress = |s: u64, n: u64| {
+                    step.store(s, Ordering::Relaxed);
+                    steps.store(n, Ordering::Relaxed);
+                };
+                let report =
+                    pool.install(|| run::run(&spec, Control { progress: &progress, cancel: &cancel, snapshot: None }));
+                (spec, report)
+            })
+        };
+        let started = Instant::now();
+        // Whether the store asked this run to stop (cancelled, or taken over), as opposed to
+        // this worker stopping.
+        let mut asked = cancel_requested;
+        tokio::pin!(task);
+        let joined = loop {
+            tokio::select! {
+                joined = &mut task => break joined,
+                _ = tokio::time::sleep(PROGRESS_EVERY) => {
+                    if self.stopping() {
+                        cancel.store(true, Ordering::Relaxed);
+                    }
+                    let (s, n) = (step.load(Ordering::Relaxed), steps.load(Ordering::Relaxed));
+                    let fraction = if n == 0 { 0.0 } else { s as f64 / n as f64 };
+                    let eta = (fraction > 0.0).then(|| started.elapsed().as_secs_f64() * (1.0 - fraction) / fraction);
+                    match self.store.set_progress(id, &self.owner, self.options.lease, fraction, eta).await {
+                        Ok(true) => {
+                            asked = true;
+                            cancel.store(true, Ordering::Relaxed);
+                        }
+                        Ok(false) => {}
+                        // The run goes on; its end is written when it comes.
+                        Err(e) => tracing::warn!(run = id, "writing progress: {e}"),
+                    }
+                }
+            }
+        };
+        let error = match joined {
+            Ok((_, Ok(report))) if !asked && self.stopping() && report.status == Status::Cancelled => {
+                let held = self.store.release(id, &self.owner).await?;
+                tracing::info!(run = id, held, "stopping: the run goes back to the queue");
+                return Ok(());
+            }
+            Ok((spec, Ok(report))) => return self.store_report(id, &spec, &report).await,
+            Ok((_, Err(e))) => e.to_string(),
+            Err(e) => format!("the simulation panicked: {e}"),
+        };
+        self.finish(id, failed(&error)).await
+    }
 }
 
 fn failed(error: &str) -> Outcome<'_> {
@@ -111,25 +226,27 @@ fn failed(error: &str) -> Outcome<'_> {
     }
 }
 
-async fn store_report(store: &Store, id: i64, spec: &Spec, report: &Report) -> sqlx::Result<()> {
-    let state = match report.status {
-        Status::Completed => "completed",
-        Status::Unstable => "unstable",
-        Status::Failed => "failed",
-        Status::Cancelled => "cancelled",
-    };
-    let json = serde_json::to_value(report).unwrap_or(Value::Null);
-    let verdict = serde_json::to_value(&report.stability).unwrap_or(Value::Null);
-    let results = if report.status == Status::Cancelled { Results::default() } else { results(spec, report) };
-    let outcome = Outcome {
-        state,
-        report: Some(&json),
-        verdict: Some(&verdict),
-        error: report.error.as_deref(),
-        wall_time_s: Some(report.wall_time_s),
-        results,
-    };
-    store.finish(id, outcome).await
+impl Worker {
+    async fn store_report(&self, id: i64, spec: &Spec, report: &Report) -> sqlx::Result<()> {
+        let state = match report.status {
+            Status::Completed => "completed",
+            Status::Unstable => "unstable",
+            Status::Failed => "failed",
+            Status::Cancelled => "cancelled",
+        };
+        let json = serde_json::to_value(report).unwrap_or(Value::Null);
+        let verdict = serde_json::to_value(&report.stability).unwrap_or(Value::Null);
+        let results = if report.status == Status::Cancelled { Results::default() } else { results(spec, report) };
+        let outcome = Outcome {
+            state,
+            report: Some(&json),
+            verdict: Some(&verdict),
+            error: report.error.as_deref(),
+            wall_time_s: Some(report.wall_time_s),
+            results,
+        };
+        self.finish(id, outcome).await
+    }
 }
 
 /// The typed rows of a report: the rheometer-table row of an oscillatory run (moduli corrected

@@ -1,5 +1,6 @@
 //! The REST service under `/api/v1` (see `api/openapi.yaml`): the router, its layers, the
-//! token check on POSTs, and `serve`, which opens the store, starts the workers and listens.
+//! token check on POSTs, `serve`, which opens the store, starts the workers and listens, and
+//! `worker`, the workers alone on a shared database.
 
 use std::net::SocketAddr;
 use std::path::Path;
@@ -28,8 +29,9 @@ mod runs;
 mod store;
 mod sweeps;
 
+pub use jobs::Options as JobOptions;
 use problem::Problem;
-use store::Store;
+use store::{Backend, Store};
 
 /// Largest request body (bytes); larger gets 413.
 const BODY_LIMIT: usize = 1 << 20;
@@ -38,13 +40,11 @@ const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// How the service runs.
 pub struct Config {
-    /// SQLite path or `sqlite:` URL.
+    /// SQLite path, `sqlite:` URL or `postgres://` URL.
     pub db: String,
     pub addr: SocketAddr,
-    /// Simulations run at once.
-    pub workers: usize,
-    /// Rayon threads per simulation.
-    pub threads: usize,
+    /// The workers of this process (`workers` 0: a pure front end to a shared database).
+    pub jobs: jobs::Options,
     /// Bearer token every POST must carry, if set.
     pub token: Option<String>,
     /// Most particles a run may have (pre-flight count).
@@ -66,20 +66,69 @@ pub struct AppState {
 
 /// Opens the store, starts the workers, and serves until interrupted. Prints `listening on
 /// http://ADDR` on stdout once bound.
+/// On SIGTERM or SIGINT (ctrl-c), stops the workers. SQLite keeps a crashed server's runs
+/// for its next start; a shared database puts them back in the queue for any worker.
 pub async fn serve(config: Config) -> anyhow::Result<()> {
     let store = Store::open(&config.db).await?;
+    if store.backend() == Backend::Sqlite {
+        // One machine: a run left running is a crashed server's.
+        store.requeue_running().await?;
+    }
     let busy = Arc::new(AtomicUsize::new(0));
-    jobs::start(store.clone(), config.workers, config.threads.max(1), busy.clone())?;
+    let workers = jobs::start(store.clone(), config.jobs.clone(), busy.clone())?;
     let listener = tokio::net::TcpListener::bind(config.addr).await?;
     let state = AppState { store, config: Arc::new(config), busy };
     let app = router(state, Path::new("web"));
     println!("listening on http://{}", listener.local_addr()?);
-    axum::serve(listener, app)
-        .with_graceful_shutdown(async {
-            tokio::signal::ctrl_c().await.ok();
-        })
-        .await?;
+    axum::serve(listener, app).with_graceful_shutdown(shutdown_signal()).await?;
+    workers.stop();
+    workers.join().await;
     Ok(())
+}
+
+/// Runs workers on the database `db` until stopped (SIGTERM, SIGINT) or, with
+/// `until_empty`, until nothing is left to claim. A stopped worker puts its run back in the
+/// queue.
+pub async fn worker(db: &str, options: jobs::Options) -> anyhow::Result<()> {
+    let store = Store::open(db).await?;
+    let workers = jobs::start(store, options.clone(), Arc::new(AtomicUsize::new(0)))?;
+    println!(
+        "worker on {}: {} worker(s) of {} thread(s), lease {} s",
+        store::redact(db),
+        options.workers,
+        options.threads,
+        options.lease.as_secs_f64()
+    );
+    let stop = workers.stopper();
+    let signal = tokio::spawn(async move {
+        shutdown_signal().await;
+        tracing::info!("stopping");
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    });
+    workers.join().await;
+    signal.abort();
+    Ok(())
+}
+
+/// Resolves on SIGTERM (a batch system's or `kill`'s stop) or SIGINT (ctrl-c).
+async fn shutdown_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = term.recv() => {}
+                    _ = tokio::signal::ctrl_c() => {}
+                }
+            }
+            Err(_) => {
+                tokio::signal::ctrl_c().await.ok();
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    tokio::signal::ctrl_c().await.ok();
 }
 
 /// The whole application: the API under `/api/v1`, and `web/` at `/` if that folder exists.

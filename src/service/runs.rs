@@ -30,9 +30,9 @@ pub async fn health(State(state): State<AppState>) -> Json<Value> {
         "status": if db { "ok" } else { "degraded" },
         "db": db,
         "queue_depth": queue_depth,
-        "workers": state.config.workers,
+        "workers": state.config.jobs.workers,
         "workers_busy": state.busy.load(Ordering::Relaxed),
-        "threads_per_worker": state.config.threads,
+        "threads_per_worker": state.config.jobs.threads,
         "version": VERSION,
     }))
 }

@@ -1,13 +1,22 @@
-//! The store: the only place with SQL. SQLite (WAL) through sqlx; the schema is in
-//! `migrations/`. The SQL is kept portable for PostgreSQL later: `$n` placeholders, no
-//! SQLite-only functions, optional filters cast so their type is known.
+//! The store: the only place with SQL. SQLite (WAL, the embedded default) or PostgreSQL (a
+//! lab's shared database), both through sqlx's `Any` driver so that every query is written
+//! once; the schema is in `migrations/sqlite` and `migrations/postgres`. The SQL is portable:
+//! `$n` placeholders, no backend-only functions, optional filters cast so their type is known,
+//! and booleans read as `CAST(x AS INTEGER)` (the `Any` driver cannot decode SQLite's BOOLEAN
+//! columns). Only the claim differs per backend (its locking).
+//!
+//! Leases: a worker claims a run with its owner name and an expiry, renews the expiry with
+//! every progress write, and may end the run only while it still holds it. A run whose lease
+//! lapsed (its worker died) is claimed again by any worker, attempts + 1.
 
 use std::str::FromStr;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
+use anyhow::{bail, Context};
 use serde::Serialize;
 use serde_json::Value;
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow};
+use sqlx::any::{AnyConnectOptions, AnyPoolOptions, AnyRow};
+use sqlx::AnyPool;
 use sqlx::{Connection, Row};
 
 /// Milliseconds since the Unix epoch.
@@ -18,10 +27,64 @@ pub fn now_ms() -> i64 {
 /// States a run ends in.
 pub const ENDED: [&str; 4] = ["completed", "unstable", "failed", "cancelled"];
 
+/// The database behind a store.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// One file on one machine (WAL journal).
+    Sqlite,
+    /// A server that many machines share.
+    Postgres,
+}
+
+impl Backend {
+    /// The backend of a `--db` value and the URL to connect to: a `postgres://` or
+    /// `postgresql://` URL, a `sqlite:` URL, or else a SQLite file path (created if missing).
+    pub fn parse(db: &str) -> anyhow::Result<(Backend, String)> {
+        if db.starts_with("postgres://") || db.starts_with("postgresql://") {
+            return Ok((Backend::Postgres, db.to_string()));
+        }
+        if db.is_empty() || (db.contains("://") && !db.starts_with("sqlite:")) {
+            bail!(
+                "--db {:?}: not a database this build knows; allowed: a SQLite file path, a sqlite: URL, \
+                 or a postgres:// (postgresql://) URL",
+                redact(db)
+            );
+        }
+        let url = match db.strip_prefix("sqlite:") {
+            Some(_) if db.contains("mode=") => db.to_string(),
+            Some(_) => format!("{db}{}mode=rwc", if db.contains('?') { '&' } else { '?' }),
+            // A path: escape what a URL would read as its query, fragment or an escape.
+            None => format!("sqlite:{}?mode=rwc", db.replace('%', "%25").replace('?', "%3F").replace('#', "%23")),
+        };
+        Ok((Backend::Sqlite, url))
+    }
+}
+
+/// A database URL without its password, for messages.
+pub fn redact(db: &str) -> String {
+    match (db.find("://"), db.rfind('@')) {
+        (Some(scheme), Some(at)) if at > scheme => match db[scheme + 3..at].split_once(':') {
+            Some((user, _)) => format!("{}{user}:***{}", &db[..scheme + 3], &db[at..]),
+            None => db.to_string(),
+        },
+        _ => db.to_string(),
+    }
+}
+
+/// Per SQLite connection: the WAL journal (readers do not block the writer), a 10 s wait
+/// for the write lock before "database is locked" (a claim or a result write holds it for
+/// milliseconds), foreign keys enforced.
+const SQLITE_PRAGMAS: [&str; 3] =
+    ["PRAGMA journal_mode = WAL", "PRAGMA busy_timeout = 10000", "PRAGMA foreign_keys = ON"];
+
 /// A handle on the database.
 #[derive(Clone)]
 pub struct Store {
-    pool: SqlitePool,
+    pool: AnyPool,
+    backend: Backend,
+    /// The database's clock minus this machine's (ms), so that the leases of workers on many
+    /// machines are read against one clock; 0 for SQLite (one machine).
+    clock_offset_ms: i64,
 }
 
 /// A run as the API shows it.
@@ -54,6 +117,10 @@ pub struct RunRow {
 pub struct Claimed {
     pub id: i64,
     pub spec: Value,
+    /// Claims of this run so far, this one included.
+    pub attempts: i64,
+    /// Whether its cancellation was asked before this claim (a dead worker's run).
+    pub cancel_requested: bool,
 }
 
 /// One row of the rheometer table.
@@ -141,11 +208,31 @@ pub struct RunFilter {
 macro_rules! run_columns {
     () => {
         "id, sweep_id, scene, spec_hash, state, progress, eta_s, created_ms, started_ms, finished_ms, wall_time_s, \
-         version, error, cancel_requested, attempts, spec, report"
+         version, error, CAST(cancel_requested AS INTEGER) AS cancel_requested, attempts, spec, report"
     };
 }
 
-fn run_row(row: &SqliteRow, with_report: bool) -> RunRow {
+/// The claim of the oldest queued run, or of a running run whose lease lapsed, with a lock
+/// clause for the subquery.
+macro_rules! claim_sql {
+    ($lock:literal) => {
+        concat!(
+            "UPDATE runs SET state = 'running', started_ms = $1, attempts = attempts + 1, progress = 0, eta_s = NULL, \
+             lease_owner = $2, lease_expires_ms = $3 \
+             WHERE id = (SELECT id FROM runs WHERE state = 'queued' OR (state = 'running' AND lease_expires_ms < $4) \
+             ORDER BY id LIMIT 1",
+            $lock,
+            ") RETURNING id, spec, attempts, CAST(cancel_requested AS INTEGER) AS cancel_requested"
+        )
+    };
+}
+
+/// A boolean read through `CAST(x AS INTEGER)`.
+fn flag(row: &AnyRow, column: &str) -> bool {
+    row.get::<i64, _>(column) != 0
+}
+
+fn run_row(row: &AnyRow, with_report: bool) -> RunRow {
     let json = |text: Option<String>| text.and_then(|t| serde_json::from_str(&t).ok());
     RunRow {
         id: row.get("id"),
@@ -161,7 +248,7 @@ fn run_row(row: &SqliteRow, with_report: bool) -> RunRow {
         wall_time_s: row.get("wall_time_s"),
         version: row.get("version"),
         error: row.get("error"),
-        cancel_requested: row.get("cancel_requested"),
+        cancel_requested: flag(row, "cancel_requested"),
         attempts: row.get("attempts"),
         spec: json(row.get("spec")).unwrap_or(Value::Null),
         report: if with_report { json(row.get("report")) } else { None },
@@ -169,25 +256,64 @@ fn run_row(row: &SqliteRow, with_report: bool) -> RunRow {
 }
 
 impl Store {
-    /// Opens (creating) the database at a path or `sqlite:` URL, migrates it, and puts runs
-    /// left `running` by a crash back in the queue (or ends them as cancelled, if that was
-    /// asked).
+    /// Opens the database of a `--db` value (see [`Backend::parse`]; a SQLite file is created
+    /// if missing) and migrates it.
     pub async fn open(db: &str) -> anyhow::Result<Store> {
-        let url = if db.starts_with("sqlite:") { db.to_string() } else { format!("sqlite://{db}") };
-        let options = SqliteConnectOptions::from_str(&url)?
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .busy_timeout(Duration::from_secs(10))
-            .foreign_keys(true);
-        let pool = SqlitePoolOptions::new().max_connections(8).connect_with(options).await?;
-        sqlx::migrate!("./migrations/sqlite").run(&pool).await?;
-        sqlx::query(
-            "UPDATE runs SET progress = 0, eta_s = NULL, \
+        sqlx::any::install_default_drivers();
+        let (backend, url) = Backend::parse(db)?;
+        let options = AnyConnectOptions::from_str(&url).with_context(|| format!("--db {:?}", redact(db)))?;
+        let pool = AnyPoolOptions::new()
+            .max_connections(8)
+            .after_connect(move |conn, _| {
+                Box::pin(async move {
+                    if backend == Backend::Sqlite {
+                        for pragma in SQLITE_PRAGMAS {
+                            sqlx::query(pragma).execute(&mut *conn).await?;
+                        }
+                    }
+                    Ok(())
+                })
+            })
+            .connect_with(options)
+            .await
+            .with_context(|| format!("opening the database {:?}", redact(db)))?;
+        // Several processes may start on a fresh database at once: the migrator locks it.
+        let mut clock_offset_ms = 0;
+        match backend {
+            Backend::Sqlite => sqlx::migrate!("./migrations/sqlite").run(&pool).await?,
+            Backend::Postgres => {
+                sqlx::migrate!("./migrations/postgres").run(&pool).await?;
+                let before = now_ms();
+                let row = sqlx::query("SELECT CAST(EXTRACT(EPOCH FROM clock_timestamp()) * 1000 AS BIGINT) AS ms")
+                    .fetch_one(&pool)
+                    .await?;
+                clock_offset_ms = row.get::<i64, _>("ms") - (before + now_ms()) / 2;
+            }
+        }
+        Ok(Store { pool, backend, clock_offset_ms })
+    }
+
+    /// The database's backend.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// Now on the database's clock (ms since the Unix epoch), for leases.
+    fn lease_now(&self) -> i64 {
+        now_ms() + self.clock_offset_ms
+    }
+
+    /// Puts every run left `running` back in the queue (or ends it as cancelled, if that was
+    /// asked). For a SQLite server at start: one machine, so a running run is a crashed one.
+    /// Shared databases rely on leases instead.
+    pub async fn requeue_running(&self) -> sqlx::Result<u64> {
+        let done = sqlx::query(
+            "UPDATE runs SET progress = 0, eta_s = NULL, lease_owner = NULL, lease_expires_ms = NULL, \
              state = CASE WHEN cancel_requested THEN 'cancelled' ELSE 'queued' END WHERE state = 'running'",
         )
-        .execute(&pool)
+        .execute(&self.pool)
         .await?;
-        Ok(Store { pool })
+        Ok(done.rows_affected())
     }
 
     /// Whether the database answers.
@@ -259,45 +385,91 @@ impl Store {
         Ok(row.map(|r| run_row(&r, false)))
     }
 
-    /// Claims the oldest queued run for a worker (SQLite: one writer, `BEGIN IMMEDIATE`).
-    pub async fn claim(&self) -> sqlx::Result<Option<Claimed>> {
+    /// Claims, for the worker `owner`, the oldest queued run or a running run whose lease
+    /// lapsed, holding it for `lease`. SQLite has one writer: `BEGIN IMMEDIATE` takes the
+    /// write lock first, so claimers queue up instead of failing to upgrade a read lock.
+    /// PostgreSQL locks the chosen row and skips rows other claimers hold.
+    pub async fn claim(&self, owner: &str, lease: Duration) -> sqlx::Result<Option<Claimed>> {
+        let (begin, sql) = match self.backend {
+            Backend::Sqlite => ("BEGIN IMMEDIATE", claim_sql!("")),
+            Backend::Postgres => ("BEGIN", claim_sql!(" FOR UPDATE SKIP LOCKED")),
+        };
         let mut conn = self.pool.acquire().await?;
-        let mut tx = conn.begin_with("BEGIN IMMEDIATE").await?;
-        let row = sqlx::query(
-            "UPDATE runs SET state = 'running', started_ms = $1, attempts = attempts + 1, progress = 0 \
-             WHERE id = (SELECT id FROM runs WHERE state = 'queued' ORDER BY id LIMIT 1) RETURNING id, spec",
-        )
-        .bind(now_ms())
-        .fetch_optional(&mut *tx)
-        .await?;
+        let mut tx = conn.begin_with(begin).await?;
+        let now = self.lease_now();
+        let row = sqlx::query(sql)
+            .bind(now_ms())
+            .bind(owner)
+            .bind(now + lease.as_millis() as i64)
+            .bind(now)
+            .fetch_optional(&mut *tx)
+            .await?;
         tx.commit().await?;
         Ok(row.map(|r| {
             let spec: String = r.get("spec");
-            Claimed { id: r.get("id"), spec: serde_json::from_str(&spec).unwrap_or(Value::Null) }
+            Claimed {
+                id: r.get("id"),
+                spec: serde_json::from_str(&spec).unwrap_or(Value::Null),
+                attempts: r.get("attempts"),
+                cancel_requested: flag(&r, "cancel_requested"),
+            }
         }))
     }
 
-    /// Writes a running run's progress (0 to 1) and ETA (s); returns whether cancellation was
-    /// requested.
-    pub async fn set_progress(&self, id: i64, progress: f64, eta_s: Option<f64>) -> sqlx::Result<bool> {
+    /// The heartbeat of a run `owner` holds: writes its progress (0 to 1) and ETA (s) and
+    /// renews the lease for `lease`. Returns whether the run should stop: cancellation was
+    /// requested, or the run is no longer this worker's (its lease lapsed and another took it).
+    pub async fn set_progress(
+        &self,
+        id: i64,
+        owner: &str,
+        lease: Duration,
+        progress: f64,
+        eta_s: Option<f64>,
+    ) -> sqlx::Result<bool> {
         let row = sqlx::query(
-            "UPDATE runs SET progress = $1, eta_s = $2 WHERE id = $3 AND state = 'running' RETURNING cancel_requested",
+            "UPDATE runs SET progress = $1, eta_s = $2, lease_expires_ms = $3 \
+             WHERE id = $4 AND state = 'running' AND lease_owner = $5 \
+             RETURNING CAST(cancel_requested AS INTEGER) AS cancel_requested",
         )
         .bind(progress)
         .bind(eta_s)
+        .bind(self.lease_now() + lease.as_millis() as i64)
         .bind(id)
+        .bind(owner)
         .fetch_optional(&self.pool)
         .await?;
-        Ok(row.is_none_or(|r| r.get::<bool, _>("cancel_requested")))
+        Ok(row.is_none_or(|r| flag(&r, "cancel_requested")))
     }
 
-    /// Ends a run and writes its typed results, in one transaction.
-    pub async fn finish(&self, id: i64, outcome: Outcome<'_>) -> sqlx::Result<()> {
+    /// Gives a run `owner` holds back to the queue (a worker stopping mid-run), or ends it as
+    /// cancelled if that was asked. Returns whether the run was still this worker's.
+    pub async fn release(&self, id: i64, owner: &str) -> sqlx::Result<bool> {
+        let done = sqlx::query(
+            "UPDATE runs SET progress = 0, eta_s = NULL, lease_owner = NULL, lease_expires_ms = NULL, \
+             finished_ms = CASE WHEN cancel_requested THEN $1 ELSE NULL END, \
+             state = CASE WHEN cancel_requested THEN 'cancelled' ELSE 'queued' END \
+             WHERE id = $2 AND state = 'running' AND lease_owner = $3",
+        )
+        .bind(now_ms())
+        .bind(id)
+        .bind(owner)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    /// Ends a run `owner` holds and writes its typed results, in one transaction. Returns
+    /// false, writing nothing, if the run is no longer running under this worker's lease (it
+    /// was taken over): a run never ends twice.
+    pub async fn finish(&self, id: i64, owner: &str, outcome: Outcome<'_>) -> sqlx::Result<bool> {
         let mut tx = self.pool.begin().await?;
         let progress = if outcome.state == "completed" || outcome.state == "unstable" { 1.0 } else { 0.0 };
-        sqlx::query(
+        let done = sqlx::query(
             "UPDATE runs SET state = $1, report = $2, verdict = $3, error = $4, wall_time_s = $5, finished_ms = $6, \
-             eta_s = NULL, progress = CASE WHEN $7 > progress THEN $7 ELSE progress END WHERE id = $8",
+             eta_s = NULL, progress = CASE WHEN $7 > progress THEN $7 ELSE progress END, \
+             lease_owner = NULL, lease_expires_ms = NULL \
+             WHERE id = $8 AND state = 'running' AND lease_owner = $9",
         )
         .bind(outcome.state)
         .bind(outcome.report.map(Value::to_string))
@@ -307,8 +479,13 @@ impl Store {
         .bind(now_ms())
         .bind(progress)
         .bind(id)
+        .bind(owner)
         .execute(&mut *tx)
         .await?;
+        if done.rows_affected() == 0 {
+            tx.rollback().await?;
+            return Ok(false);
+        }
         for m in &outcome.results.moduli {
             sqlx::query(
                 "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, \
@@ -355,7 +532,8 @@ impl Store {
             .execute(&mut *tx)
             .await?;
         }
-        tx.commit().await
+        tx.commit().await?;
+        Ok(true)
     }
 
     /// Requests cancellation: a queued run is cancelled at once, a running one when its worker
@@ -434,7 +612,9 @@ impl Store {
     /// Rheometer-table rows of one run or of a whole sweep, in run order.
     pub async fn moduli(&self, run: Option<i64>, sweep: Option<i64>) -> sqlx::Result<Vec<Modulus>> {
         let rows = sqlx::query(
-            "SELECT m.* FROM moduli m JOIN runs r ON r.id = m.run_id \
+            "SELECT m.run_id, m.gamma0, m.omega, m.g_storage, m.g_loss, m.tan_delta, m.phase_angle_deg, \
+             m.g_complex_abs, m.eta_complex_abs, m.i3_i1, CAST(m.clean AS INTEGER) AS clean, \
+             CAST(m.corrected AS INTEGER) AS corrected FROM moduli m JOIN runs r ON r.id = m.run_id \
              WHERE (CAST($1 AS BIGINT) IS NULL OR m.run_id = $1) AND (CAST($2 AS BIGINT) IS NULL OR r.sweep_id = $2) \
              ORDER BY m.run_id",
         )
@@ -455,8 +635,8 @@ impl Store {
                 g_complex_abs: r.get("g_complex_abs"),
                 eta_complex_abs: r.get("eta_complex_abs"),
                 i3_i1: r.get("i3_i1"),
-                clean: r.get("clean"),
-                corrected: r.get("corrected"),
+                clean: flag(r, "clean"),
+                corrected: flag(r, "corrected"),
             })
             .collect())
     }
@@ -492,6 +672,17 @@ impl Store {
                 total: r.get("total"),
             })
             .collect())
+    }
+
+    /// Runs a worker could claim now: queued, or running on a lapsed lease.
+    pub async fn claimable(&self) -> sqlx::Result<i64> {
+        let row = sqlx::query(
+            "SELECT COUNT(*) AS n FROM runs WHERE state = 'queued' OR (state = 'running' AND lease_expires_ms < $1)",
+        )
+        .bind(self.lease_now())
+        .fetch_one(&self.pool)
+        .await?;
+        Ok(row.get("n"))
     }
 
     /// Runs waiting for a worker.
