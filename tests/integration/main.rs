@@ -6,5 +6,6 @@
 mod engine;
 mod experiments;
 mod parity;
+mod postgres;
 mod service;
 mod validation;

@@ -1,25 +1,26 @@
 //! The service end to end: the real binary on a real SQLite file, over HTTP.
 
+use std::ffi::OsStr;
 use std::io::{BufRead, BufReader};
-use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 
 /// A running `rheolab serve`, killed on drop.
-struct Server {
-    child: Child,
-    base: String,
-    agent: ureq::Agent,
+pub(crate) struct Server {
+    pub(crate) child: Child,
+    pub(crate) base: String,
+    pub(crate) agent: ureq::Agent,
 }
 
 impl Server {
-    /// Starts the binary on a free loopback port with the database `db` and reads the bound
-    /// address from its first line.
-    fn start(db: &Path, extra: &[&str]) -> Server {
+    /// Starts the binary on a free loopback port with the database `db` (a path or URL) and
+    /// reads the bound address from its first line.
+    pub(crate) fn start(db: impl AsRef<OsStr>, extra: &[&str]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_rheolab"))
-            .args(["serve", "--addr", "127.0.0.1:0", "--db", db.to_str().unwrap(), "--threads", "1"])
+            .args(["serve", "--addr", "127.0.0.1:0", "--threads", "1", "--db"])
+            .arg(db)
             .args(extra)
             .env_remove("RHEOLAB_TOKEN")
             .stdout(Stdio::piped())
@@ -38,16 +39,16 @@ impl Server {
     }
 
     /// GET: (status, content type, body).
-    fn get(&self, path: &str) -> (u16, String, String) {
+    pub(crate) fn get(&self, path: &str) -> (u16, String, String) {
         self.get_with(path, "application/json")
     }
 
-    fn get_with(&self, path: &str, accept: &str) -> (u16, String, String) {
+    pub(crate) fn get_with(&self, path: &str, accept: &str) -> (u16, String, String) {
         let response = self.agent.get(format!("{}{path}", self.base)).header("Accept", accept).call().unwrap();
         answer(response)
     }
 
-    fn post(&self, path: &str, body: &str, token: Option<&str>) -> (u16, String, String) {
+    pub(crate) fn post(&self, path: &str, body: &str, token: Option<&str>) -> (u16, String, String) {
         let mut request = self.agent.post(format!("{}{path}", self.base)).header("Content-Type", "application/json");
         if let Some(t) = token {
             request = request.header("Authorization", format!("Bearer {t}"));
@@ -55,19 +56,19 @@ impl Server {
         answer(request.send(body).unwrap())
     }
 
-    fn json(&self, path: &str) -> Value {
+    pub(crate) fn json(&self, path: &str) -> Value {
         let (status, _, body) = self.get(path);
         assert_eq!(status, 200, "GET {path}: {body}");
         serde_json::from_str(&body).unwrap()
     }
 
-    fn post_json(&self, path: &str, body: &Value) -> (u16, Value) {
+    pub(crate) fn post_json(&self, path: &str, body: &Value) -> (u16, Value) {
         let (status, _, text) = self.post(path, &body.to_string(), None);
         (status, serde_json::from_str(&text).unwrap_or(Value::Null))
     }
 
     /// Polls `GET path` until `done` holds, for at most `seconds`.
-    fn wait(&self, path: &str, seconds: f64, done: impl Fn(&Value) -> bool) -> Value {
+    pub(crate) fn wait(&self, path: &str, seconds: f64, done: impl Fn(&Value) -> bool) -> Value {
         let start = Instant::now();
         loop {
             let v = self.json(path);
@@ -87,7 +88,7 @@ impl Drop for Server {
     }
 }
 
-fn answer(mut response: ureq::http::Response<ureq::Body>) -> (u16, String, String) {
+pub(crate) fn answer(mut response: ureq::http::Response<ureq::Body>) -> (u16, String, String) {
     let status = response.status().as_u16();
     let kind = response.headers().get("content-type").and_then(|v| v.to_str().ok()).unwrap_or("").to_string();
     (status, kind, response.body_mut().read_to_string().unwrap())
@@ -112,7 +113,7 @@ fn announce_big_body(base: &str) -> u16 {
 }
 
 /// A small oscillatory run (about 0.5 s per period on one thread).
-fn tiny(periods: u32, strain: f64) -> Value {
+pub(crate) fn tiny(periods: u32, strain: f64) -> Value {
     json!({
         "scene": "oscillatory_shear",
         "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 1e-15},
@@ -126,7 +127,7 @@ fn sweep3() -> Value {
     json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.1, 1.0]}})
 }
 
-fn ended(v: &Value) -> bool {
+pub(crate) fn ended(v: &Value) -> bool {
     ["completed", "unstable", "failed", "cancelled"].contains(&v["state"].as_str().unwrap_or(""))
 }
 
