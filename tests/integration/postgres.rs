@@ -287,7 +287,7 @@ fn a_database_url_of_an_unknown_kind_is_refused_by_name() {
 
     // SQLite serves as a pure front end too.
     let dir = tempfile::tempdir().unwrap();
-    let server = Server::start(dir.path().join("r.db"), &["--workers", "0"]);
+    let server = Server::start(&dir.path().join("r.db"), &["--workers", "0"]);
     let health = server.json("/health");
     assert_eq!((health["status"].as_str(), health["workers"].as_i64()), (Some("ok"), Some(0)), "{health}");
 }

@@ -17,10 +17,10 @@ pub(crate) struct Server {
 impl Server {
     /// Starts the binary on a free loopback port with the database `db` (a path or URL) and
     /// reads the bound address from its first line.
-    pub(crate) fn start(db: impl AsRef<OsStr>, extra: &[&str]) -> Server {
+    pub(crate) fn start(db: &(impl AsRef<OsStr> + ?Sized), extra: &[&str]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_rheolab"))
             .args(["serve", "--addr", "127.0.0.1:0", "--threads", "1", "--db"])
-            .arg(db)
+            .arg(db.as_ref())
             .args(extra)
             .env_remove("RHEOLAB_TOKEN")
             .stdout(Stdio::piped())
