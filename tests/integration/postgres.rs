@@ -222,7 +222,7 @@ fn postgres_sweep_is_drained_by_three_workers_each_run_once() {
 }
 
 #[test]
-fn postgres_run_of_a_killed_worker_is_finished_by_another() {
+fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     let pg = Postgres::start();
     let db = pg.database("kill");
     let server = Server::start(&db, &["--workers", "0"]);
@@ -245,6 +245,24 @@ fn postgres_run_of_a_killed_worker_is_finished_by_another() {
     let done = server.wait(&run, 40.0, ended);
     assert_eq!((done["state"].as_str(), done["attempts"].as_i64()), (Some("completed"), Some(2)), "{done}");
     assert_eq!(second.claimed(), vec![created["id"].as_i64().unwrap()]);
+    assert_eq!(server.json(&format!("{run}/moduli"))["moduli"].as_array().unwrap().len(), 1);
+
+    // A worker frozen past its lease (SIGSTOP) loses its run; woken up, it drops its result.
+    let (_, created) = server.post_json("/experiments", &tiny(8, 0.06));
+    let run = format!("/runs/{}", created["id"]);
+    server.wait(&run, 30.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    let third = Worker::start(&db, pg.dir.path(), "third", &lease);
+    second.signal("-STOP");
+    server.wait(&run, 20.0, |v| v["attempts"] == 2);
+    second.signal("-CONT");
+    let done = server.wait(&run, 40.0, ended);
+    assert_eq!((done["state"].as_str(), done["attempts"].as_i64()), (Some("completed"), Some(2)), "{done}");
+    assert_eq!(third.claimed(), vec![created["id"].as_i64().unwrap()]);
+    let start = Instant::now();
+    while !std::fs::read_to_string(&second.log).unwrap().contains("result dropped") {
+        assert!(start.elapsed() < Duration::from_secs(10), "the woken worker did not drop its result");
+        std::thread::sleep(Duration::from_millis(100));
+    }
     assert_eq!(server.json(&format!("{run}/moduli"))["moduli"].as_array().unwrap().len(), 1);
 }
 
