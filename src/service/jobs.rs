@@ -213,20 +213,7 @@ impl Worker {
         };
         self.finish(id, failed(&error)).await
     }
-}
 
-fn failed(error: &str) -> Outcome<'_> {
-    Outcome {
-        state: "failed",
-        report: None,
-        verdict: None,
-        error: Some(error),
-        wall_time_s: None,
-        results: Results::default(),
-    }
-}
-
-impl Worker {
     async fn store_report(&self, id: i64, spec: &Spec, report: &Report) -> sqlx::Result<()> {
         let state = match report.status {
             Status::Completed => "completed",
@@ -298,4 +285,15 @@ fn results(spec: &Spec, report: &Report) -> Results {
         }
     }
     out
+}
+
+fn failed(error: &str) -> Outcome<'_> {
+    Outcome {
+        state: "failed",
+        report: None,
+        verdict: None,
+        error: Some(error),
+        wall_time_s: None,
+        results: Results::default(),
+    }
 }

@@ -76,16 +76,21 @@ impl Postgres {
         server
     }
 
-    /// Runs one of the server's programs (as `postgres` if we are root), which must succeed.
-    fn run(&self, program: &str, args: &[&str]) {
+    /// One of the server's programs, run as `postgres` if we are root.
+    fn command(&self, program: &str) -> Command {
         let path = self.bin.join(program);
-        let mut command = if self.as_postgres {
+        if self.as_postgres {
             let mut c = Command::new("runuser");
             c.args(["-u", "postgres", "--"]).arg(&path);
             c
         } else {
             Command::new(&path)
-        };
+        }
+    }
+
+    /// Runs one of the server's programs, which must succeed.
+    fn run(&self, program: &str, args: &[&str]) {
+        let mut command = self.command(program);
         let out = command.args(args).current_dir(self.dir.path()).output().unwrap();
         assert!(
             out.status.success(),
@@ -107,15 +112,7 @@ impl Drop for Postgres {
     fn drop(&mut self) {
         let data = self.dir.path().join("data");
         // Immediate: nothing to keep, and no waiting on clients.
-        let path = self.bin.join("pg_ctl");
-        let mut command = if self.as_postgres {
-            let mut c = Command::new("runuser");
-            c.args(["-u", "postgres", "--"]).arg(&path);
-            c
-        } else {
-            Command::new(&path)
-        };
-        command.args(["-D", data.to_str().unwrap(), "-m", "immediate", "-w", "stop"]).output().ok();
+        self.command("pg_ctl").args(["-D", data.to_str().unwrap(), "-m", "immediate", "-w", "stop"]).output().ok();
     }
 }
 
@@ -131,6 +128,8 @@ impl Worker {
         let child = Command::new(env!("CARGO_BIN_EXE_rheolab"))
             .args(["worker", "--db", db, "--threads", "1"])
             .args(extra)
+            // Plain log lines, read back by `claimed`.
+            .env("NO_COLOR", "1")
             .stdout(Stdio::null())
             .stderr(std::fs::File::create(&log).unwrap())
             .spawn()
@@ -169,14 +168,10 @@ impl Drop for Worker {
     }
 }
 
-/// `key=N` in a log line (colour codes stripped).
+/// `key=N` in a log line.
 fn field(line: &str, key: &str) -> Option<i64> {
-    let plain: String = line
-        .split('\u{1b}')
-        .map(|part| part.find('m').filter(|_| part.starts_with('[')).map_or(part, |m| &part[m + 1..]))
-        .collect();
-    let at = plain.find(&format!("{key}="))? + key.len() + 1;
-    plain[at..].split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()
+    let at = line.find(&format!(" {key}="))? + key.len() + 2;
+    line[at..].split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()
 }
 
 fn runs_of(created: &Value) -> Vec<i64> {
