@@ -14,7 +14,9 @@ as_pg() { if [ "$(id -u)" = 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
 port=$((20000 + RANDOM % 20000))
 pids=()
 cleanup() {
+  # SIGTERM: a worker gives its run back before the database goes.
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait "${pids[@]}" 2>/dev/null || true
   as_pg "$pgbin/pg_ctl" -D "$dir/data" -m immediate stop >/dev/null 2>&1 || true
   rm -rf "$dir"
 }
@@ -62,5 +64,6 @@ sleep 1
 pids+=($!)
 kill -9 "$first"
 killed=$(date +%s.%N)
+wait "$first" 2>/dev/null || true
 until [ "$(curl -sf "$api/runs/$id" | field attempts)" = 2 ]; do sleep 0.05; done
 echo "run of a SIGKILLed worker taken over after $(echo "$(date +%s.%N) - $killed" | bc) s (lease 10 s)"
