@@ -30,7 +30,7 @@ static PREFLIGHT: Semaphore = Semaphore::const_new(1);
 /// Validates a spec against the service's particle limit, estimated without building it.
 pub fn validate(state: &AppState, value: Value) -> Result<Spec, Problem> {
     let spec = Spec::from_value(value)?;
-    state.config.limits.admit_estimate(spec.estimated_particles())?;
+    state.config.jobs.limits.admit_estimate(spec.estimated_particles())?;
     Ok(spec)
 }
 
@@ -45,7 +45,7 @@ pub async fn preflight(state: &AppState, spec: Spec) -> Result<(Spec, Verdict), 
     })
     .await
     .map_err(Problem::internal)??;
-    state.config.limits.admit(&verdict)?;
+    state.config.jobs.limits.admit(&verdict)?;
     Ok((spec, verdict))
 }
 

@@ -7,5 +7,6 @@ mod dashboard;
 mod engine;
 mod experiments;
 mod parity;
+mod postgres;
 mod service;
 mod validation;
