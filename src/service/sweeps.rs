@@ -141,9 +141,9 @@ pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Resul
 
 #[derive(Deserialize)]
 pub struct MapQuery {
-    pub x: String,
-    pub y: String,
-    pub color: Option<String>,
+    x: String,
+    y: String,
+    color: Option<String>,
 }
 
 /// The dimensionless groups a map axis may name.
