@@ -1,10 +1,13 @@
 //! Verlet neighbour lists built from a cell list, with periodic images along any subset of axes.
 //!
-//! Lists are *half* lists: each pair once, stored with its lower particle index, and the pair
-//! loops update both particles (Newton's third law, as LAMMPS with `newton on`). They run in
-//! parallel over blocks of cells coloured so that no two blocks of one colour touch the same
-//! particle ([`NeighbourList::par_blocks`]); the order of every sum is fixed by the blocks, so
-//! results are bitwise the same on any number of threads. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
+//! Lists are *half* lists: each pair once, and the pair loops update both particles (Newton's
+//! third law, as LAMMPS with `newton on`). A pair is stored with the particle that sees the
+//! other in one of the 13 forward cells of its 26 neighbour cells (a half stencil), or with
+//! the lower index of the two when they share a cell, so every particle carries about half of
+//! its pairs wherever it sits. They run in parallel over blocks of cells coloured so that no
+//! two blocks of one colour touch the same particle ([`NeighbourList::par_blocks`]); the order
+//! of every sum is fixed by the blocks, so results are bitwise the same on any number of
+//! threads. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
 //! moved more than half the skin since the last build (LAMMPS `neigh_modify check yes`), so
 //! no pair inside the cutoff is ever missed. At each build the particles are wrapped into the
 //! periodic box and sorted by cell, so that neighbours are close in memory.
@@ -58,8 +61,6 @@ pub struct ListSpec {
 /// Bits of a list entry that hold the neighbour index; the top 5 bits hold the image shift.
 const INDEX_BITS: u32 = 27;
 const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
-/// The shift code of "no periodic image".
-const NO_SHIFT: u32 = 13;
 
 /// Neighbour lists in compressed-row form.
 #[derive(Clone, Debug)]
@@ -246,13 +247,19 @@ impl NeighbourList {
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let xi = p.x[i];
                     let wall_i = p.kind[i].is_wall();
-                    grid.for_each_neighbour_cell(cell[i], |nc, code| {
+                    grid.for_each_neighbour_cell(cell[i], |nc, code, forward| {
                         let s = &self.shifts[code as usize];
                         let r = rank[nc];
                         for j in start[r] as usize..start[r + 1] as usize {
-                            // Half list: each pair once, from its lower index (a particle's
-                            // own periodic image once, from the positive shift).
-                            if j < i || (j == i && code <= NO_SHIFT) || (wall_i && p.kind[j].is_wall()) {
+                            // Half list: each pair once, from the particle that sees the other
+                            // in a forward neighbour cell, or from the lower index within one
+                            // cell. Every particle then owns about half of its pairs wherever
+                            // it sits, so equal shares of particles are equal work.
+                            let owned = match forward {
+                                Some(forward) => forward,
+                                None => j > i,
+                            };
+                            if !owned || (wall_i && p.kind[j].is_wall()) {
                                 continue;
                             }
                             let xj = p.x[j];
@@ -327,10 +334,12 @@ impl NeighbourList {
             for colour in &self.colours {
                 let total: usize = colour.iter().map(|&b| self.blocks[b].len()).sum();
                 let (from, to) = (total * t / threads, total * (t + 1) / threads);
-                // The blocks whose first particle falls in this thread's share.
+                // The blocks whose middle particle falls in this thread's share. (Not the
+                // first: with blocks of nearly equal size, one particle more or less in the
+                // blocks before would then move a whole block to the other thread.)
                 let mut before = 0;
                 for &b in colour {
-                    if (from..to).contains(&before) {
+                    if (from..to).contains(&(before + self.blocks[b].len() / 2)) {
                         body(self.blocks[b].clone());
                     }
                     before += self.blocks[b].len();
@@ -452,9 +461,11 @@ impl Grid {
         c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
     }
 
-    /// Calls `f(cell, shift code)` for the 27 cells around `cell`, with the periodic image
-    /// each one stands for; cells beyond a non-periodic edge are skipped.
-    fn for_each_neighbour_cell(&self, cell: usize, mut f: impl FnMut(usize, u32)) {
+    /// Calls `f(cell, shift code, forward)` for the 27 cells around `cell`, with the periodic
+    /// image each one stands for; cells beyond a non-periodic edge are skipped. `forward` is
+    /// whether the step (dz, dy, dx) to the cell is lexicographically positive, `None` for the
+    /// cell itself: of the two steps between two cells (or images) exactly one is forward.
+    fn for_each_neighbour_cell(&self, cell: usize, mut f: impl FnMut(usize, u32, Option<bool>)) {
         let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
         for dz in -1i64..=1 {
             let Some((z, sz)) = self.step(2, c[2], dz) else {
@@ -469,7 +480,11 @@ impl Grid {
                         continue;
                     };
                     let code = (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1);
-                    f(x + self.n[0] * (y + self.n[1] * z), code as u32);
+                    let forward = match (dz, dy, dx) {
+                        (0, 0, 0) => None,
+                        step => Some(step > (0, 0, 0)),
+                    };
+                    f(x + self.n[0] * (y + self.n[1] * z), code as u32, forward);
                 }
             }
         }
