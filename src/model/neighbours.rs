@@ -16,10 +16,11 @@
 //! pressure and the force the fluid exerts on them.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
-use super::parallel::SpinBarrier;
+use super::parallel::wait_for;
 use super::particles::{Kind, Particles};
 
 /// The simulation box: its bounds (m) and which axes are periodic.
@@ -77,8 +78,12 @@ pub struct NeighbourList {
     builds: u64,
     /// Index ranges of the blocks of cells.
     blocks: Vec<Range<usize>>,
-    /// The blocks of each colour.
-    colours: Vec<Vec<usize>>,
+    /// The blocks in the order the passes take them: colour by colour.
+    schedule: Vec<usize>,
+    /// For each place in `schedule`, the earlier places whose blocks share particles with its
+    /// block (earlier colours within two blocks), in compressed-row form.
+    after_offsets: Vec<u32>,
+    after: Vec<u32>,
 }
 
 /// An error in how the box and the cutoffs fit together.
@@ -129,7 +134,9 @@ impl NeighbourList {
             x_at_build: Vec::new(),
             builds: 0,
             blocks: Vec::new(),
-            colours: Vec::new(),
+            schedule: Vec::new(),
+            after_offsets: Vec::new(),
+            after: Vec::new(),
         };
         list.rebuild(domain, particles);
         Ok(list)
@@ -224,17 +231,33 @@ impl NeighbourList {
         }
         p.permute(&order);
         let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
+        // Every block has a cell, so blocks[b] is the index range of the grid's block b.
         self.blocks.clear();
-        self.colours = vec![Vec::new(); 27];
         for (r, &c) in cells_by_rank.iter().enumerate() {
-            let b = grid.block_of(c);
-            if r == 0 || grid.block_of(cells_by_rank[r - 1]) != b {
+            if r == 0 || grid.block_of(cells_by_rank[r - 1]) != grid.block_of(c) {
                 self.blocks.push(start[r] as usize..start[r] as usize);
-                self.colours[grid.colour_of_block(b)].push(self.blocks.len() - 1);
             }
             self.blocks.last_mut().expect("a block").end = start[r + 1] as usize;
         }
-        self.colours.retain(|c| !c.is_empty());
+        self.schedule = (0..self.blocks.len()).collect();
+        self.schedule.sort_by_key(|&b| (grid.colour_of_block(b), b));
+        let mut place = vec![0u32; self.blocks.len()];
+        for (k, &b) in self.schedule.iter().enumerate() {
+            place[b] = k as u32;
+        }
+        self.after_offsets.clear();
+        self.after.clear();
+        self.after_offsets.push(0);
+        for (k, &b) in self.schedule.iter().enumerate() {
+            let from = self.after.len();
+            grid.for_each_block_within_two(b, |other| {
+                if place[other] < k as u32 {
+                    self.after.push(place[other]);
+                }
+            });
+            self.after[from..].sort_unstable();
+            self.after_offsets.push(self.after.len() as u32);
+        }
 
         let main_sq = (self.spec.cutoff + self.spec.skin).powi(2);
         let elastic = self.spec.elastic.map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
@@ -304,48 +327,35 @@ impl NeighbourList {
         self.builds += 1;
     }
 
-    /// Calls `body` on the index range of every block: colour by colour, the blocks of one
-    /// colour in parallel. Blocks of one colour are at least three blocks apart (a block is at
-    /// least cutoff + skin wide), so the particles of a block and their listed neighbours are
-    /// touched by no other block of its colour. The order in which contributions reach a
-    /// particle depends only on the blocks, never on the thread count.
+    /// Calls `body` on the index range of every block: colour by colour, blocks of one colour
+    /// in parallel. Blocks of one colour are at least three blocks apart (a block is at least
+    /// cutoff + skin wide), so the particles of a block and their listed neighbours are touched
+    /// by no other block of its colour.
     ///
-    /// Each thread of the current rayon pool takes the same share of every colour: a
-    /// contiguous run of blocks holding 1/T of its particles. Blocks are ordered z-major, so a
-    /// thread keeps to one slab of the box in every colour and the arrays it writes stay in its
-    /// own cache instead of moving between cores from colour to colour.
-    ///
-    /// The threads wait for each other between colours, so two simulations must not run
-    /// their passes on the same rayon pool at once: give each concurrent simulation its own
-    /// pool.
+    /// The threads of the current rayon pool take the blocks in that order, each the next one
+    /// free, and a block starts once the blocks of earlier colours within two blocks of it
+    /// (those that share particles with it) are done: no thread waits for a whole colour, and
+    /// a thread that the machine slows down simply takes fewer blocks. Contributions still
+    /// reach every particle in colour order, so the sums are bitwise those of one thread.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
-        let threads = rayon::current_num_threads();
-        if threads == 1 || self.blocks.len() < 2 {
-            for colour in &self.colours {
-                for &b in colour {
-                    body(self.blocks[b].clone());
-                }
+        if rayon::current_num_threads() == 1 || self.blocks.len() < 2 {
+            for &b in &self.schedule {
+                body(self.blocks[b].clone());
             }
             return;
         }
-        let barrier = SpinBarrier::new(threads);
-        rayon::broadcast(|ctx| {
-            let t = ctx.index();
-            for colour in &self.colours {
-                let total: usize = colour.iter().map(|&b| self.blocks[b].len()).sum();
-                let (from, to) = (total * t / threads, total * (t + 1) / threads);
-                // The blocks whose middle particle falls in this thread's share. (Not the
-                // first: with blocks of nearly equal size, one particle more or less in the
-                // blocks before would then move a whole block to the other thread.)
-                let mut before = 0;
-                for &b in colour {
-                    if (from..to).contains(&(before + self.blocks[b].len() / 2)) {
-                        body(self.blocks[b].clone());
-                    }
-                    before += self.blocks[b].len();
-                }
-                barrier.wait();
+        let done: Vec<AtomicBool> = self.schedule.iter().map(|_| AtomicBool::new(false)).collect();
+        let next = AtomicUsize::new(0);
+        rayon::broadcast(|_| loop {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            let Some(&b) = self.schedule.get(k) else {
+                break;
+            };
+            for &before in &self.after[self.after_offsets[k] as usize..self.after_offsets[k + 1] as usize] {
+                wait_for(&done[before as usize]);
             }
+            body(self.blocks[b].clone());
+            done[k].store(true, Ordering::Release);
         });
     }
 }
@@ -447,6 +457,37 @@ impl Grid {
             block / (self.blocks[0] * self.blocks[1]),
         ];
         b[0] % 3 + 3 * (b[1] % 3) + 9 * (b[2] % 3)
+    }
+
+    /// Calls `f` once for every block within two blocks of `block` along each axis (itself
+    /// included), across periodic edges.
+    fn for_each_block_within_two(&self, block: usize, mut f: impl FnMut(usize)) {
+        let n = self.blocks;
+        let b = [block % n[0], block / n[0] % n[1], block / (n[0] * n[1])];
+        // The distinct block coordinates within two of b along one axis.
+        let near = |a: usize| -> Vec<usize> {
+            let mut near: Vec<usize> = (-2i64..=2)
+                .filter_map(|d| {
+                    let k = b[a] as i64 + d;
+                    if self.periodic[a] {
+                        Some(k.rem_euclid(n[a] as i64) as usize)
+                    } else {
+                        (0..n[a] as i64).contains(&k).then_some(k as usize)
+                    }
+                })
+                .collect();
+            near.sort_unstable();
+            near.dedup();
+            near
+        };
+        let (x, y, z) = (near(0), near(1), near(2));
+        for &k in &z {
+            for &j in &y {
+                for &i in &x {
+                    f(i + n[0] * (j + n[1] * k));
+                }
+            }
+        }
     }
 
     fn cells(&self) -> usize {

@@ -1,11 +1,12 @@
-//! Parallel helpers with a fixed assignment of work to threads: each thread of the rayon pool
-//! owns the same contiguous share of the particles in every pass ([`par_shares`], and the
-//! blocks of [`NeighbourList::par_blocks`](super::NeighbourList::par_blocks)), so per-particle
-//! arrays stay in one core's cache; [`Scatter`] gives the passes their disjoint writes.
+//! Parallel helpers. [`par_shares`] gives each thread of the rayon pool the same contiguous
+//! share of the particles in every pass, so per-particle arrays stay in one core's cache;
+//! [`Scatter`] gives the passes their disjoint writes; [`wait_for`] is how a block of
+//! [`NeighbourList::par_blocks`](super::NeighbourList::par_blocks) waits for the blocks it
+//! shares particles with.
 
 use std::marker::PhantomData;
 use std::ops::Range;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs `body` on thread t's share [t·n/T, (t+1)·n/T) of 0..n, for every thread t of the
 /// current rayon pool (T threads).
@@ -21,8 +22,8 @@ pub fn par_shares(n: usize, body: impl Fn(Range<usize>) + Sync) {
     });
 }
 
-/// A slice that the blocks of one colour write to concurrently. Sound because a block writes
-/// only to its own particles and their listed neighbours, and no two blocks of one colour
+/// A slice that the blocks of `par_blocks` write to concurrently. Sound because a block writes
+/// only to its own particles and their listed neighbours, and no two blocks that run at once
 /// share any of those.
 pub struct Scatter<'a, T> {
     ptr: *mut T,
@@ -62,34 +63,16 @@ impl<'a, T> Scatter<'a, T> {
     }
 }
 
-/// A barrier for the threads of one `par_blocks` call: they spin briefly (colour passes are
-/// short and there is one thread per core), then yield.
-pub struct SpinBarrier {
-    threads: usize,
-    arrived: AtomicUsize,
-    generation: AtomicUsize,
-}
-
-impl SpinBarrier {
-    pub fn new(threads: usize) -> Self {
-        Self { threads, arrived: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
-    }
-
-    pub fn wait(&self) {
-        let generation = self.generation.load(Ordering::Acquire);
-        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.threads {
-            self.arrived.store(0, Ordering::Relaxed);
-            self.generation.fetch_add(1, Ordering::Release);
-            return;
-        }
-        let mut spins = 0u32;
-        while self.generation.load(Ordering::Acquire) == generation {
-            if spins < 10_000 {
-                std::hint::spin_loop();
-                spins += 1;
-            } else {
-                std::thread::yield_now();
-            }
+/// Waits until `flag` is set (with release ordering, so what was written before it is seen):
+/// spinning briefly, since blocks are short and there is one thread per core, then yielding.
+pub fn wait_for(flag: &AtomicBool) {
+    let mut spins = 0u32;
+    while !flag.load(Ordering::Acquire) {
+        if spins < 10_000 {
+            std::hint::spin_loop();
+            spins += 1;
+        } else {
+            std::thread::yield_now();
         }
     }
 }
