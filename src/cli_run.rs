@@ -48,8 +48,9 @@ fn execute(spec: &Spec, label: &str, out: Option<&Path>) -> Result<Report> {
     };
     let snapshot: Option<&mut (dyn FnMut(&rheolab::model::System) + Send)> =
         if out.is_some() && spec.run.snapshot_every.is_some() { Some(&mut shot) } else { None };
-    let report = on_pool(spec, || run::run(spec, Control { progress: &progress, cancel: &cancel, snapshot }))?
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let report =
+        on_pool(spec, || run::run(spec, Control { progress: &progress, cancel: &cancel, snapshot, admit: None }))?
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
     bar.finish_and_clear();
     if let Some(e) = failure {
         return Err(e).context("writing a snapshot");
@@ -229,10 +230,9 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
             rows.push((gamma0, omega, g1, g2));
         }
     }
-    let varies = |f: fn(&(f64, f64, f64, f64)) -> f64| rows.windows(2).any(|w| f(&w[0]) != f(&w[1]));
-    let amplitude = varies(|r| r.0) && !varies(|r| r.1);
-    let frequency = varies(|r| r.1) && !varies(|r| r.0);
-    if amplitude || frequency {
+    let points: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
+    if let Some(axis) = reduce::axis(&points) {
+        let amplitude = axis == reduce::Axis::Amplitude;
         rows.sort_by(|a, b| if amplitude { a.0.total_cmp(&b.0) } else { a.1.total_cmp(&b.1) });
         let x: Vec<f64> = rows.iter().map(|r| if amplitude { r.0 } else { r.1 }).collect();
         let g1: Vec<f64> = rows.iter().map(|r| r.2).collect();

@@ -152,7 +152,7 @@ fn spec_case(name: &'static str, resolution: usize, spec: Spec) -> Case {
 /// Runs a validation spec without progress output.
 pub fn run_quietly(spec: &Spec) -> Report {
     let cancel = AtomicBool::new(false);
-    let control = Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None };
+    let control = Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None };
     run::run(spec, control).expect("the validation specs pass pre-flight")
 }
 

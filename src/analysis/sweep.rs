@@ -5,6 +5,26 @@
 /// rheometer criterion for the end of the LVE region.
 pub const LINEAR_TOLERANCE: f64 = 0.05;
 
+/// The axis a moduli sweep runs along.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// Strain amplitude γ0 varies at a fixed ω.
+    Amplitude,
+    /// Angular frequency ω varies at a fixed γ0.
+    Frequency,
+}
+
+/// The axis along which the (γ0, ω) points of a sweep vary while the other stays fixed; `None`
+/// when both vary, or neither.
+pub fn axis(points: &[(f64, f64)]) -> Option<Axis> {
+    let varies = |f: fn(&(f64, f64)) -> f64| points.windows(2).any(|w| f(&w[0]) != f(&w[1]));
+    match (varies(|p| p.0), varies(|p| p.1)) {
+        (true, false) => Some(Axis::Amplitude),
+        (false, true) => Some(Axis::Frequency),
+        _ => None,
+    }
+}
+
 /// Interpolates y at `x` between (x0, y0) and (x1, y1) on log-log axes (linear when a value
 /// is ≤ 0, where logarithms do not exist).
 fn interpolate_x_for_y(x0: f64, y0: f64, x1: f64, y1: f64, y: f64) -> f64 {
@@ -17,9 +37,8 @@ fn interpolate_x_for_y(x0: f64, y0: f64, x1: f64, y1: f64, y: f64) -> f64 {
 }
 
 /// The linear-viscoelastic limit: the first γ0 (same unit as input) at which G' leaves its
-/// plateau (the mean of the first two points, or the first point if only one... document) by
-/// more than `tolerance` (e.g. 0.05 = 5 %), log-log interpolated between the last point
-/// inside and the first outside; None if it never leaves. Input sorted by x ascending.
+/// plateau by more than `tolerance` (e.g. 0.05 = 5 %), log-log interpolated between the last
+/// point inside and the first outside; None if it never leaves. Input sorted by x ascending.
 ///
 /// `x` is the amplitude γ0 (–) or any positive abscissa, `g_storage` G′ in Pa, `tolerance` a
 /// fraction (–). The plateau is the mean of the first two G′ values (the first alone if there

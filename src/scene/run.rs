@@ -40,7 +40,13 @@ pub struct Control<'a> {
     pub cancel: &'a AtomicBool,
     /// Called with the system every `run.snapshot_every` steps (and at step 0).
     pub snapshot: Option<&'a mut (dyn FnMut(&System) + Send)>,
+    /// Called with the pre-flight verdict before the first step: the caller's own limits (a
+    /// service's largest run); its error ends the run before it starts.
+    pub admit: Option<&'a Admit<'a>>,
 }
+
+/// A caller's check of a pre-flight verdict (see [`Control::admit`]).
+pub type Admit<'a> = dyn Fn(&Verdict) -> Result<(), SpecErrors> + Sync + 'a;
 
 /// The model of a spec with body acceleration `g` (m/s²).
 pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
@@ -121,6 +127,9 @@ pub fn run(spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
     let started = Instant::now();
     let (mut system, mut scene) = build(spec);
     let mut verdict = stability::preflight(&system, spec.run.dt, spec.run.force_dt, spec.run.t_end, &scene.scales())?;
+    if let Some(admit) = control.admit {
+        admit(&verdict)?;
+    }
     let steps = verdict.cost.steps;
     // The last step lands exactly on t_end.
     system.dt = spec.run.t_end / steps as f64;
@@ -129,7 +138,7 @@ pub fn run(spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
     let mut monitor = Monitor::new(&system, scene.energy_scale(&system), scene.watch_voids(), nearest);
     let mut status = Status::Completed;
     let mut error = None;
-    let Control { progress, cancel, mut snapshot } = control;
+    let Control { progress, cancel, mut snapshot, .. } = control;
     let every = spec.run.snapshot_every;
     if let Some(shot) = snapshot.as_mut() {
         shot(&system);

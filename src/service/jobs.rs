@@ -1,6 +1,6 @@
 //! Workers: each claims runs from the store and runs them, one at a time, on its own rayon
-//! pool inside a blocking thread (two simulations must never share a pool: the neighbour pass
-//! broadcasts with a spin barrier). Every half second a heartbeat writes progress and ETA,
+//! pool inside a blocking thread (a run's passes keep all of its pool's threads, so runs do not
+//! share one). Every half second a heartbeat writes progress and ETA,
 //! renews the run's lease and reads the cancel flag back. The same loop serves `rheolab serve`
 //! and `rheolab worker`, on one machine or many.
 
@@ -17,6 +17,7 @@ use rheolab::analysis::oscillation;
 use rheolab::report::{Report, Status};
 use rheolab::scene::run::{self, Control};
 use rheolab::spec::{Scene, Spec};
+use rheolab::stability::Verdict;
 
 /// How often a running run's heartbeat is written (progress, lease, cancel flag): the latency
 /// of a cancellation, and the granularity of a lease.
@@ -173,10 +174,9 @@ impl Worker {
                     step.store(s, Ordering::Relaxed);
                     steps.store(n, Ordering::Relaxed);
                 };
-                let report = pool.install(|| {
-                    limits.admit(&run::check(&spec)?)?;
-                    run::run(&spec, Control { progress: &progress, cancel: &cancel, snapshot: None })
-                });
+                let admit = |verdict: &Verdict| limits.admit(verdict);
+                let control = Control { progress: &progress, cancel: &cancel, snapshot: None, admit: Some(&admit) };
+                let report = pool.install(|| run::run(&spec, control));
                 (spec, report)
             })
         };

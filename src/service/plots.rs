@@ -12,6 +12,7 @@ use serde_json::{json, Value};
 use super::problem::{Problem, Query};
 use super::sweeps::{map_points, runs_of};
 use super::{id, AppState};
+use rheolab::analysis::sweep;
 use rheolab::plot::figures::{self, MapPoint, ModuliRow, SweepRun};
 use rheolab::plot::svg::Figure;
 
@@ -73,9 +74,13 @@ pub async fn sweep_plot(
                     clean: m.clean,
                 })
                 .collect();
-            let varies = |f: fn(&ModuliRow) -> f64| rows.windows(2).any(|w| f(&w[0]) != f(&w[1]));
             let by = q.against.unwrap_or_else(|| {
-                if varies(|r| r.omega) && !varies(|r| r.gamma0) { "omega" } else { "gamma0" }.into()
+                let points: Vec<(f64, f64)> = rows.iter().map(|r| (r.gamma0, r.omega)).collect();
+                match sweep::axis(&points) {
+                    Some(sweep::Axis::Frequency) => "omega",
+                    _ => "gamma0",
+                }
+                .into()
             });
             if by != "gamma0" && by != "omega" {
                 return Err(Problem::bad_query("against", &by, "gamma0 or omega"));

@@ -38,7 +38,8 @@ fn errors(v: Value) -> String {
 fn execute(v: Value) -> Report {
     let spec = Spec::from_value(v).expect("a valid spec");
     let cancel = AtomicBool::new(false);
-    run::run(&spec, Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None }).expect("it passes pre-flight")
+    run::run(&spec, Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None })
+        .expect("it passes pre-flight")
 }
 
 #[test]

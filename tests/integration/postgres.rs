@@ -226,7 +226,7 @@ fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     let (_, created) = server.post_json("/experiments", &tiny(8, 0.05));
     let run = format!("/runs/{}", created["id"]);
     let mut first = Worker::start(&db, pg.dir.path(), "first", &lease);
-    server.wait(&run, 30.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    server.wait_running(&run, 30.0);
     let second = Worker::start(&db, pg.dir.path(), "second", &lease);
     first.signal("-KILL");
     let killed = Instant::now();
@@ -245,7 +245,7 @@ fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     // A worker frozen past its lease (SIGSTOP) loses its run; woken up, it drops its result.
     let (_, created) = server.post_json("/experiments", &tiny(8, 0.06));
     let run = format!("/runs/{}", created["id"]);
-    server.wait(&run, 30.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    server.wait_running(&run, 30.0);
     let third = Worker::start(&db, pg.dir.path(), "third", &lease);
     second.signal("-STOP");
     server.wait(&run, 20.0, |v| v["attempts"] == 2);
@@ -269,18 +269,13 @@ fn postgres_cancel_reaches_a_worker_process_and_a_stopped_worker_gives_its_run_b
     let (_, long) = server.post_json("/experiments", &tiny(200, 0.05));
     let long = format!("/runs/{}", long["id"]);
     let mut worker = Worker::start(&db, pg.dir.path(), "w", &[]);
-    server.wait(&long, 30.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
-    let asked = Instant::now();
-    let (status, _) = server.post_json(&format!("{long}/cancel"), &json!({}));
-    assert_eq!(status, 200);
-    let run = server.wait(&long, 10.0, ended);
-    assert_eq!(run["state"], "cancelled", "{run}");
-    assert!(asked.elapsed() < Duration::from_secs(5), "cancelled after {:?}", asked.elapsed());
+    server.wait_running(&long, 30.0);
+    server.cancel_promptly(&long);
 
     // SIGTERM mid-run: the worker puts its run back in the queue and exits cleanly.
     let (_, next) = server.post_json("/experiments", &tiny(201, 0.05));
     let next = format!("/runs/{}", next["id"]);
-    server.wait(&next, 30.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    server.wait_running(&next, 30.0);
     worker.signal("-TERM");
     let status = worker.wait(10.0);
     assert!(status.success(), "{status}: {}", std::fs::read_to_string(&worker.log).unwrap());

@@ -79,6 +79,23 @@ impl Server {
             std::thread::sleep(Duration::from_millis(100));
         }
     }
+
+    /// Waits, for at most `seconds`, until the run at `path` is running and has made progress.
+    pub(crate) fn wait_running(&self, path: &str, seconds: f64) {
+        self.wait(path, seconds, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    }
+
+    /// Cancels the running run at `path` and checks that it ends `cancelled` within 5 s (a
+    /// run checks its flag every step and a worker looks at the store every 0.5 s, so 5 s
+    /// leaves room for a loaded CI machine without hiding a cancel that is never seen).
+    pub(crate) fn cancel_promptly(&self, path: &str) {
+        let asked = Instant::now();
+        let (status, _) = self.post_json(&format!("{path}/cancel"), &json!({}));
+        assert_eq!(status, 200);
+        let run = self.wait(path, 10.0, ended);
+        assert_eq!(run["state"], "cancelled", "{run}");
+        assert!(asked.elapsed() < Duration::from_secs(5), "cancelled after {:?}", asked.elapsed());
+    }
 }
 
 impl Drop for Server {
@@ -276,7 +293,7 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     let (_, long) = server.post_json("/experiments", &tiny(200, 0.05));
     let (_, queued) = server.post_json("/experiments", &tiny(201, 0.05));
     let long = format!("/runs/{}", long["id"]);
-    server.wait(&long, 20.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    server.wait_running(&long, 20.0);
     // Follow the long run's events until it ends.
     let events = {
         let (agent, url) = (server.agent.clone(), format!("{}{long}/events", server.base));
@@ -284,12 +301,7 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     };
     let (status, cancelled) = server.post_json(&format!("/runs/{}/cancel", queued["id"]), &json!({}));
     assert_eq!((status, cancelled["state"].as_str()), (200, Some("cancelled")), "{cancelled}");
-    let asked = Instant::now();
-    let (status, _) = server.post_json(&format!("{long}/cancel"), &json!({}));
-    assert_eq!(status, 200);
-    let run = server.wait(&long, 10.0, ended);
-    assert_eq!(run["state"], "cancelled", "{run}");
-    assert!(asked.elapsed() < Duration::from_secs(5), "cancelled after {:?}", asked.elapsed());
+    server.cancel_promptly(&long);
     let events = events.join().unwrap();
     assert!(events.contains("event: progress") && events.contains("\"running\""), "{events}");
     assert!(events.trim_end().ends_with("\"state\":\"cancelled\"}"), "{events}");
@@ -297,7 +309,7 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     // Killed mid-run, the server requeues the run on restart and finishes it.
     let (_, next) = server.post_json("/experiments", &tiny(8, 0.05));
     let next = format!("/runs/{}", next["id"]);
-    server.wait(&next, 20.0, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    server.wait_running(&next, 20.0);
     let mut server = server;
     let pid = server.child.id().to_string();
     assert!(Command::new("kill").args(["-9", &pid]).status().unwrap().success());
