@@ -202,12 +202,8 @@ pub(crate) fn progress(len: usize) -> ProgressBar {
     bar
 }
 
-/// Runs the labelled jobs in order under a progress bar; with `json` prints their results as
-/// a JSON array and returns `None`, else returns them for a table.
-fn run_all<T: serde::Serialize>(
-    jobs: impl ExactSizeIterator<Item = (String, impl FnOnce() -> Result<T>)>,
-    json: bool,
-) -> Result<Option<Vec<T>>> {
+/// Runs the labelled jobs in order under a progress bar and returns their results.
+fn run_jobs<T>(jobs: impl ExactSizeIterator<Item = (String, impl FnOnce() -> Result<T>)>) -> Result<Vec<T>> {
     let bar = progress(jobs.len());
     let mut rows = Vec::new();
     for (label, job) in jobs {
@@ -216,6 +212,16 @@ fn run_all<T: serde::Serialize>(
         bar.inc(1);
     }
     bar.finish_and_clear();
+    Ok(rows)
+}
+
+/// [`run_jobs`]; with `json` prints the results as a JSON array and returns `None`, else
+/// returns them for a table.
+fn run_all<T: serde::Serialize>(
+    jobs: impl ExactSizeIterator<Item = (String, impl FnOnce() -> Result<T>)>,
+    json: bool,
+) -> Result<Option<Vec<T>>> {
+    let rows = run_jobs(jobs)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(None);
@@ -230,28 +236,39 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
         None if cores > 1 => vec![1, cores],
         None => vec![1],
     };
-    let mut jobs = Vec::new();
+    let mut configs = Vec::new();
     for case in bench::Case::ALL {
         for &n in &counts {
-            jobs.push((case, n, false));
+            configs.push((case, n, false));
             if lammps.is_some() {
-                jobs.push((case, n, true));
+                configs.push((case, n, true));
             }
         }
     }
-    // rheolab and LAMMPS alternate, back to back, so that both see the same machine state.
-    let jobs = jobs.into_iter().map(|(case, n, is_lammps)| {
+    // Repeats go round the configurations, rheolab and LAMMPS back to back, so that a slow
+    // spell of the machine falls on all of them alike rather than on one configuration.
+    let timings = (0..repeats).flat_map(|r| configs.iter().map(move |&c| (r, c))).map(|(r, (case, n, is_lammps))| {
         let code = if is_lammps { "lammps" } else { "rheolab" };
         let lammps = lammps.clone();
         let job = move || match (lammps, is_lammps) {
-            (Some(lmp), true) => bench::lammps(&lmp, case, n, repeats),
-            _ => Ok(bench::rheolab(case, n, repeats)),
+            (Some(lmp), true) => bench::time_lammps(&lmp, case, n),
+            _ => Ok(bench::time_rheolab(case, n)),
         };
-        (format!("{} {code} x{n}", case.name()), job)
+        (format!("{} {code} x{n}, repeat {} of {repeats}", case.name(), r + 1), job)
     });
-    let Some(rows) = run_all(jobs, json)? else {
+    let timings = run_jobs(timings.collect::<Vec<_>>().into_iter())?;
+    let rows: Vec<bench::Measurement> = configs
+        .iter()
+        .enumerate()
+        .map(|(k, &(case, n, is_lammps))| {
+            let own: Vec<bench::Timing> = timings.iter().skip(k).step_by(configs.len()).copied().collect();
+            bench::measurement(case, if is_lammps { "lammps" } else { "rheolab" }, n, &own)
+        })
+        .collect();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
-    };
+    }
     println!(
         "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10} {:>16} {:>11}",
         "case", "code", "threads", "particles", "steps", "seconds", "particle-steps/s", "neighbours"

@@ -87,79 +87,82 @@ pub fn build(case: Case) -> System {
     System::new(particles, domain, model, Motion::Still, 0.1 * h / c, 0.1 * h).expect("the bench box fits its cutoff")
 }
 
-/// Times rheolab on `threads` threads: the median over `repeats` of 200 steps after 50.
-pub fn rheolab(case: Case, threads: usize, repeats: usize) -> Measurement {
+/// One timing of one configuration.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    /// Wall time of the timed steps (s).
+    pub seconds: f64,
+    pub particles: usize,
+    /// As in [`Measurement::neighbours_per_particle`] (LAMMPS: its "Ave neighs/atom").
+    pub neighbours: f64,
+}
+
+/// Times rheolab once on `threads` threads: 200 steps after 50.
+pub fn time_rheolab(case: Case, threads: usize) -> Timing {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a rayon pool");
     pool.install(|| {
-        let mut times = Vec::new();
-        let mut neighbours = 0.0;
-        let mut particles = 0;
-        for _ in 0..repeats {
-            let mut system = build(case);
-            for _ in 0..WARMUP {
-                system.step();
-            }
-            let start = Instant::now();
-            for _ in 0..STEPS {
-                system.step();
-            }
-            times.push(start.elapsed().as_secs_f64());
-            neighbours = system.list().mean_within(&system.particles.x, system.model.h);
-            particles = system.particles.len();
+        let mut system = build(case);
+        for _ in 0..WARMUP {
+            system.step();
         }
-        measurement(case, "rheolab", threads, particles, median(&mut times), neighbours)
+        let start = Instant::now();
+        for _ in 0..STEPS {
+            system.step();
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let neighbours = system.list().mean_within(&system.particles.x, system.model.h);
+        Timing { seconds, particles: system.particles.len(), neighbours }
     })
 }
 
-/// Times LAMMPS (`lmp`, on `ranks` MPI ranks through `mpirun` when ranks > 1) on the same
-/// case, median over `repeats`.
-pub fn lammps(lmp: &str, case: Case, ranks: usize, repeats: usize) -> anyhow::Result<Measurement> {
+/// Times LAMMPS (`lmp`, on `ranks` MPI ranks through `mpirun` when ranks > 1) once on the
+/// same case.
+pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing> {
     let dir = std::env::temp_dir().join(format!("rheolab-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir)?;
-    let input = dir.join("bench.in");
-    std::fs::write(&input, LAMMPS_INPUT)?;
-    let mut times = Vec::new();
-    let mut neighbours = 0.0;
-    for _ in 0..repeats {
-        let mut cmd = if ranks > 1 {
-            let mut c = Command::new("mpirun");
-            c.args(["-np", &ranks.to_string(), lmp]);
-            c
-        } else {
-            Command::new(lmp)
-        };
-        let elastic = if case == Case::SphElastic { "1" } else { "0" };
-        let out = cmd
-            .current_dir(&dir)
-            .args(["-in", "bench.in", "-log", "none", "-var", "elastic", elastic])
-            .args(["-var", "warmup", &WARMUP.to_string(), "-var", "steps", &STEPS.to_string()])
-            .env("OMP_NUM_THREADS", "1")
-            .output()?;
-        let text = String::from_utf8_lossy(&out.stdout);
-        anyhow::ensure!(out.status.success(), "LAMMPS failed: {}", String::from_utf8_lossy(&out.stderr));
-        times.push(parse_loop_time(&text).ok_or_else(|| anyhow::anyhow!("no Loop time in LAMMPS output"))?);
-        // "Ave neighs/atom" counts a half list within h + skin; report it as printed.
-        neighbours = text
-            .lines()
-            .rev()
-            .find_map(|l| l.strip_prefix("Ave neighs/atom = "))
-            .and_then(|v| v.trim().parse().ok())
-            .unwrap_or(f64::NAN);
-    }
+    std::fs::write(dir.join("bench.in"), LAMMPS_INPUT)?;
+    let mut cmd = if ranks > 1 {
+        let mut c = Command::new("mpirun");
+        c.args(["-np", &ranks.to_string(), lmp]);
+        c
+    } else {
+        Command::new(lmp)
+    };
+    let elastic = if case == Case::SphElastic { "1" } else { "0" };
+    let out = cmd
+        .current_dir(&dir)
+        .args(["-in", "bench.in", "-log", "none", "-var", "elastic", elastic])
+        .args(["-var", "warmup", &WARMUP.to_string(), "-var", "steps", &STEPS.to_string()])
+        .env("OMP_NUM_THREADS", "1")
+        .output()?;
     std::fs::remove_dir_all(&dir).ok();
-    Ok(measurement(case, "lammps", ranks, 4 * CELLS.pow(3), median(&mut times), neighbours))
+    let text = String::from_utf8_lossy(&out.stdout);
+    anyhow::ensure!(out.status.success(), "LAMMPS failed: {}", String::from_utf8_lossy(&out.stderr));
+    let seconds = parse_loop_time(&text).ok_or_else(|| anyhow::anyhow!("no Loop time in LAMMPS output"))?;
+    // "Ave neighs/atom" counts a half list within h + skin; report it as printed.
+    let neighbours = text
+        .lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("Ave neighs/atom = "))
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(f64::NAN);
+    Ok(Timing { seconds, particles: 4 * CELLS.pow(3), neighbours })
 }
 
-fn measurement(case: Case, code: &str, threads: usize, particles: usize, seconds: f64, neighbours: f64) -> Measurement {
+/// The measurement of one configuration from its timings: the median wall time.
+pub fn measurement(case: Case, code: &str, threads: usize, timings: &[Timing]) -> Measurement {
+    let mut seconds: Vec<f64> = timings.iter().map(|t| t.seconds).collect();
+    let seconds = median(&mut seconds);
+    let last = timings.last().expect("at least one timing");
     Measurement {
         case: case.name().into(),
         code: code.into(),
         threads,
-        particles,
+        particles: last.particles,
         steps: STEPS,
         seconds,
-        particle_steps_per_s: particles as f64 * STEPS as f64 / seconds,
-        neighbours_per_particle: neighbours,
+        particle_steps_per_s: last.particles as f64 * STEPS as f64 / seconds,
+        neighbours_per_particle: last.neighbours,
     }
 }
 
