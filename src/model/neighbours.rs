@@ -16,7 +16,7 @@
 //! pressure and the force the fluid exerts on them.
 
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
@@ -80,6 +80,8 @@ pub struct NeighbourList {
     blocks: Vec<Range<usize>>,
     /// The blocks in the order the passes take them: colour by colour.
     schedule: Vec<usize>,
+    /// Where each colour starts in `schedule`, and its end.
+    colour_starts: Vec<usize>,
     /// For each place in `schedule`, the earlier places whose blocks share particles with its
     /// block (earlier colours within two blocks), in compressed-row form.
     after_offsets: Vec<u32>,
@@ -135,6 +137,7 @@ impl NeighbourList {
             builds: 0,
             blocks: Vec::new(),
             schedule: Vec::new(),
+            colour_starts: Vec::new(),
             after_offsets: Vec::new(),
             after: Vec::new(),
         };
@@ -241,6 +244,13 @@ impl NeighbourList {
         }
         self.schedule = (0..self.blocks.len()).collect();
         self.schedule.sort_by_key(|&b| (grid.colour_of_block(b), b));
+        self.colour_starts = (0..=self.schedule.len())
+            .filter(|&k| {
+                k == 0
+                    || k == self.schedule.len()
+                    || grid.colour_of_block(self.schedule[k]) != grid.colour_of_block(self.schedule[k - 1])
+            })
+            .collect();
         let mut place = vec![0u32; self.blocks.len()];
         for (k, &b) in self.schedule.iter().enumerate() {
             place[b] = k as u32;
@@ -332,31 +342,100 @@ impl NeighbourList {
     /// cutoff + skin wide), so the particles of a block and their listed neighbours are touched
     /// by no other block of its colour.
     ///
-    /// The threads of the current rayon pool take the blocks in that order, each the next one
-    /// free, and a block starts once the blocks of earlier colours within two blocks of it
-    /// (those that share particles with it) are done: no thread waits for a whole colour, and
-    /// a thread that the machine slows down simply takes fewer blocks. Contributions still
-    /// reach every particle in colour order, so the sums are bitwise those of one thread.
+    /// Each thread of the current rayon pool has a share of every colour: a contiguous run of
+    /// blocks holding 1/T of its particles. Blocks are ordered z-major, so a thread keeps to
+    /// one slab of the box in every colour and the arrays it writes stay in its own cache. A
+    /// thread done with its share takes blocks left in the others' (from their far end), so a
+    /// thread the machine slows down simply does fewer. There is no barrier between colours: a
+    /// block starts once the blocks of earlier colours within two blocks of it (those that
+    /// share particles with it) are done. Contributions still reach every particle in colour
+    /// order, so the sums are bitwise those of one thread.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
-        if rayon::current_num_threads() == 1 || self.blocks.len() < 2 {
+        let threads = rayon::current_num_threads();
+        if threads == 1 || self.blocks.len() < 2 {
             for &b in &self.schedule {
                 body(self.blocks[b].clone());
             }
             return;
         }
+        let shares = self.shares(threads);
         let done: Vec<AtomicBool> = self.schedule.iter().map(|_| AtomicBool::new(false)).collect();
-        let next = AtomicUsize::new(0);
-        rayon::broadcast(|_| loop {
-            let k = next.fetch_add(1, Ordering::Relaxed);
-            let Some(&b) = self.schedule.get(k) else {
-                break;
-            };
-            for &before in &self.after[self.after_offsets[k] as usize..self.after_offsets[k + 1] as usize] {
-                wait_for(&done[before as usize]);
+        rayon::broadcast(|ctx| {
+            let t = ctx.index();
+            for colour in shares.chunks(threads) {
+                // A colour is left once all its blocks are taken, so every block waited for
+                // below has been taken by a thread that is working on it.
+                while let Some(k) =
+                    colour[t].take_front().or_else(|| (1..threads).find_map(|d| colour[(t + d) % threads].take_back()))
+                {
+                    for &before in &self.after[self.after_offsets[k] as usize..self.after_offsets[k + 1] as usize] {
+                        wait_for(&done[before as usize]);
+                    }
+                    body(self.blocks[self.schedule[k]].clone());
+                    done[k].store(true, Ordering::Release);
+                }
             }
-            body(self.blocks[b].clone());
-            done[k].store(true, Ordering::Release);
         });
+    }
+
+    /// The shares of `threads` threads in every colour, colour by colour: thread t takes the
+    /// blocks whose middle particle falls in the t-th 1/T of the colour's particles. (Not the
+    /// first particle: with blocks of nearly equal size, one particle more or less in the
+    /// blocks before would then move a whole block to the other thread.)
+    fn shares(&self, threads: usize) -> Vec<Share> {
+        let mut shares = Vec::with_capacity((self.colour_starts.len() - 1) * threads);
+        for w in self.colour_starts.windows(2) {
+            let places = w[0]..w[1];
+            let len = |k: usize| self.blocks[self.schedule[k]].len();
+            let total: usize = places.clone().map(len).sum::<usize>().max(1);
+            let mut owner = Vec::with_capacity(places.len());
+            let mut before = 0;
+            for k in places.clone() {
+                owner.push(((before + len(k) / 2) * threads / total).min(threads - 1));
+                before += len(k);
+            }
+            for t in 0..threads {
+                let from = w[0] + owner.partition_point(|&o| o < t);
+                let to = w[0] + owner.partition_point(|&o| o <= t);
+                shares.push(Share::new(from..to));
+            }
+        }
+        shares
+    }
+}
+
+/// A thread's share of a colour: places [front, back) in the schedule, in one word so that
+/// its owner (from the front) and other threads (from the back) take blocks with one
+/// compare-and-swap.
+struct Share(AtomicU64);
+
+impl Share {
+    fn new(places: Range<usize>) -> Self {
+        Self(AtomicU64::new(((places.start as u64) << 32) | places.end as u64))
+    }
+
+    fn take_front(&self) -> Option<usize> {
+        self.take(|front, back| (front, (front + 1, back)))
+    }
+
+    fn take_back(&self) -> Option<usize> {
+        self.take(|front, back| (back - 1, (front, back - 1)))
+    }
+
+    /// Takes a place as `step(front, back)` says (the place and the new range), if any is left.
+    fn take(&self, step: impl Fn(u64, u64) -> (u64, (u64, u64))) -> Option<usize> {
+        let mut word = self.0.load(Ordering::Relaxed);
+        loop {
+            let (front, back) = (word >> 32, word & u64::from(u32::MAX));
+            if front >= back {
+                return None;
+            }
+            let (place, (front, back)) = step(front, back);
+            match self.0.compare_exchange_weak(word, (front << 32) | back, Ordering::Relaxed, Ordering::Relaxed) {
+                Ok(_) => return Some(place as usize),
+                Err(now) => word = now,
+            }
+        }
     }
 }
 
@@ -632,6 +711,23 @@ mod tests {
             let spec = ListSpec { cutoff: cut, elastic: None, skin: 0.1 * cut };
             if let Ok(list) = NeighbourList::new(spec, &domain, &mut p) {
                 prop_assert_eq!(listed(&list, &domain, &p, cut), brute_force(&domain, &p, cut));
+                // The threads' shares of each colour tile it, in order.
+                let threads = 1 + (seed % 4) as usize;
+                let shares = list.shares(threads);
+                for (colour, w) in shares.chunks(threads).zip(list.colour_starts.windows(2)) {
+                    let mut next = w[0];
+                    for share in colour {
+                        let word = share.0.load(Ordering::Relaxed) as usize;
+                        prop_assert_eq!(word >> 32, next);
+                        next = word & u32::MAX as usize;
+                    }
+                    prop_assert_eq!(next, w[1]);
+                }
+                // On a pool, par_blocks visits every particle once.
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                let visits: Vec<AtomicU64> = (0..p.len()).map(|_| AtomicU64::new(0)).collect();
+                pool.install(|| list.par_blocks(|block| block.for_each(|i| { visits[i].fetch_add(1, Ordering::Relaxed); })));
+                prop_assert!(visits.iter().all(|v| v.load(Ordering::Relaxed) == 1));
             } else {
                 prop_assert!((0..3).any(|a| periodic[a] && lengths[a] < 1.1 * cut));
             }
