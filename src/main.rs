@@ -247,8 +247,9 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
     }
     // Repeats go round the configurations, rheolab and LAMMPS back to back, so that a slow
     // spell of the machine falls on all of them alike rather than on one configuration.
+    let code = |is_lammps: bool| if is_lammps { "lammps" } else { "rheolab" };
     let timings = (0..repeats).flat_map(|r| configs.iter().map(move |&c| (r, c))).map(|(r, (case, n, is_lammps))| {
-        let code = if is_lammps { "lammps" } else { "rheolab" };
+        let code = code(is_lammps);
         let lammps = lammps.clone();
         let job = move || match (lammps, is_lammps) {
             (Some(lmp), true) => bench::time_lammps(&lmp, case, n),
@@ -262,7 +263,7 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
         .enumerate()
         .map(|(k, &(case, n, is_lammps))| {
             let own: Vec<bench::Timing> = timings.iter().skip(k).step_by(configs.len()).copied().collect();
-            bench::measurement(case, if is_lammps { "lammps" } else { "rheolab" }, n, &own)
+            bench::measurement(case, code(is_lammps), n, &own)
         })
         .collect();
     if json {

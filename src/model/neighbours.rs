@@ -288,11 +288,7 @@ impl NeighbourList {
                             // in a forward neighbour cell, or from the lower index within one
                             // cell. Every particle then owns about half of its pairs wherever
                             // it sits, so equal shares of particles are equal work.
-                            let owned = match forward {
-                                Some(forward) => forward,
-                                None => j > i,
-                            };
-                            if !owned || (wall_i && p.kind[j].is_wall()) {
+                            if !forward.unwrap_or(j > i) || (wall_i && p.kind[j].is_wall()) {
                                 continue;
                             }
                             let xj = p.x[j];
@@ -530,19 +526,20 @@ impl Grid {
 
     /// The colour (0..27) of a block.
     fn colour_of_block(&self, block: usize) -> usize {
-        let b = [
-            block % self.blocks[0],
-            block / self.blocks[0] % self.blocks[1],
-            block / (self.blocks[0] * self.blocks[1]),
-        ];
+        let b = self.block_coords(block);
         b[0] % 3 + 3 * (b[1] % 3) + 9 * (b[2] % 3)
+    }
+
+    /// The block's coordinates in blocks along each axis.
+    fn block_coords(&self, block: usize) -> [usize; 3] {
+        let n = self.blocks;
+        [block % n[0], block / n[0] % n[1], block / (n[0] * n[1])]
     }
 
     /// Calls `f` once for every block within two blocks of `block` along each axis (itself
     /// included), across periodic edges.
     fn for_each_block_within_two(&self, block: usize, mut f: impl FnMut(usize)) {
-        let n = self.blocks;
-        let b = [block % n[0], block / n[0] % n[1], block / (n[0] * n[1])];
+        let (n, b) = (self.blocks, self.block_coords(block));
         // The distinct block coordinates within two of b along one axis.
         let near = |a: usize| -> Vec<usize> {
             let mut near: Vec<usize> = (-2i64..=2)

@@ -1,8 +1,8 @@
 //! Workers: each claims runs from the store and runs them, one at a time, on its own rayon
 //! pool inside a blocking thread (a run's passes keep all of its pool's threads, so runs do not
-//! share one). Every half second a heartbeat writes progress and ETA,
-//! renews the run's lease and reads the cancel flag back. The same loop serves `rheolab serve`
-//! and `rheolab worker`, on one machine or many.
+//! share one). Every half second a heartbeat writes progress and ETA, renews the run's lease
+//! and reads the cancel flag back. The same loop serves `rheolab serve` and `rheolab worker`,
+//! on one machine or many.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
