@@ -1,14 +1,49 @@
 //! The elastic part of the model: U_CS (paper eq. 19, [`CosineSquared`]) plus U_Soft
-//! (eq. 20, [`Soft`]), added over the short elastic neighbour lists (LAMMPS
-//! `hybrid/overlay ... cosine/squared ... soft`). Fluid–fluid pairs always; fluid–wall pairs
-//! when the scene anchors the sample to its walls.
+//! (eq. 20, [`Soft`]), added pair by pair (LAMMPS `hybrid/overlay ... cosine/squared ...
+//! soft`). Fluid–fluid pairs always; fluid–wall pairs when the scene anchors the sample to its
+//! walls. The forces are summed inside the SPH pair loop ([`PairPotential`]), over the same
+//! neighbour list, so the elastic part costs no pass of its own.
 
 use rayon::prelude::*;
 
 use super::cosine_squared::CosineSquared;
 use super::neighbours::NeighbourList;
-use super::parallel::Scatter;
+use super::particles::Kind;
 use super::soft::Soft;
+
+/// A conservative pair force that the SPH pair loop adds to each pair, composed at compile
+/// time: [`Elastic`], or [`NoPotential`], which compiles to nothing.
+pub trait PairPotential: Copy + Sync + Send {
+    /// Whether there is a potential at all; `false` removes it from the pair loop.
+    const ACTIVE: bool;
+    /// Square of the cutoff (m²): pairs at or beyond it feel nothing.
+    fn cutoff_sq(&self) -> f64;
+    /// Whether particles of kinds `a` and `b` feel it.
+    fn acts_between(&self, a: Kind, b: Kind) -> bool;
+    /// −(1/r) dU/dr (N/m) at squared distance `rsq` < [`PairPotential::cutoff_sq`] (m²): the
+    /// factor that multiplies x_ij in the force on i.
+    fn fpair(&self, rsq: f64) -> f64;
+}
+
+/// No pair potential (ε_CS = 0).
+#[derive(Clone, Copy, Debug)]
+pub struct NoPotential;
+
+impl PairPotential for NoPotential {
+    const ACTIVE: bool = false;
+
+    fn cutoff_sq(&self) -> f64 {
+        0.0
+    }
+
+    fn acts_between(&self, _: Kind, _: Kind) -> bool {
+        false
+    }
+
+    fn fpair(&self, _: f64) -> f64 {
+        0.0
+    }
+}
 
 /// The combined elastic pair potential.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,59 +76,21 @@ impl Elastic {
         self.cs.max_curvature() + self.soft.max_curvature()
     }
 
-    /// Adds the elastic pair forces (N) to `f`.
-    pub fn add_forces(&self, x: &[[f64; 3]], list: &NeighbourList, f: &mut [[f64; 3]]) {
-        let (cs_sq, soft_sq) = (self.cs.rc * self.cs.rc, self.soft.rc * self.soft.rc);
-        let f = Scatter::new(f);
-        list.par_blocks(|block| {
-            for i in block {
-                let xi = x[i];
-                let mut acc = [0.0; 3];
-                for &entry in list.elastic_neighbours(i) {
-                    let (j, shift) = list.decode(entry);
-                    let dx = [xi[0] - x[j][0] - shift[0], xi[1] - x[j][1] - shift[1], xi[2] - x[j][2] - shift[2]];
-                    let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                    if rsq >= cs_sq && rsq >= soft_sq {
-                        continue;
-                    }
-                    let r = rsq.sqrt();
-                    let mut fpair = 0.0;
-                    if rsq < cs_sq {
-                        fpair += self.cs.fpair(r);
-                    }
-                    if rsq < soft_sq {
-                        fpair += self.soft.fpair(r);
-                    }
-                    let force = [fpair * dx[0], fpair * dx[1], fpair * dx[2]];
-                    acc[0] += force[0];
-                    acc[1] += force[1];
-                    acc[2] += force[2];
-                    // SAFETY: j is a listed neighbour of i, inside this block's write set.
-                    let fj = unsafe { f.at(j) };
-                    fj[0] -= force[0];
-                    fj[1] -= force[1];
-                    fj[2] -= force[2];
-                }
-                // SAFETY: i belongs to this block.
-                let fi = unsafe { f.at(i) };
-                fi[0] += acc[0];
-                fi[1] += acc[1];
-                fi[2] += acc[2];
-            }
-        });
-    }
-
-    /// Total elastic energy Σ_pairs (U_CS + U_Soft) (J).
-    pub fn energy(&self, x: &[[f64; 3]], list: &NeighbourList) -> f64 {
+    /// Total elastic energy Σ_pairs (U_CS + U_Soft) (J) at positions `x` (m) of particles of
+    /// kinds `kind`.
+    pub fn energy(&self, x: &[[f64; 3]], kind: &[Kind], list: &NeighbourList) -> f64 {
         let (cs_sq, soft_sq) = (self.cs.rc * self.cs.rc, self.soft.rc * self.soft.rc);
         let per_particle: Vec<f64> = (0..x.len())
             .into_par_iter()
             .map(|i| {
                 let mut u = 0.0;
-                for &entry in list.elastic_neighbours(i) {
+                for &entry in list.neighbours(i) {
                     let (j, shift) = list.decode(entry);
                     let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
                     let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                    if rsq >= self.cutoff_sq() || !self.acts_between(kind[i], kind[j]) {
+                        continue;
+                    }
                     let r = rsq.sqrt();
                     if rsq < cs_sq {
                         u += self.cs.energy(r);
@@ -106,5 +103,32 @@ impl Elastic {
             })
             .collect();
         per_particle.iter().sum::<f64>()
+    }
+}
+
+impl PairPotential for Elastic {
+    const ACTIVE: bool = true;
+
+    #[inline(always)]
+    fn cutoff_sq(&self) -> f64 {
+        self.cutoff() * self.cutoff()
+    }
+
+    #[inline(always)]
+    fn acts_between(&self, a: Kind, b: Kind) -> bool {
+        self.walls || (a == Kind::Fluid && b == Kind::Fluid)
+    }
+
+    #[inline(always)]
+    fn fpair(&self, rsq: f64) -> f64 {
+        let r = rsq.sqrt();
+        let mut fpair = 0.0;
+        if rsq < self.cs.rc * self.cs.rc {
+            fpair += self.cs.fpair(r);
+        }
+        if rsq < self.soft.rc * self.soft.rc {
+            fpair += self.soft.fpair(r);
+        }
+        fpair
     }
 }

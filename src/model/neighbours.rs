@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use rayon::prelude::*;
 
 use super::parallel::wait_for;
-use super::particles::{Kind, Particles};
+use super::particles::Particles;
 
 /// The simulation box: its bounds (m) and which axes are periodic.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,11 +50,8 @@ impl Domain {
 /// Which pairs the lists hold.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ListSpec {
-    /// SPH cutoff h (m).
+    /// The longest cutoff of the pair terms (m): of SPH's h and the elastic potential's.
     pub cutoff: f64,
-    /// Cutoff of the elastic pair terms (m) and whether fluid–wall pairs take part; `None`:
-    /// no elastic list is built at all.
-    pub elastic: Option<(f64, bool)>,
     /// Verlet skin (m).
     pub skin: f64,
 }
@@ -69,8 +66,6 @@ pub struct NeighbourList {
     spec: ListSpec,
     offsets: Vec<u32>,
     entries: Vec<u32>,
-    elastic_offsets: Vec<u32>,
-    elastic_entries: Vec<u32>,
     /// Image shift (m) for each of the 27 shift codes (32 entries, so that any 5-bit code
     /// indexes it without a bounds check).
     shifts: [[f64; 3]; 32],
@@ -111,7 +106,7 @@ impl std::error::Error for DomainTooSmall {}
 impl NeighbourList {
     /// Wraps and sorts `particles` and builds the lists.
     pub fn new(spec: ListSpec, domain: &Domain, particles: &mut Particles) -> Result<Self, DomainTooSmall> {
-        let reach = spec.cutoff.max(spec.elastic.map_or(0.0, |e| e.0)) + spec.skin;
+        let reach = spec.cutoff + spec.skin;
         let l = domain.length();
         for a in 0..3 {
             if domain.periodic[a] && l[a] < reach {
@@ -130,8 +125,6 @@ impl NeighbourList {
             spec,
             offsets: Vec::new(),
             entries: Vec::new(),
-            elastic_offsets: Vec::new(),
-            elastic_entries: Vec::new(),
             shifts,
             x_at_build: Vec::new(),
             builds: 0,
@@ -164,19 +157,11 @@ impl NeighbourList {
         self.offsets.len().saturating_sub(1)
     }
 
-    /// The SPH neighbours of particle `i` (entries to [`NeighbourList::decode`]).
+    /// The neighbours of particle `i` within cutoff + skin (entries to
+    /// [`NeighbourList::decode`]).
     #[inline(always)]
     pub fn neighbours(&self, i: usize) -> &[u32] {
         &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
-    }
-
-    /// The elastic neighbours of particle `i` (within the elastic cutoff + skin).
-    #[inline(always)]
-    pub fn elastic_neighbours(&self, i: usize) -> &[u32] {
-        if self.elastic_offsets.is_empty() {
-            return &[];
-        }
-        &self.elastic_entries[self.elastic_offsets[i] as usize..self.elastic_offsets[i + 1] as usize]
     }
 
     /// The neighbour index and the periodic shift (m) to subtract from x_i − x_j.
@@ -209,7 +194,7 @@ impl NeighbourList {
     pub fn rebuild(&mut self, domain: &Domain, p: &mut Particles) {
         assert!(p.len() < INDEX_MASK as usize, "too many particles for 27-bit neighbour indices");
         wrap(domain, p);
-        let reach = self.spec.cutoff.max(self.spec.elastic.map_or(0.0, |e| e.0)) + self.spec.skin;
+        let reach = self.spec.cutoff + self.spec.skin;
         let grid = Grid::new(domain, &p.x, reach);
         // Cells ordered block by block, so that every block is one contiguous index range.
         let mut cells_by_rank: Vec<usize> = (0..grid.cells()).collect();
@@ -269,8 +254,7 @@ impl NeighbourList {
             self.after_offsets.push(self.after.len() as u32);
         }
 
-        let main_sq = (self.spec.cutoff + self.spec.skin).powi(2);
-        let elastic = self.spec.elastic.map(|(rc, walls)| ((rc + self.spec.skin).powi(2), walls));
+        let reach_sq = reach * reach;
         const CHUNK: usize = 1024;
         let n = p.len();
         let parts: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
@@ -294,40 +278,23 @@ impl NeighbourList {
                             let xj = p.x[j];
                             let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
                             let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                            let entry = j as u32 | (code << INDEX_BITS);
-                            if rsq < main_sq {
-                                out.entries.push(entry);
-                            }
-                            if let Some((esq, walls)) = elastic {
-                                let both_fluid = p.kind[i] == Kind::Fluid && p.kind[j] == Kind::Fluid;
-                                if rsq < esq && (walls || both_fluid) {
-                                    out.elastic_entries.push(entry);
-                                }
+                            if rsq < reach_sq {
+                                out.entries.push(j as u32 | (code << INDEX_BITS));
                             }
                         }
                     });
                     out.counts.push(out.entries.len() as u32);
-                    out.elastic_counts.push(out.elastic_entries.len() as u32);
                 }
                 out
             })
             .collect();
         self.offsets.clear();
         self.entries.clear();
-        self.elastic_offsets.clear();
-        self.elastic_entries.clear();
         self.offsets.push(0);
-        if elastic.is_some() {
-            self.elastic_offsets.push(0);
-        }
         for part in parts {
-            let (base, ebase) = (self.entries.len() as u32, self.elastic_entries.len() as u32);
+            let base = self.entries.len() as u32;
             self.offsets.extend(part.counts.iter().map(|c| base + c));
             self.entries.extend_from_slice(&part.entries);
-            if elastic.is_some() {
-                self.elastic_offsets.extend(part.elastic_counts.iter().map(|c| ebase + c));
-                self.elastic_entries.extend_from_slice(&part.elastic_entries);
-            }
         }
         self.x_at_build.clone_from(&p.x);
         self.builds += 1;
@@ -439,8 +406,6 @@ impl Share {
 struct ChunkLists {
     counts: Vec<u32>,
     entries: Vec<u32>,
-    elastic_counts: Vec<u32>,
-    elastic_entries: Vec<u32>,
 }
 
 /// Moves periodic coordinates into [lo, hi) and counts the images crossed.
@@ -625,6 +590,7 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Kind;
     use proptest::prelude::*;
     use std::collections::BTreeSet;
 
@@ -705,7 +671,7 @@ mod tests {
                 let kind = if rng.random_bool(0.3) { Kind::Wall } else { Kind::Fluid };
                 p.push(kind, x, 1.0, 1.0);
             }
-            let spec = ListSpec { cutoff: cut, elastic: None, skin: 0.1 * cut };
+            let spec = ListSpec { cutoff: cut, skin: 0.1 * cut };
             if let Ok(list) = NeighbourList::new(spec, &domain, &mut p) {
                 prop_assert_eq!(listed(&list, &domain, &p, cut), brute_force(&domain, &p, cut));
                 // The threads' shares of each colour tile it, in order.

@@ -1,6 +1,8 @@
-//! The SPH pair pass: pressure and viscous forces, continuity (paper eq. 14) and the
-//! internal-energy rate, over the half neighbour lists (`lammps-formulas.md` §3–5).
+//! The pair pass: SPH pressure and viscous forces, continuity (paper eq. 14) and the
+//! internal-energy rate (`lammps-formulas.md` §3–5), plus the elastic pair forces when the
+//! model has them, in one loop over the half neighbour lists.
 
+use super::elastic::PairPotential;
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
 use super::parallel::{par_shares, Scatter};
@@ -21,12 +23,20 @@ pub struct Hot {
     pub rho: f64,
 }
 
-/// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its SPH pair sums,
-/// reading positions, velocities and densities from `hot`.
-pub fn pair_forces<V: Viscosity>(kernel: &Kernel, viscosity: &V, hot: &[Hot], list: &NeighbourList, p: &mut Particles) {
-    let (mass, f, drho, de) = (&p.mass, &mut p.f, &mut p.drho, &mut p.de);
+/// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its pair sums: the SPH
+/// terms over pairs within h, and the forces of `potential` over the pairs it acts on within
+/// its cutoff. Positions, velocities and densities are read from `hot`.
+pub fn pair_forces<V: Viscosity, P: PairPotential>(
+    kernel: &Kernel,
+    viscosity: &V,
+    potential: P,
+    hot: &[Hot],
+    list: &NeighbourList,
+    p: &mut Particles,
+) {
+    let (mass, kind, f, drho, de) = (&p.mass, &p.kind, &mut p.f, &mut p.drho, &mut p.de);
     let n = list.particles();
-    assert!(hot.len() == n && mass.len() == n && f.len() == n && drho.len() == n && de.len() == n);
+    assert!(hot.len() == n && mass.len() == n && kind.len() == n && f.len() == n && drho.len() == n && de.len() == n);
     let (f, drho, de) = (Scatter::new(f), Scatter::new(drho), Scatter::new(de));
     par_shares(n, |share| {
         // SAFETY: the shares of par_shares are disjoint.
@@ -37,11 +47,11 @@ pub fn pair_forces<V: Viscosity>(kernel: &Kernel, viscosity: &V, hot: &[Hot], li
         }
     });
 
-    let hsq = kernel.h * kernel.h;
+    let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
     list.par_blocks(|block| {
         for i in block {
             let a = &hot[i];
-            let mi = mass[i];
+            let (mi, kind_i) = (mass[i], kind[i]);
             let mut acc = [0.0; 3];
             let mut rate = 0.0;
             let mut heat = 0.0;
@@ -51,15 +61,23 @@ pub fn pair_forces<V: Viscosity>(kernel: &Kernel, viscosity: &V, hot: &[Hot], li
                 let (b, mj) = unsafe { (hot.get_unchecked(j), *mass.get_unchecked(j)) };
                 let dx = [a.x[0] - b.x[0] - shift[0], a.x[1] - b.x[1] - shift[1], a.x[2] - b.x[2] - shift[2]];
                 let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                if rsq >= hsq {
+                if !(rsq < hsq || P::ACTIVE && rsq < csq) {
                     continue;
                 }
-                let wfd = kernel.lucy_wfd(rsq.sqrt());
-                let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
-                let s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                let pair =
-                    SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
-                let (force, heating) = viscosity.pair(&pair);
+                let (mut force, mut heating, mut s, mut wfd) = ([0.0; 3], 0.0, 0.0, 0.0);
+                if rsq < hsq {
+                    wfd = kernel.lucy_wfd(rsq.sqrt());
+                    let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
+                    s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+                    let pair =
+                        SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
+                    (force, heating) = viscosity.pair(&pair);
+                }
+                // SAFETY: as above, j < list.particles().
+                if P::ACTIVE && rsq < csq && potential.acts_between(kind_i, unsafe { *kind.get_unchecked(j) }) {
+                    let fpair = potential.fpair(rsq);
+                    force = [force[0] + fpair * dx[0], force[1] + fpair * dx[1], force[2] + fpair * dx[2]];
+                }
                 acc[0] += force[0];
                 acc[1] += force[1];
                 acc[2] += force[2];

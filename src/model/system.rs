@@ -1,11 +1,11 @@
 //! A particle system and its time step: what every scene builds, steps and samples.
 //!
-//! The force call is composed from what the model has: the SPH pass is monomorphised for the
-//! viscosity, the elastic pass runs only when there is an elastic potential, the body-force
-//! pass only when there is a body force, the density summation only on its steps.
+//! The force call is composed from what the model has: the pair pass is monomorphised for the
+//! viscosity and for the elastic potential (none when ε_CS = 0), the body-force pass runs only
+//! when there is a body force, the density summation only on its steps.
 
 use super::density_sum;
-use super::elastic::Elastic;
+use super::elastic::{Elastic, NoPotential};
 use super::eos::Tait;
 use super::integrator;
 use super::kernel::Kernel;
@@ -13,7 +13,7 @@ use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
 use super::parallel::{par_shares, Scatter};
 use super::particles::{Kind, Particles};
 use super::sph::{self, Hot};
-use super::viscosity::{Artificial, Morris};
+use super::viscosity::{Artificial, Morris, Viscosity};
 use super::walls::Motion;
 
 /// Which SPH viscosity the fluid has.
@@ -32,7 +32,7 @@ pub struct Model {
     /// SPH support radius, LAMMPS `h` (m).
     pub h: f64,
     pub viscosity: ViscosityModel,
-    /// The elastic pair potential; `None` when ε_CS = 0 (no elastic pass at all).
+    /// The elastic pair potential; `None` when ε_CS = 0 (no elastic pair work at all).
     pub elastic: Option<Elastic>,
     /// Body acceleration on fluid particles (m/s²).
     pub body_force: [f64; 3],
@@ -67,7 +67,7 @@ impl System {
         dt: f64,
         skin: f64,
     ) -> Result<Self, DomainTooSmall> {
-        let spec = ListSpec { cutoff: model.h, elastic: model.elastic.map(|e| (e.cutoff(), e.walls)), skin };
+        let spec = ListSpec { cutoff: model.elastic.map_or(model.h, |e| model.h.max(e.cutoff())), skin };
         for i in 0..particles.len() {
             match particles.kind[i] {
                 Kind::Fluid => particles.vest[i] = particles.v[i],
@@ -137,7 +137,7 @@ impl System {
 
     /// Elastic energy of the current configuration (J); 0 without an elastic potential.
     pub fn elastic_energy(&self) -> f64 {
-        self.model.elastic.map_or(0.0, |e| e.energy(&self.particles.x, &self.list))
+        self.model.elastic.map_or(0.0, |e| e.energy(&self.particles.x, &self.particles.kind, &self.list))
     }
 
     /// f, ρ̇ and Ė of every particle at the current positions (LAMMPS's force call).
@@ -158,14 +158,11 @@ impl System {
         });
         let (hot, list, kernel) = (&self.hot, &self.list, &self.kernel);
         match m.viscosity {
-            ViscosityModel::Morris { mu } => sph::pair_forces(kernel, &Morris { mu }, hot, list, p),
+            ViscosityModel::Morris { mu } => pair_pass(kernel, &Morris { mu }, m.elastic, hot, list, p),
             ViscosityModel::Artificial { alpha } => {
                 let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
-                sph::pair_forces(kernel, &visc, hot, list, p)
+                pair_pass(kernel, &visc, m.elastic, hot, list, p)
             }
-        }
-        if let Some(elastic) = &m.elastic {
-            elastic.add_forces(&p.x, list, &mut p.f);
         }
         if m.body_force != [0.0; 3] {
             let g = m.body_force;
@@ -177,5 +174,20 @@ impl System {
                 }
             }
         }
+    }
+}
+
+/// The pair pass with viscosity `visc` and the elastic potential, if any, each compiled in.
+fn pair_pass<V: Viscosity>(
+    kernel: &Kernel,
+    visc: &V,
+    elastic: Option<Elastic>,
+    hot: &[Hot],
+    list: &NeighbourList,
+    p: &mut Particles,
+) {
+    match elastic {
+        Some(e) => sph::pair_forces(kernel, visc, e, hot, list, p),
+        None => sph::pair_forces(kernel, visc, NoPotential, hot, list, p),
     }
 }

@@ -62,6 +62,34 @@ fn elastic_pair_forces_are_minus_the_energy_gradient() {
 }
 
 #[test]
+fn elastic_forces_act_on_the_pairs_and_within_the_cutoff_the_model_says() {
+    // Two particles at rest at ρ0: no pressure and no viscous force, so the force on the fluid
+    // particle is the elastic pair force alone, as the pair loop composes it.
+    let r = 0.8 * DL;
+    let force_on_fluid = |other: Kind, walls: bool, h: f64| {
+        let mut p = Particles::default();
+        p.push(Kind::Fluid, [0.0; 3], 1e-8, 1000.0);
+        p.push(other, [r, 0.0, 0.0], 1e-8, 1000.0);
+        let domain = Domain { lo: [-DL; 3], hi: [2.0 * DL; 3], periodic: [false; 3] };
+        let model = Model { h, elastic: Some(Elastic::paper_fcc(1e-14, DL, walls)), ..model(0.0, 1e-3) };
+        let s = System::new(p, domain, model, Motion::Still, 1e-6, 0.1 * DL).unwrap();
+        s.particles.f[s.particles.index_by_id()[0]][0]
+    };
+    let e = elastic(1e-14);
+    // The force on i is fpair · (x_i − x_j), with x_i − x_j = −r along x.
+    let expected = -(e.cs.fpair(r) + e.soft.fpair(r)) * r;
+    // The loop takes r from √(r²): a few ulps from `expected`, nothing more.
+    let close = |f: f64| (f - expected).abs() <= 1e-14 * expected.abs();
+    let h = 1.95 * DL;
+    assert!(expected != 0.0);
+    assert!(close(force_on_fluid(Kind::Fluid, false, h)), "fluid–fluid");
+    assert!(close(force_on_fluid(Kind::Wall, true, h)), "fluid–wall, anchored");
+    assert_eq!(force_on_fluid(Kind::Wall, false, h), 0.0, "fluid–wall, not anchored");
+    // An SPH support shorter than the elastic cutoff still leaves the elastic pair listed.
+    assert!(close(force_on_fluid(Kind::Fluid, false, 0.5 * DL)), "h < r < rc");
+}
+
+#[test]
 fn momentum_is_conserved_to_round_off_in_a_periodic_box() {
     let mut s = periodic_box(4, 1e-3, model(1e-14, 1e-3), 1e-4);
     let momentum = |s: &System| {
