@@ -369,7 +369,9 @@ impl NeighbourList {
 
 /// A thread's share of a colour: places [front, back) in the schedule, in one word so that
 /// its owner (from the front) and other threads (from the back) take blocks with one
-/// compare-and-swap.
+/// compare-and-swap. One cache line each, so that a thread taking from its own share does not
+/// take the line of another's from that thread's core.
+#[repr(align(64))]
 struct Share(AtomicU64);
 
 impl Share {

@@ -3,6 +3,7 @@
 //! model has them, in one loop over the half neighbour lists.
 
 use super::elastic::PairPotential;
+use super::eos::Tait;
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
 use super::parallel::{par_shares, Scatter};
@@ -25,27 +26,35 @@ pub struct Hot {
 
 /// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its pair sums: the SPH
 /// terms over pairs within h, and the forces of `potential` over the pairs it acts on within
-/// its cutoff. Positions, velocities and densities are read from `hot`.
+/// its cutoff. First gathers what the loop reads of each particle into `hot` (scratch, one
+/// per particle), with the pressure from `eos`, in the same pass that clears the sums.
 pub fn pair_forces<V: Viscosity, P: PairPotential>(
     kernel: &Kernel,
+    eos: &Tait,
     viscosity: &V,
     potential: P,
-    hot: &[Hot],
+    hot: &mut [Hot],
     list: &NeighbourList,
     p: &mut Particles,
 ) {
-    let (mass, kind, f, drho, de) = (&p.mass, &p.kind, &mut p.f, &mut p.drho, &mut p.de);
+    let (x, vest, rho, mass, kind) = (&p.x, &p.vest, &p.rho, &p.mass, &p.kind);
     let n = list.particles();
-    assert!(hot.len() == n && mass.len() == n && kind.len() == n && f.len() == n && drho.len() == n && de.len() == n);
-    let (f, drho, de) = (Scatter::new(f), Scatter::new(drho), Scatter::new(de));
+    assert!(hot.len() == n && x.len() == n && vest.len() == n && rho.len() == n && mass.len() == n && kind.len() == n);
+    assert!(p.f.len() == n && p.drho.len() == n && p.de.len() == n);
+    let (f, drho, de) = (Scatter::new(&mut p.f), Scatter::new(&mut p.drho), Scatter::new(&mut p.de));
+    let gather = Scatter::new(&mut *hot);
     par_shares(n, |share| {
         // SAFETY: the shares of par_shares are disjoint.
         unsafe {
+            for (i, h) in share.clone().zip(gather.slice(share.clone())) {
+                *h = Hot { x: x[i], pfac: eos.pressure_over_rho_sq(rho[i]), vest: vest[i], rho: rho[i] };
+            }
             f.slice(share.clone()).fill([0.0; 3]);
             drho.slice(share.clone()).fill(0.0);
             de.slice(share).fill(0.0);
         }
     });
+    let hot: &[Hot] = hot;
 
     let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
     list.par_blocks(|block| {

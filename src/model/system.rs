@@ -147,32 +147,27 @@ impl System {
         if m.density_sum_every > 0 && self.step.is_multiple_of(m.density_sum_every) {
             density_sum::apply(&self.kernel, &self.list, p);
         }
-        let eos = m.eos;
-        let hot = Scatter::new(&mut self.hot);
-        par_shares(p.len(), |share| {
-            for i in share {
-                let (x, vest, rho) = (p.x[i], p.vest[i], p.rho[i]);
-                // SAFETY: the shares of par_shares are disjoint.
-                unsafe { *hot.at(i) = Hot { x, pfac: eos.pressure_over_rho_sq(rho), vest, rho } };
-            }
-        });
-        let (hot, list, kernel) = (&self.hot, &self.list, &self.kernel);
+        let (hot, list, kernel, eos) = (&mut self.hot, &self.list, &self.kernel, &m.eos);
         match m.viscosity {
-            ViscosityModel::Morris { mu } => pair_pass(kernel, &Morris { mu }, m.elastic, hot, list, p),
+            ViscosityModel::Morris { mu } => pair_pass(kernel, eos, &Morris { mu }, m.elastic, hot, list, p),
             ViscosityModel::Artificial { alpha } => {
                 let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
-                pair_pass(kernel, &visc, m.elastic, hot, list, p)
+                pair_pass(kernel, eos, &visc, m.elastic, hot, list, p)
             }
         }
         if m.body_force != [0.0; 3] {
-            let g = m.body_force;
-            for i in 0..p.len() {
-                if p.kind[i] == Kind::Fluid {
-                    for a in 0..3 {
-                        p.f[i][a] += p.mass[i] * g[a];
+            let (g, kind, mass) = (m.body_force, &p.kind, &p.mass);
+            let f = Scatter::new(&mut p.f);
+            par_shares(kind.len(), |share| {
+                // SAFETY: the shares of par_shares are disjoint.
+                for (i, f) in share.clone().zip(unsafe { f.slice(share) }) {
+                    if kind[i] == Kind::Fluid {
+                        for a in 0..3 {
+                            f[a] += mass[i] * g[a];
+                        }
                     }
                 }
-            }
+            });
         }
     }
 }
@@ -180,14 +175,15 @@ impl System {
 /// The pair pass with viscosity `visc` and the elastic potential, if any, each compiled in.
 fn pair_pass<V: Viscosity>(
     kernel: &Kernel,
+    eos: &Tait,
     visc: &V,
     elastic: Option<Elastic>,
-    hot: &[Hot],
+    hot: &mut [Hot],
     list: &NeighbourList,
     p: &mut Particles,
 ) {
     match elastic {
-        Some(e) => sph::pair_forces(kernel, visc, e, hot, list, p),
-        None => sph::pair_forces(kernel, visc, NoPotential, hot, list, p),
+        Some(e) => sph::pair_forces(kernel, eos, visc, e, hot, list, p),
+        None => sph::pair_forces(kernel, eos, visc, NoPotential, hot, list, p),
     }
 }
