@@ -299,13 +299,11 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
                 );
             }
         }
-        if let (Some(one), Some(&n)) = (find(name, "rheolab", 1), counts.last()) {
-            if n > 1 {
-                if let Some(many) = find(name, "rheolab", n) {
-                    println!(
-                        "{name}: rheolab {n} threads / 1 thread: {:.2}",
-                        many.particle_steps_per_s / one.particle_steps_per_s
-                    );
+        // LAMMPS's own scaling, timed in the same run, shows what the machine gave both codes.
+        for (code, unit) in [("rheolab", "threads / 1 thread"), ("lammps", "ranks / 1 rank")] {
+            if let (Some(one), Some(&n)) = (find(name, code, 1), counts.last()) {
+                if let Some(many) = find(name, code, n).filter(|_| n > 1) {
+                    println!("{name}: {code} {n} {unit}: {:.2}", many.particle_steps_per_s / one.particle_steps_per_s);
                 }
             }
         }
