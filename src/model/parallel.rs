@@ -22,16 +22,17 @@ pub fn par_shares(n: usize, body: impl Fn(Range<usize>) + Sync) {
     });
 }
 
-/// A slice that the blocks of `par_blocks` write to concurrently. Sound because a block writes
-/// only to its own particles and their listed neighbours, and no two blocks that run at once
-/// share any of those.
+/// A slice that the threads of a parallel pass write to concurrently. Sound because in
+/// `par_shares` each thread writes only its own share, and in `par_blocks` a block writes only
+/// to its own particles and their listed neighbours, and no two blocks that run at once share
+/// any of those.
 pub struct Scatter<'a, T> {
     ptr: *mut T,
     len: usize,
     _slice: PhantomData<&'a mut [T]>,
 }
 
-// SAFETY: see the type's doc: concurrent blocks touch disjoint elements.
+// SAFETY: see the type's doc: concurrent shares and blocks touch disjoint elements.
 unsafe impl<T: Send> Sync for Scatter<'_, T> {}
 unsafe impl<T: Send> Send for Scatter<'_, T> {}
 
@@ -53,8 +54,9 @@ impl<'a, T> Scatter<'a, T> {
     /// The element `i`.
     ///
     /// # Safety
-    /// Only from inside a `par_blocks` body, for a particle of the block or one of its listed
-    /// neighbours, and with no other reference to that element alive.
+    /// Only for an element of the calling thread's `par_shares` share, or from inside a
+    /// `par_blocks` body for a particle of the block or one of its listed neighbours; and with
+    /// no other reference to that element alive.
     #[inline(always)]
     #[allow(clippy::mut_from_ref)]
     pub unsafe fn at(&self, i: usize) -> &mut T {
