@@ -258,52 +258,61 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
         (format!("{} {code} x{n}, repeat {} of {repeats}", case.name(), r + 1), job)
     });
     let timings = run_jobs(timings.collect::<Vec<_>>().into_iter())?;
+    // The timings of each configuration, one per round.
+    let own: Vec<Vec<bench::Timing>> =
+        (0..configs.len()).map(|k| timings.iter().skip(k).step_by(configs.len()).copied().collect()).collect();
     let rows: Vec<bench::Measurement> = configs
         .iter()
-        .enumerate()
-        .map(|(k, &(case, n, is_lammps))| {
-            let own: Vec<bench::Timing> = timings.iter().skip(k).step_by(configs.len()).copied().collect();
-            bench::measurement(case, code(is_lammps), n, &own)
-        })
+        .zip(&own)
+        .map(|(&(case, n, is_lammps), own)| bench::measurement(case, code(is_lammps), n, own))
         .collect();
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
     }
     println!(
-        "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10} {:>16} {:>11}",
-        "case", "code", "threads", "particles", "steps", "seconds", "particle-steps/s", "neighbours"
+        "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10} {:>17} {:>16} {:>11}",
+        "case", "code", "threads", "particles", "steps", "seconds", "min–max s", "particle-steps/s", "neighbours"
     );
     for r in &rows {
         println!(
-            "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10.3} {:>16.4e} {:>11.1}",
+            "{:<12} {:<8} {:>7} {:>9} {:>6} {:>10.3} {:>17} {:>16.4e} {:>11.1}",
             r.case,
             r.code,
             r.threads,
             r.particles,
             r.steps,
             r.seconds,
+            format!("{:.3}–{:.3}", r.seconds_min, r.seconds_max),
             r.particle_steps_per_s,
             r.neighbours_per_particle
         );
     }
-    let find =
-        |case: &str, code: &str, t: usize| rows.iter().find(|r| r.case == case && r.code == code && r.threads == t);
+    // Ratios of the medians, and beside them the spread of the same ratio taken round by
+    // round, where the two timings were a few seconds apart.
+    let find = |case, code: &str, t| configs.iter().position(|&c| c == (case, t, code == "lammps"));
+    let ratio = |label: String, fast: usize, base: usize| {
+        let per_round = bench::Spread::round_speedups(&own[fast], &own[base]);
+        println!(
+            "{label}: {:.2} (round by round {:.2}, {:.2}–{:.2})",
+            rows[fast].particle_steps_per_s / rows[base].particle_steps_per_s,
+            per_round.median,
+            per_round.min,
+            per_round.max
+        );
+    };
     for case in bench::Case::ALL {
         let name = case.name();
         for &n in &counts {
-            if let (Some(ours), Some(theirs)) = (find(name, "rheolab", n), find(name, "lammps", n)) {
-                println!(
-                    "{name}: rheolab/LAMMPS at {n} thread(s)/rank(s): {:.2}",
-                    ours.particle_steps_per_s / theirs.particle_steps_per_s
-                );
+            if let (Some(ours), Some(theirs)) = (find(case, "rheolab", n), find(case, "lammps", n)) {
+                ratio(format!("{name}: rheolab/LAMMPS at {n} thread(s)/rank(s)"), ours, theirs);
             }
         }
         // LAMMPS's own scaling, timed in the same run, shows what the machine gave both codes.
         for (code, unit) in [("rheolab", "threads / 1 thread"), ("lammps", "ranks / 1 rank")] {
-            if let (Some(one), Some(&n)) = (find(name, code, 1), counts.last()) {
-                if let Some(many) = find(name, code, n).filter(|_| n > 1) {
-                    println!("{name}: {code} {n} {unit}: {:.2}", many.particle_steps_per_s / one.particle_steps_per_s);
+            if let (Some(one), Some(&n)) = (find(case, code, 1), counts.last()) {
+                if let Some(many) = find(case, code, n).filter(|_| n > 1) {
+                    ratio(format!("{name}: {code} {n} {unit}"), many, one);
                 }
             }
         }

@@ -51,8 +51,13 @@ pub struct Measurement {
     pub steps: u64,
     /// Median wall time of the timed steps (s).
     pub seconds: f64,
+    /// The least and the greatest wall time over the repeats (s): their spread is the
+    /// machine's, the code does the same work every time.
+    pub seconds_min: f64,
+    pub seconds_max: f64,
     pub particle_steps_per_s: f64,
-    /// Mean number of neighbours within h per particle (both directions counted).
+    /// Listed pairs per particle: each pair once, within h + skin, as LAMMPS's "Ave
+    /// neighs/atom".
     pub neighbours_per_particle: f64,
 }
 
@@ -110,7 +115,7 @@ pub fn time_rheolab(case: Case, threads: usize) -> Timing {
             system.step();
         }
         let seconds = start.elapsed().as_secs_f64();
-        let neighbours = system.list().mean_within(&system.particles.x, system.model.h);
+        let neighbours = system.list().pairs_per_particle();
         Timing { seconds, particles: system.particles.len(), neighbours }
     })
 }
@@ -139,7 +144,6 @@ pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing
     let text = String::from_utf8_lossy(&out.stdout);
     anyhow::ensure!(out.status.success(), "LAMMPS failed: {}", String::from_utf8_lossy(&out.stderr));
     let seconds = parse_loop_time(&text).ok_or_else(|| anyhow::anyhow!("no Loop time in LAMMPS output"))?;
-    // "Ave neighs/atom" counts a half list within h + skin; report it as printed.
     let neighbours = text
         .lines()
         .rev()
@@ -151,8 +155,7 @@ pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing
 
 /// The measurement of one configuration from its timings: the median wall time.
 pub fn measurement(case: Case, code: &str, threads: usize, timings: &[Timing]) -> Measurement {
-    let mut seconds: Vec<f64> = timings.iter().map(|t| t.seconds).collect();
-    let seconds = median(&mut seconds);
+    let seconds = Spread::of(timings.iter().map(|t| t.seconds).collect());
     let last = timings.last().expect("at least one timing");
     Measurement {
         case: case.name().into(),
@@ -160,25 +163,41 @@ pub fn measurement(case: Case, code: &str, threads: usize, timings: &[Timing]) -
         threads,
         particles: last.particles,
         steps: STEPS,
-        seconds,
-        particle_steps_per_s: last.particles as f64 * STEPS as f64 / seconds,
+        seconds: seconds.median,
+        seconds_min: seconds.min,
+        seconds_max: seconds.max,
+        particle_steps_per_s: last.particles as f64 * STEPS as f64 / seconds.median,
         neighbours_per_particle: last.neighbours,
+    }
+}
+
+/// The median, least and greatest of some values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Spread {
+    /// Of at least one value.
+    pub fn of(mut values: Vec<f64>) -> Self {
+        values.sort_by(f64::total_cmp);
+        let n = values.len();
+        let median = if n % 2 == 1 { values[n / 2] } else { 0.5 * (values[n / 2 - 1] + values[n / 2]) };
+        Self { median, min: values[0], max: values[n - 1] }
+    }
+
+    /// How many times faster `fast` ran than `base` in each repeat round, where the two were
+    /// timed back to back, so that a slow spell of the machine that lasts a round cancels.
+    pub fn round_speedups(fast: &[Timing], base: &[Timing]) -> Self {
+        Self::of(fast.iter().zip(base).map(|(f, b)| b.seconds / f.seconds).collect())
     }
 }
 
 /// The last "Loop time of X on N procs for S steps" of a LAMMPS log (s).
 fn parse_loop_time(log: &str) -> Option<f64> {
     log.lines().rev().find_map(|l| l.strip_prefix("Loop time of "))?.split_whitespace().next()?.parse().ok()
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    }
 }
 
 #[cfg(test)]
@@ -189,6 +208,15 @@ mod tests {
     fn reads_the_last_loop_time() {
         let log = "Loop time of 1.5 on 1 procs for 50 steps with 32000 atoms\n\nLoop time of 6.25 on 1 procs for 200 steps with 32000 atoms\n";
         assert_eq!(parse_loop_time(log), Some(6.25));
-        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+    }
+
+    #[test]
+    fn spreads_are_medians_with_their_extremes_and_speed_ups_go_round_by_round() {
+        assert_eq!(Spread::of(vec![3.0, 1.0, 2.0]), Spread { median: 2.0, min: 1.0, max: 3.0 });
+        assert_eq!(Spread::of(vec![4.0, 1.0, 2.0, 3.0]).median, 2.5);
+        let timing = |seconds| Timing { seconds, particles: 1, neighbours: 0.0 };
+        // Round 2 is a slow spell for both: its speed-up is still 2.
+        let (base, fast) = ([timing(4.0), timing(8.0), timing(4.0)], [timing(2.5), timing(4.0), timing(2.0)]);
+        assert_eq!(Spread::round_speedups(&fast, &base), Spread { median: 2.0, min: 1.6, max: 2.0 });
     }
 }

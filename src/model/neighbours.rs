@@ -170,23 +170,10 @@ impl NeighbourList {
         ((entry & INDEX_MASK) as usize, &self.shifts[(entry >> INDEX_BITS) as usize])
     }
 
-    /// Mean number of neighbours within `r` (m) ≤ cutoff + skin per particle, at positions `x`,
-    /// counting both partners of a pair.
-    pub fn mean_within(&self, x: &[[f64; 3]], r: f64) -> f64 {
-        let count: usize = (0..x.len())
-            .into_par_iter()
-            .map(|i| {
-                self.neighbours(i)
-                    .iter()
-                    .filter(|&&e| {
-                        let (j, s) = self.decode(e);
-                        let d: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - s[a]);
-                        d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < r * r
-                    })
-                    .count()
-            })
-            .sum();
-        2.0 * count as f64 / x.len().max(1) as f64
+    /// Listed pairs per particle: each pair once, within cutoff + skin (LAMMPS's "Ave
+    /// neighs/atom" of a half list).
+    pub fn pairs_per_particle(&self) -> f64 {
+        self.entries.len() as f64 / self.particles().max(1) as f64
     }
 
     /// Wraps positions into the periodic box, sorts particles by block and cell and rebuilds
