@@ -252,14 +252,18 @@ impl NeighbourList {
                     let xi = p.x[i];
                     let wall_i = p.kind[i].is_wall();
                     grid.for_each_neighbour_cell(cell[i], |nc, code, forward| {
-                        let s = &self.shifts[code as usize];
-                        let r = rank[nc];
-                        for j in start[r] as usize..start[r + 1] as usize {
-                            // Half list: each pair once, from the particle that sees the other
-                            // in a forward neighbour cell, or from the lower index within one
-                            // cell. Every particle then owns about half of its pairs wherever
-                            // it sits, so equal shares of particles are equal work.
-                            if !forward.unwrap_or(j > i) || (wall_i && p.kind[j].is_wall()) {
+                        // Half list: each pair once, from the particle that sees the other in
+                        // a forward neighbour cell, or from the lower index within one cell.
+                        // Every particle then owns about half of its pairs wherever it sits,
+                        // so equal shares of particles are equal work.
+                        let (s, r) = (&self.shifts[code as usize], rank[nc]);
+                        let first = match forward {
+                            Some(false) => return,
+                            Some(true) => start[r] as usize,
+                            None => i + 1,
+                        };
+                        for j in first..start[r + 1] as usize {
+                            if wall_i && p.kind[j].is_wall() {
                                 continue;
                             }
                             let xj = p.x[j];
