@@ -189,7 +189,8 @@ impl Spread {
     }
 
     /// How many times faster `fast` ran than `base` in each repeat round, where the two were
-    /// timed back to back, so that a slow spell of the machine that lasts a round cancels.
+    /// timed a few seconds apart, so that a slow spell of the machine that lasts a round
+    /// cancels.
     pub fn round_speedups(fast: &[Timing], base: &[Timing]) -> Self {
         Self::of(fast.iter().zip(base).map(|(f, b)| b.seconds / f.seconds).collect())
     }
