@@ -290,7 +290,7 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
     }
     // Ratios of the medians, and beside them the spread of the same ratio taken round by
     // round, where the two timings were a few seconds apart.
-    let find = |case, code: &str, t| configs.iter().position(|&c| c == (case, t, code == "lammps"));
+    let find = |case, is_lammps, t| configs.iter().position(|&c| c == (case, t, is_lammps));
     let ratio = |label: String, fast: usize, base: usize| {
         let per_round = bench::Spread::round_speedups(&own[fast], &own[base]);
         println!(
@@ -304,15 +304,15 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
     for case in bench::Case::ALL {
         let name = case.name();
         for &n in &counts {
-            if let (Some(ours), Some(theirs)) = (find(case, "rheolab", n), find(case, "lammps", n)) {
+            if let (Some(ours), Some(theirs)) = (find(case, false, n), find(case, true, n)) {
                 ratio(format!("{name}: rheolab/LAMMPS at {n} thread(s)/rank(s)"), ours, theirs);
             }
         }
         // LAMMPS's own scaling, timed in the same run, shows what the machine gave both codes.
-        for (code, unit) in [("rheolab", "threads / 1 thread"), ("lammps", "ranks / 1 rank")] {
-            if let (Some(one), Some(&n)) = (find(case, code, 1), counts.last()) {
-                if let Some(many) = find(case, code, n).filter(|_| n > 1) {
-                    ratio(format!("{name}: {code} {n} {unit}"), many, one);
+        for (is_lammps, unit) in [(false, "threads / 1 thread"), (true, "ranks / 1 rank")] {
+            if let (Some(one), Some(&n)) = (find(case, is_lammps, 1), counts.last()) {
+                if let Some(many) = find(case, is_lammps, n).filter(|_| n > 1) {
+                    ratio(format!("{name}: {} {n} {unit}", code(is_lammps)), many, one);
                 }
             }
         }
