@@ -5,7 +5,8 @@ use std::io::IsTerminal;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use rheolab::{bench, validate};
+use rheolab::bench::{self, Code};
+use rheolab::validate;
 
 mod cli_run;
 mod service;
@@ -236,36 +237,37 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
         None if cores > 1 => vec![1, cores],
         None => vec![1],
     };
+    // Beside each many-thread run, as many separate one-thread runs at once: what the machine
+    // gives that many cores right now, timed in the same round.
     let mut configs = Vec::new();
     for case in bench::Case::ALL {
         for &n in &counts {
-            configs.push((case, n, false));
+            configs.push((case, n, Code::Rheolab));
+            if n > 1 && counts.contains(&1) {
+                configs.push((case, n, Code::Separate));
+            }
             if lammps.is_some() {
-                configs.push((case, n, true));
+                configs.push((case, n, Code::Lammps));
             }
         }
     }
     // Repeats go round the configurations, rheolab and LAMMPS back to back, so that a slow
     // spell of the machine falls on all of them alike rather than on one configuration.
-    let code = |is_lammps: bool| if is_lammps { "lammps" } else { "rheolab" };
-    let timings = (0..repeats).flat_map(|r| configs.iter().map(move |&c| (r, c))).map(|(r, (case, n, is_lammps))| {
-        let code = code(is_lammps);
+    let timings = (0..repeats).flat_map(|r| configs.iter().map(move |&c| (r, c))).map(|(r, (case, n, code))| {
         let lammps = lammps.clone();
-        let job = move || match (lammps, is_lammps) {
-            (Some(lmp), true) => bench::time_lammps(&lmp, case, n),
-            _ => Ok(bench::time_rheolab(case, n)),
+        let job = move || match code {
+            Code::Rheolab => Ok(bench::time_rheolab(case, n)),
+            Code::Separate => Ok(bench::time_rheolab_side_by_side(case, n)),
+            Code::Lammps => bench::time_lammps(lammps.as_deref().expect("configured with a LAMMPS binary"), case, n),
         };
-        (format!("{} {code} x{n}, repeat {} of {repeats}", case.name(), r + 1), job)
+        (format!("{} {} x{n}, repeat {} of {repeats}", case.name(), code.name(), r + 1), job)
     });
     let timings = run_jobs(timings.collect::<Vec<_>>().into_iter())?;
     // The timings of each configuration, one per round.
     let own: Vec<Vec<bench::Timing>> =
         (0..configs.len()).map(|k| timings.iter().skip(k).step_by(configs.len()).copied().collect()).collect();
-    let rows: Vec<bench::Measurement> = configs
-        .iter()
-        .zip(&own)
-        .map(|(&(case, n, is_lammps), own)| bench::measurement(case, code(is_lammps), n, own))
-        .collect();
+    let rows: Vec<bench::Measurement> =
+        configs.iter().zip(&own).map(|(&(case, n, code), own)| bench::measurement(case, code, n, own)).collect();
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
@@ -290,7 +292,7 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
     }
     // Ratios of the medians, and beside them the spread of the same ratio taken round by
     // round, where the two timings were a few seconds apart.
-    let find = |case, is_lammps, t| configs.iter().position(|&c| c == (case, t, is_lammps));
+    let find = |case, code, t| configs.iter().position(|&c| c == (case, t, code));
     let ratio = |label: String, fast: usize, base: usize| {
         let per_round = bench::Spread::round_speedups(&own[fast], &own[base]);
         println!(
@@ -304,17 +306,25 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, jso
     for case in bench::Case::ALL {
         let name = case.name();
         for &n in &counts {
-            if let (Some(ours), Some(theirs)) = (find(case, false, n), find(case, true, n)) {
+            if let (Some(ours), Some(theirs)) = (find(case, Code::Rheolab, n), find(case, Code::Lammps, n)) {
                 ratio(format!("{name}: rheolab/LAMMPS at {n} thread(s)/rank(s)"), ours, theirs);
             }
         }
-        // LAMMPS's own scaling, timed in the same run, shows what the machine gave both codes.
-        for (is_lammps, unit) in [(false, "threads / 1 thread"), (true, "ranks / 1 rank")] {
-            if let (Some(one), Some(&n)) = (find(case, is_lammps, 1), counts.last()) {
-                if let Some(many) = find(case, is_lammps, n).filter(|_| n > 1) {
-                    ratio(format!("{name}: {} {n} {unit}", code(is_lammps)), many, one);
-                }
+        // What the machine gave: separate runs side by side, and LAMMPS's own scaling, timed
+        // in the same rounds.
+        let Some(&n) = counts.last().filter(|&&n| n > 1) else { continue };
+        for (code, unit) in [
+            (Code::Rheolab, format!("rheolab {n} threads / 1 thread")),
+            (Code::Separate, format!("{n} separate one-thread runs / 1 run")),
+            (Code::Lammps, format!("lammps {n} ranks / 1 rank")),
+        ] {
+            let base = if code == Code::Lammps { Code::Lammps } else { Code::Rheolab };
+            if let (Some(many), Some(one)) = (find(case, code, n), find(case, base, 1)) {
+                ratio(format!("{name}: {unit}"), many, one);
             }
+        }
+        if let (Some(ours), Some(separate)) = (find(case, Code::Rheolab, n), find(case, Code::Separate, n)) {
+            ratio(format!("{name}: rheolab {n} threads / {n} separate runs"), ours, separate);
         }
     }
     Ok(())

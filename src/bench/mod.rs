@@ -8,6 +8,7 @@
 //! long runs; 250 steps do not reach that.
 
 use std::process::Command;
+use std::sync::Barrier;
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
@@ -39,14 +40,36 @@ impl Case {
     }
 }
 
+/// What a configuration times.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Code {
+    /// One rheolab run on `threads` threads.
+    Rheolab,
+    /// LAMMPS on `threads` MPI ranks.
+    Lammps,
+    /// `threads` separate one-thread rheolab runs at once ([`time_rheolab_side_by_side`]).
+    Separate,
+}
+
+impl Code {
+    pub fn name(self) -> &'static str {
+        match self {
+            Code::Rheolab => "rheolab",
+            Code::Lammps => "lammps",
+            Code::Separate => "separate",
+        }
+    }
+}
+
 /// One measured configuration, the median over repeats.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Measurement {
     pub case: String,
-    /// "rheolab" or "lammps".
+    /// [`Code::name`]: "rheolab", "lammps" or "separate".
     pub code: String,
-    /// Threads (rheolab) or MPI ranks (LAMMPS).
+    /// Threads (rheolab), MPI ranks (LAMMPS) or one-thread runs side by side (separate).
     pub threads: usize,
+    /// Particles of the run, or of all the separate runs together.
     pub particles: usize,
     pub steps: u64,
     /// Median wall time of the timed steps (s).
@@ -104,17 +127,43 @@ pub struct Timing {
 
 /// Times rheolab once on `threads` threads: 200 steps after 50.
 pub fn time_rheolab(case: Case, threads: usize) -> Timing {
+    timed_run(case, threads, &Barrier::new(1))
+}
+
+/// Times `copies` independent one-thread runs at once, each with its own pool and system, their
+/// timed steps started together. Runs that share nothing show what `copies` cores of this
+/// machine give at this moment: the reference for one run on `copies` threads, timed in the
+/// same round (it is not a bound: the threads of one run share its particles' cache lines,
+/// while independent runs need `copies` times the cache). The timing is of all copies
+/// together: their particles over the longest of their wall times.
+pub fn time_rheolab_side_by_side(case: Case, copies: usize) -> Timing {
+    let start = Barrier::new(copies);
+    let runs: Vec<Timing> = std::thread::scope(|s| {
+        let runs: Vec<_> = (0..copies).map(|_| s.spawn(|| timed_run(case, 1, &start))).collect();
+        runs.into_iter().map(|run| run.join().expect("a bench run")).collect()
+    });
+    Timing {
+        seconds: runs.iter().map(|t| t.seconds).fold(0.0, f64::max),
+        particles: runs.iter().map(|t| t.particles).sum(),
+        neighbours: runs[0].neighbours,
+    }
+}
+
+/// One run on its own pool of `threads` threads: 50 warm-up steps, then `start` is waited for,
+/// then 200 timed steps.
+fn timed_run(case: Case, threads: usize, start: &Barrier) -> Timing {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("a rayon pool");
     pool.install(|| {
         let mut system = build(case);
         for _ in 0..WARMUP {
             system.step();
         }
-        let start = Instant::now();
+        start.wait();
+        let clock = Instant::now();
         for _ in 0..STEPS {
             system.step();
         }
-        let seconds = start.elapsed().as_secs_f64();
+        let seconds = clock.elapsed().as_secs_f64();
         let neighbours = system.list().pairs_per_particle();
         Timing { seconds, particles: system.particles.len(), neighbours }
     })
@@ -154,12 +203,12 @@ pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing
 }
 
 /// The measurement of one configuration from its timings: the median wall time.
-pub fn measurement(case: Case, code: &str, threads: usize, timings: &[Timing]) -> Measurement {
+pub fn measurement(case: Case, code: Code, threads: usize, timings: &[Timing]) -> Measurement {
     let seconds = Spread::of(timings.iter().map(|t| t.seconds).collect());
     let last = timings.last().expect("at least one timing");
     Measurement {
         case: case.name().into(),
-        code: code.into(),
+        code: code.name().into(),
         threads,
         particles: last.particles,
         steps: STEPS,
@@ -188,11 +237,12 @@ impl Spread {
         Self { median, min: values[0], max: values[n - 1] }
     }
 
-    /// How many times faster `fast` ran than `base` in each repeat round, where the two were
-    /// timed a few seconds apart, so that a slow spell of the machine that lasts a round
-    /// cancels.
+    /// How many times the particle-steps per second of `base` `fast` reached in each repeat
+    /// round, where the two were timed a few seconds apart, so that a slow spell of the
+    /// machine that lasts a round cancels.
     pub fn round_speedups(fast: &[Timing], base: &[Timing]) -> Self {
-        Self::of(fast.iter().zip(base).map(|(f, b)| b.seconds / f.seconds).collect())
+        let rate = |t: &Timing| t.particles as f64 / t.seconds;
+        Self::of(fast.iter().zip(base).map(|(f, b)| rate(f) / rate(b)).collect())
     }
 }
 
@@ -219,5 +269,8 @@ mod tests {
         // Round 2 is a slow spell for both: its speed-up is still 2.
         let (base, fast) = ([timing(4.0), timing(8.0), timing(4.0)], [timing(2.5), timing(4.0), timing(2.0)]);
         assert_eq!(Spread::round_speedups(&fast, &base), Spread { median: 2.0, min: 1.6, max: 2.0 });
+        // Twice the particles in the same time is twice the rate.
+        let two = |seconds| Timing { seconds, particles: 2, neighbours: 0.0 };
+        assert_eq!(Spread::round_speedups(&[two(4.0)], &[timing(4.0)]).median, 2.0);
     }
 }
