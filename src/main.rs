@@ -104,6 +104,10 @@ enum Command {
         /// shared/tools/lammps-venv.sh); also read from RHEOLAB_LAMMPS. Ranks > 1 use `mpirun`.
         #[arg(long, env = "RHEOLAB_LAMMPS")]
         lammps: Option<String>,
+        /// Also time, beside the many-thread run, as many separate one-thread runs at once:
+        /// what the machine gives that many cores at that moment (code "separate").
+        #[arg(long)]
+        separate: bool,
         /// Print the measurements as a JSON array.
         #[arg(long)]
         json: bool,
@@ -159,7 +163,9 @@ fn main() -> Result<()> {
             let jobs = queue.jobs(until_empty);
             runtime()?.block_on(service::worker(&queue.db, jobs))
         }
-        Command::Bench { threads, repeats, lammps, json } => run_bench(threads, repeats.max(1), lammps, json),
+        Command::Bench { threads, repeats, lammps, separate, json } => {
+            run_bench(threads, repeats.max(1), lammps, separate, json)
+        }
         Command::Validate { quick, json } => run_validate(quick, json),
         Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
         Command::Check { spec, json } => cli_run::check(&spec, json),
@@ -230,20 +236,18 @@ fn run_all<T: serde::Serialize>(
     Ok(Some(rows))
 }
 
-fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, json: bool) -> Result<()> {
+fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, separate: bool, json: bool) -> Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let counts: Vec<usize> = match threads {
         Some(n) => vec![n.max(1)],
         None if cores > 1 => vec![1, cores],
         None => vec![1],
     };
-    // Beside each many-thread run, as many separate one-thread runs at once: what the machine
-    // gives that many cores right now, timed in the same round.
     let mut configs = Vec::new();
     for case in bench::Case::ALL {
         for &n in &counts {
             configs.push((case, n, Code::Rheolab));
-            if n > 1 && counts.contains(&1) {
+            if separate && n > 1 && counts.contains(&1) {
                 configs.push((case, n, Code::Separate));
             }
             if lammps.is_some() {
