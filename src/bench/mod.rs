@@ -237,9 +237,9 @@ impl Spread {
         Self { median, min: values[0], max: values[n - 1] }
     }
 
-    /// How many times the particle-steps per second of `base` `fast` reached in each repeat
-    /// round, where the two were timed a few seconds apart, so that a slow spell of the
-    /// machine that lasts a round cancels.
+    /// The particle-steps per second of `fast` over those of `base`, round by round: the two
+    /// of a repeat round were timed a few seconds apart, so that a slow spell of the machine
+    /// that lasts a round cancels.
     pub fn round_speedups(fast: &[Timing], base: &[Timing]) -> Self {
         let rate = |t: &Timing| t.particles as f64 / t.seconds;
         Self::of(fast.iter().zip(base).map(|(f, b)| rate(f) / rate(b)).collect())
