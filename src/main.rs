@@ -247,7 +247,7 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
     for case in bench::Case::ALL {
         for &n in &counts {
             configs.push((case, n, Code::Rheolab));
-            if separate && n > 1 && counts.contains(&1) {
+            if separate && n > 1 {
                 configs.push((case, n, Code::Separate));
             }
             if lammps.is_some() {
