@@ -99,7 +99,7 @@ fn build(fx: &Fixture) -> System {
         },
         elastic: p.elastic.as_ref().map(|e| Elastic {
             cs: CosineSquared::new(e.eps_cs, e.sigma, e.rc_cs),
-            soft: Soft { eps: e.eps_soft, rc: e.rc_soft },
+            soft: Soft::new(e.eps_soft, e.rc_soft),
             walls: e.walls,
         }),
         body_force: p.body_force,
@@ -168,8 +168,10 @@ fn assert_parity(variant: &str) {
     for (name, d) in &diffs {
         eprintln!("{variant}: {name}: {d:.2e}");
     }
+    // 1e-12: see the module doc (round-off reaches ≤ 8e-14; a 1e-6 change in one formula
+    // element moves the state by more than 1e-12, and by less than 1e-10).
     for (name, d) in diffs {
-        assert!(d < 1e-10, "{variant}: {name} differs from LAMMPS by {d:.3e} (relative)");
+        assert!(d < 1e-12, "{variant}: {name} differs from LAMMPS by {d:.3e} (relative)");
     }
 }
 
