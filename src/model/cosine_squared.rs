@@ -16,23 +16,32 @@ pub struct CosineSquared {
     pub rc: f64,
     /// rc − σ (m).
     w: f64,
+    /// πε/(2w) (N): the largest force.
+    force_scale: f64,
+    /// π/w (1/m).
+    phase: f64,
 }
 
 impl CosineSquared {
     /// U_CS with depth `eps` (J), flat core up to `sigma` (m) and cutoff `rc` (m) > `sigma`.
     pub fn new(eps: f64, sigma: f64, rc: f64) -> Self {
         assert!(rc > sigma, "cosine/squared needs rc > sigma (rc = {rc}, sigma = {sigma})");
-        Self { eps, sigma, rc, w: rc - sigma }
+        let w = rc - sigma;
+        Self { eps, sigma, rc, w, force_scale: PI * eps / (2.0 * w), phase: PI / w }
     }
 
-    /// −(1/r) dU/dr (N/m) at distance `r` < rc: the factor that multiplies x_ij in the force on i.
+    /// −dU/dr (N) at distance `r` < rc: −πε/(2w) sin(π(r − σ)/w) beyond σ, 0 within.
     #[inline(always)]
-    pub fn fpair(&self, r: f64) -> f64 {
+    pub fn force(&self, r: f64) -> f64 {
         if r <= self.sigma {
             return 0.0;
         }
-        let force_cos = -(PI * self.eps / (2.0 * self.w)) * (PI * (r - self.sigma) / self.w).sin();
-        force_cos / r
+        -self.force_scale * (self.phase * (r - self.sigma)).sin()
+    }
+
+    /// −(1/r) dU/dr (N/m) at distance `r` < rc: the factor that multiplies x_ij in the force on i.
+    pub fn fpair(&self, r: f64) -> f64 {
+        self.force(r) / r
     }
 
     /// U(r) (J) for r < rc.

@@ -20,9 +20,9 @@ pub trait PairPotential: Copy + Sync + Send {
     fn cutoff_sq(&self) -> f64;
     /// Whether particles of kinds `a` and `b` feel it.
     fn acts_between(&self, a: Kind, b: Kind) -> bool;
-    /// −(1/r) dU/dr (N/m) at squared distance `rsq` < [`PairPotential::cutoff_sq`] (m²): the
-    /// factor that multiplies x_ij in the force on i.
-    fn fpair(&self, rsq: f64) -> f64;
+    /// −(1/r) dU/dr (N/m) at distance `r` (m), with `rsq` = r² < [`PairPotential::cutoff_sq`]
+    /// (m²): the factor that multiplies x_ij in the force on i.
+    fn fpair(&self, rsq: f64, r: f64) -> f64;
 }
 
 /// No pair potential (ε_CS = 0).
@@ -40,7 +40,7 @@ impl PairPotential for NoPotential {
         false
     }
 
-    fn fpair(&self, _: f64) -> f64 {
+    fn fpair(&self, _: f64, _: f64) -> f64 {
         0.0
     }
 }
@@ -60,7 +60,7 @@ impl Elastic {
     pub fn paper_fcc(eps_cs: f64, dl: f64, walls: bool) -> Self {
         Self {
             cs: CosineSquared::new(eps_cs, std::f64::consts::SQRT_2 * dl / 2.0, dl),
-            soft: Soft { eps: 0.4 * eps_cs, rc: 0.955 * dl },
+            soft: Soft::new(0.4 * eps_cs, 0.955 * dl),
             walls,
         }
     }
@@ -120,15 +120,19 @@ impl PairPotential for Elastic {
     }
 
     #[inline(always)]
-    fn fpair(&self, rsq: f64) -> f64 {
-        let r = rsq.sqrt();
-        let mut fpair = 0.0;
+    fn fpair(&self, rsq: f64, r: f64) -> f64 {
+        let mut force = 0.0;
         if rsq < self.cs.rc * self.cs.rc {
-            fpair += self.cs.fpair(r);
+            force += self.cs.force(r);
         }
         if rsq < self.soft.rc * self.soft.rc {
-            fpair += self.soft.fpair(r);
+            force += self.soft.force(r);
         }
-        fpair
+        // One division for both terms; r = 0 (coincident particles) feels nothing, as in LAMMPS.
+        if r > 0.0 {
+            force / r
+        } else {
+            0.0
+        }
     }
 }

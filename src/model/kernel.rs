@@ -20,13 +20,16 @@ pub struct Kernel {
     pub h: f64,
     ih: f64,
     ihsq: f64,
+    /// −K3/h⁷ (1/m⁷): `lucy_wfd` is this times (h − r)².
+    wfd_scale: f64,
 }
 
 impl Kernel {
     /// A kernel of support radius `h` (m).
     pub fn new(h: f64) -> Self {
         let ih = 1.0 / h;
-        Self { h, ih, ihsq: ih * ih }
+        let ihsq = ih * ih;
+        Self { h, ih, ihsq, wfd_scale: -LUCY_GRAD_3D * ihsq * ihsq * ihsq * ih }
     }
 
     /// Lucy kernel W(r) (1/m³): 105/(16π h³) (1 + 3q)(1 − q)³, q = r/h < 1.
@@ -40,12 +43,13 @@ impl Kernel {
 
     /// (1/r) dW/dr of the Lucy kernel (1/m⁵), LAMMPS's `wfd`, for 0 ≤ r < h.
     ///
-    /// The multiplication order is the one in `pair_sph_taitwater*.cpp`, so that results match
-    /// LAMMPS to the last bit.
+    /// LAMMPS (`pair_sph_taitwater*.cpp`) multiplies −K3·w·w by the powers of 1/h pair by
+    /// pair; here they are one precomputed factor, two multiplications instead of six on the
+    /// pair loop's critical path, at a cost of a few ulp against LAMMPS.
     #[inline(always)]
     pub fn lucy_wfd(&self, r: f64) -> f64 {
         let w = self.h - r;
-        (((((-LUCY_GRAD_3D * w) * w) * self.ihsq) * self.ihsq) * self.ihsq) * self.ih
+        self.wfd_scale * w * w
     }
 
     /// Quartic kernel of `sph/rhosum` (1/m³): 3465/(512π h³) (1 − r²/h²)⁴ for r² < h².

@@ -11,14 +11,26 @@ pub struct Soft {
     pub eps: f64,
     /// Cutoff rc_Soft (m).
     pub rc: f64,
+    /// π/rc (1/m).
+    phase: f64,
 }
 
 impl Soft {
-    /// −(1/r) dU/dr (N/m) for r < rc (0 at r = 0, as LAMMPS guards it).
+    /// U_Soft with prefactor `eps` (J) and cutoff `rc` (m).
+    pub fn new(eps: f64, rc: f64) -> Self {
+        Self { eps, rc, phase: PI / rc }
+    }
+
+    /// −dU/dr (N) for r < rc: A (π/rc) sin(πr/rc).
     #[inline(always)]
+    pub fn force(&self, r: f64) -> f64 {
+        self.eps * self.phase * (self.phase * r).sin()
+    }
+
+    /// −(1/r) dU/dr (N/m) for r < rc (0 at r = 0, as LAMMPS guards it).
     pub fn fpair(&self, r: f64) -> f64 {
         if r > 0.0 {
-            self.eps * (PI * r / self.rc).sin() * PI / self.rc / r
+            self.force(r) / r
         } else {
             0.0
         }
@@ -26,7 +38,7 @@ impl Soft {
 
     /// U(r) (J) for r < rc.
     pub fn energy(&self, r: f64) -> f64 {
-        self.eps * (1.0 + (PI * r / self.rc).cos())
+        self.eps * (1.0 + (self.phase * r).cos())
     }
 
     /// The largest |d²U/dr²| (J/m²): A π² / rc², at r = 0 and r = rc.

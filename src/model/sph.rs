@@ -73,9 +73,10 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
                 if !(rsq < hsq || P::ACTIVE && rsq < csq) {
                     continue;
                 }
+                let r = rsq.sqrt();
                 let (mut force, mut heating, mut s, mut wfd) = ([0.0; 3], 0.0, 0.0, 0.0);
                 if rsq < hsq {
-                    wfd = kernel.lucy_wfd(rsq.sqrt());
+                    wfd = kernel.lucy_wfd(r);
                     let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
                     s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
                     let pair =
@@ -84,7 +85,7 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
                 }
                 // SAFETY: as above, j < list.particles().
                 if P::ACTIVE && rsq < csq && potential.acts_between(kind_i, unsafe { *kind.get_unchecked(j) }) {
-                    let fpair = potential.fpair(rsq);
+                    let fpair = potential.fpair(rsq, r);
                     force = [force[0] + fpair * dx[0], force[1] + fpair * dx[1], force[2] + fpair * dx[2]];
                 }
                 acc[0] += force[0];

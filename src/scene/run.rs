@@ -60,7 +60,7 @@ pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
         },
         elastic: (f.eps_cs > 0.0).then(|| Elastic {
             cs: CosineSquared::new(f.eps_cs, f.sigma, f.rc_cs),
-            soft: Soft { eps: f.eps_soft, rc: f.rc_soft },
+            soft: Soft::new(f.eps_soft, f.rc_soft),
             walls: f.elastic_walls,
         }),
         body_force: g,
