@@ -39,11 +39,6 @@ impl CosineSquared {
         -self.force_scale * (self.phase * (r - self.sigma)).sin()
     }
 
-    /// −(1/r) dU/dr (N/m) at distance `r` < rc: the factor that multiplies x_ij in the force on i.
-    pub fn fpair(&self, r: f64) -> f64 {
-        self.force(r) / r
-    }
-
     /// U(r) (J) for r < rc.
     pub fn energy(&self, r: f64) -> f64 {
         if r <= self.sigma {

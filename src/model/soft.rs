@@ -27,15 +27,6 @@ impl Soft {
         self.eps * self.phase * (self.phase * r).sin()
     }
 
-    /// −(1/r) dU/dr (N/m) for r < rc (0 at r = 0, as LAMMPS guards it).
-    pub fn fpair(&self, r: f64) -> f64 {
-        if r > 0.0 {
-            self.force(r) / r
-        } else {
-            0.0
-        }
-    }
-
     /// U(r) (J) for r < rc.
     pub fn energy(&self, r: f64) -> f64 {
         self.eps * (1.0 + (self.phase * r).cos())

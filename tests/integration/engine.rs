@@ -51,11 +51,11 @@ fn elastic_pair_forces_are_minus_the_energy_gradient() {
         let scale = e.cs.eps / DL;
         // Central differences: error d²U'''/6 ~ 1e-12 of ε/dL, round-off ε·1e-16/d ~ 1e-10 of it.
         if r < e.cs.rc && (r - e.cs.sigma).abs() > 2.0 * d {
-            let f = e.cs.fpair(r) * r;
+            let f = e.cs.force(r);
             assert!((f + grad(&|r| e.cs.energy(r))).abs() < 1e-8 * scale, "cosine/squared at r = {r}");
         }
         if r < e.soft.rc {
-            let f = e.soft.fpair(r) * r;
+            let f = e.soft.force(r);
             assert!((f + grad(&|r| e.soft.energy(r))).abs() < 1e-8 * scale, "soft at r = {r}");
         }
     }
@@ -76,8 +76,8 @@ fn elastic_forces_act_on_the_pairs_and_within_the_cutoff_the_model_says() {
         s.particles.f[s.particles.index_by_id()[0]][0]
     };
     let e = elastic(1e-14);
-    // The force on i is fpair · (x_i − x_j), with x_i − x_j = −r along x.
-    let expected = -(e.cs.fpair(r) + e.soft.fpair(r)) * r;
+    // The force on i is −dU/dr along x_i − x_j, which points along −x.
+    let expected = -(e.cs.force(r) + e.soft.force(r));
     // The loop takes r from √(r²): a few ulps from `expected`, nothing more.
     let close = |f: f64| (f - expected).abs() <= 1e-14 * expected.abs();
     let h = 1.95 * DL;
