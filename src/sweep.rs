@@ -12,6 +12,11 @@ use crate::spec::{Spec, SpecError, SpecErrors};
 /// The most points one sweep may expand to.
 pub const MAX_POINTS: usize = 1000;
 
+/// The most dot-separated segments an axis path may have. The deepest spec field is three
+/// deep (`fluid.viscosity.mu`); the bound keeps a hostile path (13,000 segments in a 26 kB
+/// body) from building a value nested so deep that cloning or dropping it overflows the stack.
+pub const MAX_AXIS_DEPTH: usize = 8;
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSweep {
@@ -93,6 +98,15 @@ pub fn expand(sweep: Value) -> Result<Vec<Point>, SpecErrors> {
     let mut axes = Vec::new();
     let mut total = 1usize;
     for (name, axis) in raw.axes {
+        let depth = name.split('.').count();
+        if depth > MAX_AXIS_DEPTH || name.split('.').any(str::is_empty) {
+            let shown: String = name.chars().take(60).collect();
+            return Err(error(
+                "axes",
+                format!("{shown}{}", if shown.len() < name.len() { "…" } else { "" }),
+                format!("an axis path has 1 to {MAX_AXIS_DEPTH} non-empty dot-separated segments ({depth} given)"),
+            ));
+        }
         let shown = axis.to_string();
         let axis: Axis = serde_json::from_value(axis).map_err(|_| {
             error(&format!("axes.{name}"), shown, "a list of values, {log_from, log_to, points} or {from, to, points}")
@@ -152,5 +166,15 @@ mod tests {
         let base = json!({"scene": "channel", "geometry": {"gap": 5e-3, "length_x": 1e-3, "length_z": 1e-3}, "drive": {"body_force": 1e-3}});
         let e = expand(json!({"base": base, "axes": {"fluid.c": [1.0, -1.0]}})).unwrap_err();
         assert!(e.0[0].field.contains("point 1: fluid.c"), "{e}");
+    }
+
+    #[test]
+    fn a_path_too_deep_is_refused_before_it_is_built() {
+        let deep = vec!["a"; 13_000].join(".");
+        let e = expand(json!({"base": {}, "axes": {deep: [1]}})).unwrap_err();
+        assert_eq!(e.0[0].field, "axes", "{e}");
+        assert!(e.0[0].allowed.contains("13000 given"), "{e}");
+        let e = expand(json!({"base": {}, "axes": {"fluid..c": [1]}})).unwrap_err();
+        assert!(e.0[0].allowed.contains("non-empty"), "{e}");
     }
 }
