@@ -2,6 +2,7 @@
 //! flow rate, and the fit of (τy, μp) to a measured radial profile with the driving known.
 //! The driving G = ρ·f (Pa/m) is the pressure gradient or body force per volume along the axis.
 
+use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::PI;
 
 /// A Bingham fit of a pipe profile.
@@ -15,6 +16,11 @@ pub struct BinghamFit {
     pub plug_radius: f64,
     /// Relative (weighted) L2 error of the fitted profile, ‖u − û‖/‖u‖ (–).
     pub fit_error: f64,
+    /// Standard error of τy (Pa), from the linearised covariance (see [`fit_pipe`]); `None`
+    /// when the fit has no residual degrees of freedom or a singular Jacobian.
+    pub yield_stress_se: Option<f64>,
+    /// Standard error of μp (Pa s), as `yield_stress_se`.
+    pub plastic_viscosity_se: Option<f64>,
 }
 
 /// u(r) (m/s) of Bingham pipe flow, radius R (m), driving G (Pa/m), yield stress τy (Pa),
@@ -63,6 +69,29 @@ impl Samples {
         let ss = (0..h.len()).map(|i| self.w[i] * (self.u[i] - fluidity * h[i]).powi(2)).sum();
         (fluidity, ss)
     }
+
+    /// Standard errors of τy (Pa) and μp (Pa s) at the optimum (`tau`, `fluidity`) with weighted
+    /// residual sum `ss` (see [`fit_pipe`]).
+    fn standard_errors(&self, tau: f64, fluidity: f64, ss: f64) -> Option<(f64, f64)> {
+        let m = self.r.len();
+        if m <= 2 {
+            return None;
+        }
+        let plug = 2.0 * tau / self.g_drive;
+        let mut normal = Matrix2::zeros();
+        for i in 0..m {
+            let r = self.r[i].abs();
+            // u = φ h(r; τy): ∂u/∂τy = −φ (R − max(r, r_p)) inside the pipe (in the plug the terms
+            // from r_p's own motion cancel, since h is stationary in r_p there), ∂u/∂φ = h.
+            let d_tau = if r < self.radius { -fluidity * (self.radius - r.max(plug)) } else { 0.0 };
+            let d_fluidity = pipe_profile(r, self.radius, self.g_drive, tau, 1.0);
+            let j = Vector2::new(d_tau, d_fluidity);
+            normal += self.w[i] * j * j.transpose();
+        }
+        let covariance = normal.try_inverse()? * (ss / (m - 2) as f64);
+        let (var_tau, var_fluidity) = (covariance[(0, 0)], covariance[(1, 1)]);
+        (var_tau >= 0.0 && var_fluidity >= 0.0).then(|| (var_tau.sqrt(), var_fluidity.sqrt() / (fluidity * fluidity)))
+    }
 }
 
 /// Fits (τy, μp) to a measured radial profile (samples r, u; optional weights = counts) with G
@@ -77,6 +106,13 @@ impl Samples {
 /// [0, GR/2); the golden section then refines between the neighbours of the best one, and
 /// τy = 0 is kept when it fits as well up to round-off. None also for mismatched lengths, or when no
 /// positive viscosity fits (the weighted mean flow is ≤ 0).
+///
+/// Standard errors: the weights are taken as inverse variances up to one factor σ0² (a bin
+/// mean of n particles has variance σ²/n), estimated from the residuals as Σw e²/(m − 2) over
+/// the m bins; the covariance of (τy, 1/μp) is σ0² (JᵀWJ)⁻¹ with the Jacobian at the optimum
+/// (nalgebra), and d μp = μp² d(1/μp). It treats the bin residuals as independent and the
+/// radius as exact: a radius fitted too (the pipe scene's no-slip radius) adds uncertainty not
+/// counted here.
 pub fn fit_pipe(r: &[f64], u: &[f64], weights: &[f64], radius: f64, g_drive: f64) -> Option<BinghamFit> {
     if r.len() != u.len() || !(weights.is_empty() || weights.len() == r.len()) {
         return None;
@@ -141,11 +177,14 @@ pub fn fit_pipe(r: &[f64], u: &[f64], weights: &[f64], radius: f64, g_drive: f64
     if fluidity <= 0.0 {
         return None;
     }
+    let (yield_stress_se, plastic_viscosity_se) = s.standard_errors(tau, fluidity, ss).unzip();
     Some(BinghamFit {
         yield_stress: tau,
         plastic_viscosity: 1.0 / fluidity,
         plug_radius: 2.0 * tau / g_drive,
         fit_error: (ss / uu).sqrt(),
+        yield_stress_se,
+        plastic_viscosity_se,
     })
 }
 
@@ -276,6 +315,12 @@ mod tests {
             // (τy = 0 is on the boundary; the fit can only err upwards there, still within 5σ.)
             assert!((fit.yield_stress - tau).abs() < 5.0 * se_tau, "{fit:?}, se {se_tau}");
             assert!((fit.plastic_viscosity - mu).abs() < 5.0 * se_mu, "{fit:?}, se {se_mu}");
+            // The fit's own standard errors estimate σ from 38 degrees of freedom: σ̂/σ has a
+            // relative spread of 1/√76 ≈ 11 %, so within 40 % of those of the true σ is 3.5
+            // spreads (the Jacobians differ too: analytic here, central differences above).
+            let (own_tau, own_mu) = (fit.yield_stress_se.unwrap(), fit.plastic_viscosity_se.unwrap());
+            assert!((own_tau / se_tau - 1.0).abs() < 0.4, "{own_tau} vs {se_tau}");
+            assert!((own_mu / se_mu - 1.0).abs() < 0.4, "{own_mu} vs {se_mu}");
             // The relative error is the noise: bins carry σ/√n with n up to 400, i.e. well
             // under 1 % of u_max; 2 % would flag a wrong fit.
             assert!(fit.fit_error < 0.02, "{fit:?}");

@@ -3,16 +3,22 @@
 //! nonlinearity, and the finite-gap (fluid-inertia) relation between the true complex
 //! modulus and the apparent one a wall stress shows, with its inverse.
 
+use nalgebra::{Matrix3, Vector3};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
-/// Storage and loss moduli fitted to a stress signal.
+/// Storage and loss moduli fitted to a stress signal, with their standard errors.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Moduli {
     /// Storage modulus G′ (Pa).
     pub g_storage: f64,
     /// Loss modulus G″ (Pa).
     pub g_loss: f64,
+    /// Standard error of G′ (Pa), by batch means: the spread of the one-period fits over √N
+    /// (see [`fit_moduli`]); `None` with fewer than two whole periods.
+    pub g_storage_se: Option<f64>,
+    /// Standard error of G″ (Pa), as `g_storage_se`.
+    pub g_loss_se: Option<f64>,
     /// Coefficient of determination of the fit, 1 − SS_res/SS_tot (–).
     pub fit_r2: f64,
 }
@@ -23,64 +29,78 @@ pub struct Moduli {
 /// `t` in s, `tau` in Pa, `gamma0` (–), `omega` in rad/s; G′, G″ in Pa. `fit_r2` counts the
 /// offset as explained (it is 1 for a constant signal). With fewer than three samples, unequal
 /// lengths, γ0 = 0 or a singular system the moduli and `fit_r2` are NaN.
+///
+/// The standard errors come from batch means, one batch per period: the samples (one per time
+/// step) are serially correlated over many steps, so the textbook σ²(XᵀX)⁻¹ of independent
+/// residuals would understate the uncertainty by orders of magnitude, and its AR(1) repair
+/// would take a deterministic higher harmonic (orthogonal to the fit on whole periods, so
+/// harmless) for noise. Each whole period is fitted alone; the standard error of G′ is the
+/// sample standard deviation of the N one-period G′ over √N. A drift from period to period (a
+/// state not yet steady) shows in it, as it should.
 pub fn fit_moduli(t: &[f64], tau: &[f64], gamma0: f64, omega: f64) -> Moduli {
-    let nan = Moduli { g_storage: f64::NAN, g_loss: f64::NAN, fit_r2: f64::NAN };
+    let nan = Moduli { g_storage: f64::NAN, g_loss: f64::NAN, g_storage_se: None, g_loss_se: None, fit_r2: f64::NAN };
     if t.len() != tau.len() || t.len() < 3 || gamma0 == 0.0 {
         return nan;
     }
-    // Normal equations of the basis (sin ωt, cos ωt, 1); over whole periods they are
-    // close to diagonal, so forming them costs no accuracy.
-    let mut a = [[0.0; 3]; 3];
-    let mut b = [0.0; 3];
-    for (&ti, &yi) in t.iter().zip(tau) {
-        let (s, c) = (omega * ti).sin_cos();
-        let phi = [s, c, 1.0];
-        for i in 0..3 {
-            for j in 0..3 {
-                a[i][j] += phi[i] * phi[j];
-            }
-            b[i] += phi[i] * yi;
-        }
-    }
-    let Some(x) = solve3(a, b) else { return nan };
+    let Some((x, ss_res)) = harmonic_fit(t, tau, omega) else { return nan };
     let n = tau.len() as f64;
     let mean = tau.iter().sum::<f64>() / n;
-    let (mut ss_res, mut ss_tot) = (0.0, 0.0);
-    for (&ti, &yi) in t.iter().zip(tau) {
-        let (s, c) = (omega * ti).sin_cos();
-        ss_res += (yi - (x[0] * s + x[1] * c + x[2])).powi(2);
-        ss_tot += (yi - mean).powi(2);
-    }
+    let ss_tot: f64 = tau.iter().map(|y| (y - mean).powi(2)).sum();
     let fit_r2 = if ss_tot > 0.0 { 1.0 - ss_res / ss_tot } else { 1.0 };
-    Moduli { g_storage: x[0] / gamma0, g_loss: x[1] / gamma0, fit_r2 }
+    let (g_storage_se, g_loss_se) = batch_errors(t, tau, omega)
+        .map_or((None, None), |(storage, loss)| (Some(storage / gamma0.abs()), Some(loss / gamma0.abs())));
+    Moduli { g_storage: x[0] / gamma0, g_loss: x[1] / gamma0, g_storage_se, g_loss_se, fit_r2 }
 }
 
-/// Solves the 3×3 system a·x = b by Gaussian elimination with partial pivoting; None if it is
-/// singular.
-fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
-    let scale = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-    for col in 0..3 {
-        let piv = (col..3).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        let pivot = a[piv][col].abs();
-        if pivot.is_nan() || pivot <= 1e-14 * scale {
-            return None;
-        }
-        a.swap(col, piv);
-        b.swap(col, piv);
-        for row in col + 1..3 {
-            let f = a[row][col] / a[col][col];
-            for k in col..3 {
-                a[row][k] -= f * a[col][k];
-            }
-            b[row] -= f * b[col];
-        }
+/// Least squares of tau on the basis (sin ωt, cos ωt, 1): the coefficients and the residual sum
+/// of squares (tau's unit squared); None if the system is singular. Over whole periods the
+/// normal matrix is close to diagonal, so forming it costs no accuracy.
+fn harmonic_fit(t: &[f64], tau: &[f64], omega: f64) -> Option<(Vector3<f64>, f64)> {
+    let basis = |ti: f64| {
+        let (s, c) = (omega * ti).sin_cos();
+        Vector3::new(s, c, 1.0)
+    };
+    let (mut normal, mut rhs) = (Matrix3::zeros(), Vector3::zeros());
+    for (&ti, &yi) in t.iter().zip(tau) {
+        let phi = basis(ti);
+        normal += phi * phi.transpose();
+        rhs += phi * yi;
     }
-    let mut x = [0.0; 3];
-    for row in (0..3).rev() {
-        let s: f64 = (row + 1..3).map(|k| a[row][k] * x[k]).sum();
-        x[row] = (b[row] - s) / a[row][row];
+    let svd = normal.svd(true, true);
+    let largest = svd.singular_values.max();
+    // A singular value 1e-14 of the largest is round-off of a rank-deficient system (all
+    // samples at one phase, say), not information.
+    if !(svd.singular_values.min() > 1e-14 * largest) {
+        return None;
     }
-    Some(x)
+    let x = svd.solve(&rhs, 0.0).ok()?;
+    let ss_res = t.iter().zip(tau).map(|(&ti, &yi)| (yi - basis(ti).dot(&x)).powi(2)).sum();
+    Some((x, ss_res))
+}
+
+/// Standard errors of the sin and cos coefficients (tau's unit) by batch means over the whole
+/// periods the samples span; None with fewer than two periods or a period of under three
+/// samples.
+fn batch_errors(t: &[f64], tau: &[f64], omega: f64) -> Option<(f64, f64)> {
+    let n = t.len();
+    let step = (t[n - 1] - t[0]) / (n - 1) as f64;
+    // The samples end on or one step before a whole period (see `third_harmonic_ratio`).
+    let periods = ((t[n - 1] - t[0] + step) * omega / (2.0 * PI)).round() as usize;
+    if periods < 2 || n / periods < 3 {
+        return None;
+    }
+    let fits: Vec<Vector3<f64>> = (0..periods)
+        .map(|k| {
+            let range = k * n / periods..(k + 1) * n / periods;
+            harmonic_fit(&t[range.clone()], &tau[range], omega).map(|(x, _)| x)
+        })
+        .collect::<Option<_>>()?;
+    let spread = |i: usize| {
+        let mean = fits.iter().map(|x| x[i]).sum::<f64>() / periods as f64;
+        let var = fits.iter().map(|x| (x[i] - mean).powi(2)).sum::<f64>() / (periods - 1) as f64;
+        (var / periods as f64).sqrt()
+    };
+    Some((spread(0), spread(1)))
 }
 
 /// |τ̂3| / |τ̂1|: ratio of the third to the first Fourier harmonic of tau over the samples
@@ -339,6 +359,37 @@ mod tests {
         // Degenerate input.
         assert!(fit_moduli(&t[..2], &tau[..2], gamma0, omega).g_storage.is_nan());
         assert!(fit_moduli(&t, &tau, 0.0, omega).g_loss.is_nan());
+    }
+
+    #[test]
+    fn standard_errors_are_the_spread_of_the_periods() {
+        let (gamma0, omega) = (0.1, 2.0);
+        let t = times(3.0, omega, 4, 100);
+        // Clean data, a third harmonic included: every period fits alike, so no spread.
+        let clean: Vec<f64> = t
+            .iter()
+            .map(|&t| gamma0 * (2.0 * (omega * t).sin() + (omega * t).cos()) + 0.3 * (3.0 * omega * t).sin())
+            .collect();
+        let m = fit_moduli(&t, &clean, gamma0, omega);
+        // Round-off of 100-term sums relative to G′ = 2.
+        assert!(m.g_storage_se.unwrap() < 1e-12 && m.g_loss_se.unwrap() < 1e-12, "{m:?}");
+        // G′ grows by 0.4 Pa a period (a state not yet steady): the one-period fits are
+        // about 1.8, 2.2, 2.6, 3.0 (mean 2.4, sample sd 0.516), so the error is 0.516/√4.
+        let drifting: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(i, &ti)| gamma0 * ((1.8 + 0.4 * (i / 100) as f64) * (omega * ti).sin() + (omega * ti).cos()))
+            .collect();
+        let m = fit_moduli(&t, &drifting, gamma0, omega);
+        let expected = (0.4f64 * 0.4 * 20.0 / 12.0).sqrt() / 2.0;
+        // Each period holds one G′ exactly, so the one-period fits are exact up to round-off;
+        // 1e-9 covers the sums and sin(ωt) at ωt ≈ 30.
+        assert!((m.g_storage_se.unwrap() - expected).abs() < 1e-9, "{m:?} vs {expected}");
+        assert!(m.g_loss_se.unwrap() < 1e-9, "{m:?}");
+        // One period: no batches, no standard error.
+        let one = times(0.0, omega, 1, 100);
+        let tau: Vec<f64> = one.iter().map(|&t| (omega * t).sin()).collect();
+        assert_eq!(fit_moduli(&one, &tau, gamma0, omega).g_storage_se, None);
     }
 
     #[test]

@@ -55,7 +55,14 @@ mod tests {
     use super::*;
 
     fn fit(plug_radius: f64, fit_error: f64) -> BinghamFit {
-        BinghamFit { yield_stress: 0.0, plastic_viscosity: 1e-3, plug_radius, fit_error }
+        BinghamFit {
+            yield_stress: 0.0,
+            plastic_viscosity: 1e-3,
+            plug_radius,
+            fit_error,
+            yield_stress_se: None,
+            plastic_viscosity_se: None,
+        }
     }
 
     #[test]
