@@ -70,7 +70,8 @@ fn harmonic_fit(t: &[f64], tau: &[f64], omega: f64) -> Option<(Vector3<f64>, f64
     let largest = svd.singular_values.max();
     // A singular value 1e-14 of the largest is round-off of a rank-deficient system (all
     // samples at one phase, say), not information.
-    if !(svd.singular_values.min() > 1e-14 * largest) {
+    let smallest = svd.singular_values.min();
+    if smallest.is_nan() || smallest <= 1e-14 * largest {
         return None;
     }
     let x = svd.solve(&rhs, 0.0).ok()?;
