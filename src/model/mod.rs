@@ -16,6 +16,7 @@ pub mod lattice;
 pub mod neighbours;
 pub mod parallel;
 pub mod particles;
+pub mod schedule;
 pub mod soft;
 pub mod sph;
 pub mod system;

@@ -5,7 +5,7 @@
 //! other in one of the 13 forward cells of its 26 neighbour cells (a half stencil), or with
 //! the lower index of the two when they share a cell, so every particle carries about half of
 //! its pairs wherever it sits. They run in parallel over blocks of cells coloured so that no
-//! two blocks of one colour touch the same particle ([`NeighbourList::par_blocks`]); the order
+//! two blocks of one colour touch the same particle ([`BlockSchedule`]); the order
 //! of every sum is fixed by the blocks, so results are bitwise the same on any number of
 //! threads. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
 //! moved more than half the skin since the last build (LAMMPS `neigh_modify check yes`), so
@@ -15,13 +15,11 @@
 //! Wall–wall pairs are never listed (LAMMPS `neigh_modify exclude`): walls only need density,
 //! pressure and the force the fluid exerts on them.
 
-use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-
 use rayon::prelude::*;
+use std::ops::Range;
 
-use super::parallel::wait_for;
 use super::particles::Particles;
+use super::schedule::BlockSchedule;
 
 /// The simulation box: its bounds (m) and which axes are periodic.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,17 +68,8 @@ pub struct NeighbourList {
     /// indexes it without a bounds check).
     shifts: [[f64; 3]; 32],
     x_at_build: Vec<[f64; 3]>,
-    builds: u64,
-    /// Index ranges of the blocks of cells.
-    blocks: Vec<Range<usize>>,
-    /// The blocks in the order the passes take them: colour by colour.
-    schedule: Vec<usize>,
-    /// Where each colour starts in `schedule`, and its end.
-    colour_starts: Vec<usize>,
-    /// For each place in `schedule`, the earlier places whose blocks share particles with its
-    /// block (earlier colours within two blocks), in compressed-row form.
-    after_offsets: Vec<u32>,
-    after: Vec<u32>,
+    /// The blocks of cells and the order the pair passes take them in.
+    schedule: BlockSchedule,
 }
 
 /// An error in how the box and the cutoffs fit together.
@@ -127,20 +116,10 @@ impl NeighbourList {
             entries: Vec::new(),
             shifts,
             x_at_build: Vec::new(),
-            builds: 0,
-            blocks: Vec::new(),
-            schedule: Vec::new(),
-            colour_starts: Vec::new(),
-            after_offsets: Vec::new(),
-            after: Vec::new(),
+            schedule: BlockSchedule::default(),
         };
         list.rebuild(domain, particles);
         Ok(list)
-    }
-
-    /// How many times the lists were built.
-    pub fn builds(&self) -> u64 {
-        self.builds
     }
 
     /// Whether a particle moved more than half the skin since the last build.
@@ -207,39 +186,15 @@ impl NeighbourList {
         p.permute(&order);
         let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
         // Every block has a cell, so blocks[b] is the index range of the grid's block b.
-        self.blocks.clear();
+        let mut blocks: Vec<Range<usize>> = Vec::new();
         for (r, &c) in cells_by_rank.iter().enumerate() {
             if r == 0 || grid.block_of(cells_by_rank[r - 1]) != grid.block_of(c) {
-                self.blocks.push(start[r] as usize..start[r] as usize);
+                blocks.push(start[r] as usize..start[r] as usize);
             }
-            self.blocks.last_mut().expect("a block").end = start[r + 1] as usize;
+            blocks.last_mut().expect("a block").end = start[r + 1] as usize;
         }
-        self.schedule = (0..self.blocks.len()).collect();
-        self.schedule.sort_by_key(|&b| (grid.colour_of_block(b), b));
-        self.colour_starts = (0..=self.schedule.len())
-            .filter(|&k| {
-                k == 0
-                    || k == self.schedule.len()
-                    || grid.colour_of_block(self.schedule[k]) != grid.colour_of_block(self.schedule[k - 1])
-            })
-            .collect();
-        let mut place = vec![0u32; self.blocks.len()];
-        for (k, &b) in self.schedule.iter().enumerate() {
-            place[b] = k as u32;
-        }
-        self.after_offsets.clear();
-        self.after.clear();
-        self.after_offsets.push(0);
-        for (k, &b) in self.schedule.iter().enumerate() {
-            let from = self.after.len();
-            grid.for_each_block_within_two(b, |other| {
-                if place[other] < k as u32 {
-                    self.after.push(place[other]);
-                }
-            });
-            self.after[from..].sort_unstable();
-            self.after_offsets.push(self.after.len() as u32);
-        }
+        self.schedule =
+            BlockSchedule::new(blocks, |b| grid.colour_of_block(b), |b, f| grid.for_each_block_within_two(b, f));
 
         let reach_sq = reach * reach;
         const CHUNK: usize = 1024;
@@ -288,110 +243,12 @@ impl NeighbourList {
             self.entries.extend_from_slice(&part.entries);
         }
         self.x_at_build.clone_from(&p.x);
-        self.builds += 1;
     }
 
-    /// Calls `body` on the index range of every block: colour by colour, blocks of one colour
-    /// in parallel. Blocks of one colour are at least three blocks apart (a block is at least
-    /// cutoff + skin wide), so the particles of a block and their listed neighbours are touched
-    /// by no other block of its colour.
-    ///
-    /// Each thread of the current rayon pool has a share of every colour: a contiguous run of
-    /// blocks holding 1/T of its particles. Blocks are ordered z-major, so a thread keeps to
-    /// one slab of the box in every colour and the arrays it writes stay in its own cache. A
-    /// thread done with its share takes blocks left in the others' (from their far end), so a
-    /// thread the machine slows down simply does fewer. There is no barrier between colours: a
-    /// block starts once the blocks of earlier colours within two blocks of it (those that
-    /// share particles with it) are done. Contributions still reach every particle in colour
-    /// order, so the sums are bitwise those of one thread.
+    /// Calls `body` on the index range of every block of cells, in parallel where no two
+    /// blocks share a particle: see [`BlockSchedule::par_blocks`].
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
-        let threads = rayon::current_num_threads();
-        if threads == 1 || self.blocks.len() < 2 {
-            for &b in &self.schedule {
-                body(self.blocks[b].clone());
-            }
-            return;
-        }
-        let shares = self.shares(threads);
-        let done: Vec<AtomicBool> = self.schedule.iter().map(|_| AtomicBool::new(false)).collect();
-        rayon::broadcast(|ctx| {
-            let t = ctx.index();
-            for colour in shares.chunks(threads) {
-                // A colour is left once all its blocks are taken, so every block waited for
-                // below has been taken by a thread that is working on it.
-                while let Some(k) =
-                    colour[t].take_front().or_else(|| (1..threads).find_map(|d| colour[(t + d) % threads].take_back()))
-                {
-                    for &before in &self.after[self.after_offsets[k] as usize..self.after_offsets[k + 1] as usize] {
-                        wait_for(&done[before as usize]);
-                    }
-                    body(self.blocks[self.schedule[k]].clone());
-                    done[k].store(true, Ordering::Release);
-                }
-            }
-        });
-    }
-
-    /// The shares of `threads` threads in every colour, colour by colour: thread t takes the
-    /// blocks whose middle particle falls in the t-th 1/T of the colour's particles. (Not the
-    /// first particle: with blocks of nearly equal size, one particle more or less in the
-    /// blocks before would then move a whole block to the other thread.)
-    fn shares(&self, threads: usize) -> Vec<Share> {
-        let mut shares = Vec::with_capacity((self.colour_starts.len() - 1) * threads);
-        for w in self.colour_starts.windows(2) {
-            let places = w[0]..w[1];
-            let len = |k: usize| self.blocks[self.schedule[k]].len();
-            let total: usize = places.clone().map(len).sum::<usize>().max(1);
-            let mut owner = Vec::with_capacity(places.len());
-            let mut before = 0;
-            for k in places.clone() {
-                owner.push(((before + len(k) / 2) * threads / total).min(threads - 1));
-                before += len(k);
-            }
-            for t in 0..threads {
-                let from = w[0] + owner.partition_point(|&o| o < t);
-                let to = w[0] + owner.partition_point(|&o| o <= t);
-                shares.push(Share::new(from..to));
-            }
-        }
-        shares
-    }
-}
-
-/// A thread's share of a colour: places [front, back) in the schedule, in one word so that
-/// its owner (from the front) and other threads (from the back) take blocks with one
-/// compare-and-swap. One cache line each, so that a thread taking from its own share does not
-/// take the line of another's from that thread's core.
-#[repr(align(64))]
-struct Share(AtomicU64);
-
-impl Share {
-    fn new(places: Range<usize>) -> Self {
-        Self(AtomicU64::new(((places.start as u64) << 32) | places.end as u64))
-    }
-
-    fn take_front(&self) -> Option<usize> {
-        self.take(|front, back| (front, (front + 1, back)))
-    }
-
-    fn take_back(&self) -> Option<usize> {
-        self.take(|front, back| (back - 1, (front, back - 1)))
-    }
-
-    /// Takes a place as `step(front, back)` says (the place and the new range), if any is left.
-    fn take(&self, step: impl Fn(u64, u64) -> (u64, (u64, u64))) -> Option<usize> {
-        let mut word = self.0.load(Ordering::Relaxed);
-        loop {
-            let (front, back) = (word >> 32, word & u64::from(u32::MAX));
-            if front >= back {
-                return None;
-            }
-            let (place, (front, back)) = step(front, back);
-            match self.0.compare_exchange_weak(word, (front << 32) | back, Ordering::Relaxed, Ordering::Relaxed) {
-                Ok(_) => return Some(place as usize),
-                Err(now) => word = now,
-            }
-        }
+        self.schedule.par_blocks(body);
     }
 }
 
@@ -586,6 +443,7 @@ mod tests {
     use crate::model::Kind;
     use proptest::prelude::*;
     use std::collections::BTreeSet;
+    use std::sync::atomic::{AtomicU64, Ordering};
 
     /// All (i, id_j, image) pairs within `cut` by brute force over the images −1, 0, +1.
     fn brute_force(domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
@@ -669,8 +527,8 @@ mod tests {
                 prop_assert_eq!(listed(&list, &domain, &p, cut), brute_force(&domain, &p, cut));
                 // The threads' shares of each colour tile it, in order.
                 let threads = 1 + (seed % 4) as usize;
-                let shares = list.shares(threads);
-                for (colour, w) in shares.chunks(threads).zip(list.colour_starts.windows(2)) {
+                let shares = list.schedule.shares(threads);
+                for (colour, w) in shares.chunks(threads).zip(list.schedule.colour_starts.windows(2)) {
                     let mut next = w[0];
                     for share in colour {
                         let word = share.0.load(Ordering::Relaxed) as usize;

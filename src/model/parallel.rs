@@ -1,12 +1,9 @@
 //! Parallel helpers. [`par_shares`] gives each thread of the rayon pool the same contiguous
 //! share of the particles in every pass, so per-particle arrays stay in one core's cache;
-//! [`Scatter`] gives the passes their disjoint writes; [`wait_for`] is how a block of
-//! [`NeighbourList::par_blocks`](super::NeighbourList::par_blocks) waits for the blocks it
-//! shares particles with.
+//! [`Scatter`] gives the passes their disjoint writes.
 
 use std::marker::PhantomData;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs `body` on thread t's share [t·n/T, (t+1)·n/T) of 0..n, for every thread t of the
 /// current rayon pool (T threads).
@@ -62,19 +59,5 @@ impl<'a, T> Scatter<'a, T> {
     pub unsafe fn at(&self, i: usize) -> &mut T {
         debug_assert!(i < self.len);
         unsafe { &mut *self.ptr.add(i) }
-    }
-}
-
-/// Waits until `flag` is set (with release ordering, so what was written before it is seen):
-/// spinning briefly, since blocks are short and there is one thread per core, then yielding.
-pub fn wait_for(flag: &AtomicBool) {
-    let mut spins = 0u32;
-    while !flag.load(Ordering::Acquire) {
-        if spins < 10_000 {
-            std::hint::spin_loop();
-            spins += 1;
-        } else {
-            std::thread::yield_now();
-        }
     }
 }
