@@ -128,8 +128,6 @@ impl Figure {
 
     /// The figure as a standalone SVG document.
     pub fn to_svg(&self) -> String {
-        let mut out = String::new();
-        let esc = escape;
         let longest = self
             .series
             .iter()
@@ -138,54 +136,117 @@ impl Figure {
             .max()
             .unwrap_or(0);
         let axis2 = if self.y2.is_some() { 66.0 } else { 12.0 };
-        let right = axis2 + 36.0 + 6.6 * longest as f64;
-        let width = MARGIN[0] + AREA_WIDTH + right;
+        let width = MARGIN[0] + AREA_WIDTH + axis2 + 36.0 + 6.6 * longest as f64;
+        let mut out = String::new();
         let _ = write!(
             out,
             r#"<svg xmlns="http://www.w3.org/2000/svg" class="plot" data-plot="{}" viewBox="0 0 {width:.0} {HEIGHT}" width="{width:.0}" height="{HEIGHT}" font-family="sans-serif" font-size="12"><title>{}</title><rect width="100%" height="100%" fill="white"/>"#,
-            esc(&self.kind),
-            esc(&self.title)
+            escape(&self.kind),
+            escape(&self.title)
         );
         let _ = write!(
             out,
             r#"<text x="{}" y="22" font-size="14" font-weight="bold">{}</text>"#,
             MARGIN[0],
-            esc(&self.title)
+            escape(&self.title)
         );
+        match Plot::new(self, axis2) {
+            Some(plot) => {
+                plot.frame(&mut out);
+                plot.marks(&mut out);
+                plot.hidden_note(&mut out);
+                plot.series(&mut out);
+                let bottom = plot.legend(&mut out);
+                plot.colour_bar(&mut out, bottom);
+            }
+            None => {
+                let _ = write!(
+                    out,
+                    r##"<text class="empty" x="{}" y="{}" text-anchor="middle" fill="#666">{}</text>"##,
+                    width / 2.0,
+                    HEIGHT / 2.0,
+                    escape(&self.empty_note)
+                );
+            }
+        }
+        out.push_str("</svg>");
+        out
+    }
+}
+
+/// A figure laid out on its plot area: the pixel bounds of the area and the maps of its axes.
+struct Plot<'a> {
+    figure: &'a Figure,
+    /// Plot area bounds (px): left, right, top, bottom.
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+    xmap: Map,
+    ymap: Map,
+    y2map: Option<Map>,
+    /// Range of the points' colour values, if any point has one.
+    values: Option<(f64, f64)>,
+    /// Left edge of the legend (px).
+    legend_x: f64,
+}
+
+impl<'a> Plot<'a> {
+    /// The layout of `figure`, or None if it has no point to draw; `axis2` is the room (px)
+    /// the right-hand axis takes.
+    fn new(figure: &'a Figure, axis2: f64) -> Option<Plot<'a>> {
         let (x0, x1, y0, y1) = (MARGIN[0], MARGIN[0] + AREA_WIDTH, MARGIN[1], HEIGHT - MARGIN[2]);
-        let visible = |s: &&Series| !s.right;
-        let left: Vec<&Series> = self.series.iter().filter(visible).collect();
-        let right: Vec<&Series> = self.series.iter().filter(|s| s.right).collect();
-        let xs: Vec<f64> = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.x)).collect();
-        let mark_x = self.marks.iter().filter_map(|m| if let Mark::X(x, _) = m { Some(*x) } else { None });
-        let mark_y = self.marks.iter().filter_map(|m| if let Mark::Y(y, _) = m { Some(*y) } else { None });
-        let Some(xr) = range(xs.iter().copied().chain(mark_x), self.x.scale) else {
-            let _ = write!(
-                out,
-                r##"<text class="empty" x="{}" y="{}" text-anchor="middle" fill="#666">{}</text></svg>"##,
-                width / 2.0,
-                HEIGHT / 2.0,
-                esc(&self.empty_note)
-            );
-            return out;
-        };
-        let ys = left.iter().flat_map(|s| s.points.iter().map(|p| p.y));
-        let yr = range(ys.chain(mark_y), self.y.scale).unwrap_or((0.0, 1.0));
-        let xmap = Map { lo: xr.0, hi: xr.1, scale: self.x.scale, a: x0, b: x1 };
-        let ymap = Map { lo: yr.0, hi: yr.1, scale: self.y.scale, a: y1, b: y0 };
-        let y2map = self.y2.as_ref().map(|axis| {
-            let r = range(right.iter().flat_map(|s| s.points.iter().map(|p| p.y)), axis.scale).unwrap_or((0.0, 1.0));
+        let xs = figure.series.iter().flat_map(|s| s.points.iter().map(|p| p.x));
+        let mark_x = figure.marks.iter().filter_map(|m| if let Mark::X(x, _) = m { Some(*x) } else { None });
+        let mark_y = figure.marks.iter().filter_map(|m| if let Mark::Y(y, _) = m { Some(*y) } else { None });
+        let xr = range(xs.chain(mark_x), figure.x.scale)?;
+        let side = |right: bool| figure.series.iter().filter(move |s| s.right == right);
+        let ys = side(false).flat_map(|s| s.points.iter().map(|p| p.y));
+        let yr = range(ys.chain(mark_y), figure.y.scale).unwrap_or((0.0, 1.0));
+        let y2map = figure.y2.as_ref().map(|axis| {
+            let r = range(side(true).flat_map(|s| s.points.iter().map(|p| p.y)), axis.scale).unwrap_or((0.0, 1.0));
             Map { lo: r.0, hi: r.1, scale: axis.scale, a: y1, b: y0 }
         });
-        // Frame, grid and ticks.
+        let values = figure
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter_map(|p| p.value))
+            .filter(|v| v.is_finite())
+            .fold(None, |r: Option<(f64, f64)>, v| Some(r.map_or((v, v), |(a, b)| (a.min(v), b.max(v)))));
+        Some(Plot {
+            figure,
+            x0,
+            x1,
+            y0,
+            y1,
+            xmap: Map { lo: xr.0, hi: xr.1, scale: figure.x.scale, a: x0, b: x1 },
+            ymap: Map { lo: yr.0, hi: yr.1, scale: figure.y.scale, a: y1, b: y0 },
+            y2map,
+            values,
+            legend_x: x1 + axis2,
+        })
+    }
+
+    /// The map of a series' y axis.
+    fn y_of(&self, right: bool) -> &Map {
+        if right {
+            self.y2map.as_ref().unwrap_or(&self.ymap)
+        } else {
+            &self.ymap
+        }
+    }
+
+    /// Frame, grid, ticks and axis labels.
+    fn frame(&self, out: &mut String) {
+        let (x0, x1, y0, y1) = (self.x0, self.x1, self.y0, self.y1);
         let _ = write!(
             out,
             r##"<rect x="{x0}" y="{y0}" width="{}" height="{}" fill="none" stroke="#444"/>"##,
             x1 - x0,
             y1 - y0
         );
-        for t in ticks(xmap.lo, xmap.hi, xmap.scale) {
-            let px = xmap.px(t);
+        for t in ticks(self.xmap.lo, self.xmap.hi, self.xmap.scale) {
+            let px = self.xmap.px(t);
             let _ = write!(
                 out,
                 r##"<line x1="{px:.1}" y1="{y0}" x2="{px:.1}" y2="{y1}" stroke="#e4e4e4"/><text class="tick-x" x="{px:.1}" y="{}" text-anchor="middle">{}</text>"##,
@@ -193,8 +254,8 @@ impl Figure {
                 number(t)
             );
         }
-        for t in ticks(ymap.lo, ymap.hi, ymap.scale) {
-            let py = ymap.px(t);
+        for t in ticks(self.ymap.lo, self.ymap.hi, self.ymap.scale) {
+            let py = self.ymap.px(t);
             let _ = write!(
                 out,
                 r##"<line x1="{x0}" y1="{py:.1}" x2="{x1}" y2="{py:.1}" stroke="#e4e4e4"/><text class="tick-y" x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
@@ -208,15 +269,15 @@ impl Figure {
             r#"<text class="label-x" x="{}" y="{}" text-anchor="middle">{}</text>"#,
             (x0 + x1) / 2.0,
             HEIGHT - 14.0,
-            esc(&self.x.label)
+            escape(&self.figure.x.label)
         );
         let _ = write!(
             out,
             r#"<text class="label-y" transform="translate(18 {}) rotate(-90)" text-anchor="middle">{}</text>"#,
             (y0 + y1) / 2.0,
-            esc(&self.y.label)
+            escape(&self.figure.y.label)
         );
-        if let (Some(axis), Some(map)) = (&self.y2, &y2map) {
+        if let (Some(axis), Some(map)) = (&self.figure.y2, &self.y2map) {
             for t in ticks(map.lo, map.hi, map.scale) {
                 let py = map.px(t);
                 let _ =
@@ -227,74 +288,79 @@ impl Figure {
                 r#"<text class="label-y2" transform="translate({} {}) rotate(90)" text-anchor="middle">{}</text>"#,
                 x1 + 52.0,
                 (y0 + y1) / 2.0,
-                esc(&axis.label)
+                escape(&axis.label)
             );
         }
-        // Reference lines.
-        for m in &self.marks {
-            let (line, text) = match m {
+    }
+
+    /// The dashed reference lines with their labels.
+    fn marks(&self, out: &mut String) {
+        let (x0, x1, y0, y1) = (self.x0, self.x1, self.y0, self.y1);
+        for m in &self.figure.marks {
+            let (line, text, label) = match m {
                 Mark::X(x, label) if x.is_finite() => {
-                    let px = xmap.px(*x);
+                    let px = self.xmap.px(*x);
                     (
                         format!(r#"x1="{px:.1}" y1="{y0}" x2="{px:.1}" y2="{y1}""#),
                         format!(r#"x="{:.1}" y="{}""#, px + 3.0, y0 + 14.0),
+                        label,
                     )
                 }
                 Mark::Y(y, label) if y.is_finite() => {
-                    let py = ymap.px(*y);
-                    let _ = label;
+                    let py = self.ymap.px(*y);
                     (
                         format!(r#"x1="{x0}" y1="{py:.1}" x2="{x1}" y2="{py:.1}""#),
                         format!(r#"x="{}" y="{:.1}""#, x0 + 4.0, py - 4.0),
+                        label,
                     )
                 }
                 _ => continue,
             };
-            let label = match m {
-                Mark::X(_, l) | Mark::Y(_, l) => l,
-            };
             let _ = write!(
                 out,
                 r##"<g class="mark"><line {line} stroke="#777" stroke-dasharray="5 4"/><text {text} fill="#333">{}</text></g>"##,
-                esc(label)
+                escape(label)
             );
         }
-        let values: Vec<f64> = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().filter_map(|p| p.value))
-            .filter(|v| v.is_finite())
-            .collect();
-        let vr =
-            values.iter().fold(None, |r: Option<(f64, f64)>, &v| Some(r.map_or((v, v), |(a, b)| (a.min(v), b.max(v)))));
+    }
+
+    /// A note of how many finite points a log axis cannot show.
+    fn hidden_note(&self, out: &mut String) {
         let hidden = self
+            .figure
             .series
             .iter()
             .flat_map(|s| s.points.iter().map(move |p| (s.right, p)))
             .filter(|(right, p)| {
-                let map = if *right { y2map.as_ref().unwrap_or(&ymap) } else { &ymap };
-                p.x.is_finite() && p.y.is_finite() && !(xmap.shows(p.x) && map.shows(p.y))
+                p.x.is_finite() && p.y.is_finite() && !(self.xmap.shows(p.x) && self.y_of(*right).shows(p.y))
             })
             .count();
         if hidden > 0 {
             let _ = write!(
                 out,
-                r##"<text class="hidden-note" x="{x1}" y="{}" text-anchor="end" fill="#9a4d00">{hidden} point(s) ≤ 0 not shown on the log axes</text>"##,
-                y0 - 4.0
+                r##"<text class="hidden-note" x="{}" y="{}" text-anchor="end" fill="#9a4d00">{hidden} point(s) ≤ 0 not shown on the log axes</text>"##,
+                self.x1,
+                self.y0 - 4.0
             );
         }
-        // Series, clipped to the plot area.
+    }
+
+    /// The series, clipped to the plot area: lines as paths, markers as circles carrying their
+    /// data, hover text and link.
+    fn series(&self, out: &mut String) {
         let _ = write!(
             out,
-            r#"<clipPath id="area"><rect x="{x0}" y="{y0}" width="{}" height="{}"/></clipPath><g clip-path="url(#area)">"#,
-            x1 - x0,
-            y1 - y0
+            r#"<clipPath id="area"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath><g clip-path="url(#area)">"#,
+            self.x0,
+            self.y0,
+            self.x1 - self.x0,
+            self.y1 - self.y0
         );
-        for (k, s) in self.series.iter().enumerate() {
+        for (k, s) in self.figure.series.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
-            let map = if s.right { y2map.as_ref().unwrap_or(&ymap) } else { &ymap };
+            let (xmap, map) = (&self.xmap, self.y_of(s.right));
             let inside = |p: &&Point| p.x.is_finite() && p.y.is_finite() && xmap.shows(p.x) && map.shows(p.y);
-            let _ = write!(out, r#"<g class="series" data-name="{}">"#, esc(&s.name));
+            let _ = write!(out, r#"<g class="series" data-name="{}">"#, escape(&s.name));
             if matches!(s.style, Style::Line | Style::Dashed | Style::LineAndMarkers) {
                 let mut d = String::new();
                 for (j, p) in s.points.iter().filter(inside).enumerate() {
@@ -304,27 +370,12 @@ impl Figure {
                 let _ = write!(out, r#"<path d="{d}" fill="none" stroke="{colour}" stroke-width="1.8"{dash}/>"#);
             }
             if matches!(s.style, Style::Markers | Style::LineAndMarkers) {
+                let radius = if s.points.len() > 400 { 1.6 } else { 4.5 };
                 for p in s.points.iter().filter(inside) {
-                    let fill = match (p.value, vr) {
-                        (Some(v), Some((lo, hi))) if v.is_finite() => {
-                            ramp(if hi > lo { (v - lo) / (hi - lo) } else { 0.5 })
-                        }
-                        _ => colour.to_string(),
-                    };
-                    let radius = if s.points.len() > 400 { 1.6 } else { 4.5 };
-                    let mut attrs = format!(r#"data-x="{}" data-y="{}""#, p.x, p.y);
-                    for (name, value) in &p.data {
-                        let _ = write!(attrs, r#" data-{}="{}""#, esc(name), esc(value));
-                    }
-                    let title = p.label.as_ref().map(|l| format!("<title>{}</title>", esc(l))).unwrap_or_default();
-                    let circle = format!(
-                        r#"<circle class="point" cx="{:.1}" cy="{:.1}" r="{radius}" fill="{fill}" {attrs}>{title}</circle>"#,
-                        xmap.px(p.x),
-                        map.px(p.y)
-                    );
+                    let circle = self.marker(p, (xmap.px(p.x), map.px(p.y)), radius, colour);
                     match &p.href {
                         Some(href) => {
-                            let _ = write!(out, r#"<a href="{}">{circle}</a>"#, esc(href));
+                            let _ = write!(out, r#"<a href="{}">{circle}</a>"#, escape(href));
                         }
                         None => out.push_str(&circle),
                     }
@@ -333,10 +384,29 @@ impl Figure {
             out.push_str("</g>");
         }
         out.push_str("</g>");
-        // Legend, right of the plot area.
-        let mut ly = y0 + 10.0;
-        let lx = x1 + axis2;
-        for (k, s) in self.series.iter().enumerate() {
+    }
+
+    /// One marker at pixel `at`, `radius` px, filled by its value on the ramp or else `colour`.
+    fn marker(&self, p: &Point, at: (f64, f64), radius: f64, colour: &str) -> String {
+        let fill = match (p.value, self.values) {
+            (Some(v), Some((lo, hi))) if v.is_finite() => ramp(if hi > lo { (v - lo) / (hi - lo) } else { 0.5 }),
+            _ => colour.to_string(),
+        };
+        let mut attrs = format!(r#"data-x="{}" data-y="{}""#, p.x, p.y);
+        for (name, value) in &p.data {
+            let _ = write!(attrs, r#" data-{}="{}""#, escape(name), escape(value));
+        }
+        let title = p.label.as_ref().map(|l| format!("<title>{}</title>", escape(l))).unwrap_or_default();
+        format!(
+            r#"<circle class="point" cx="{:.1}" cy="{:.1}" r="{radius}" fill="{fill}" {attrs}>{title}</circle>"#,
+            at.0, at.1
+        )
+    }
+
+    /// The legend right of the plot area; returns the y (px) below its last entry.
+    fn legend(&self, out: &mut String) -> f64 {
+        let (mut ly, lx) = (self.y0 + 10.0, self.legend_x);
+        for (k, s) in self.figure.series.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
             let swatch = match s.style {
                 Style::Markers => format!(r#"<circle cx="{}" cy="{ly}" r="4.5" fill="{colour}"/>"#, lx + 9.0),
@@ -354,37 +424,39 @@ impl Figure {
                 r#"<g class="legend-item">{swatch}<text x="{}" y="{}">{}</text></g>"#,
                 lx + 24.0,
                 ly + 4.0,
-                esc(&s.name)
+                escape(&s.name)
             );
             ly += 18.0;
         }
-        if let (Some(label), Some((lo, hi))) = (&self.colour_bar, vr) {
-            let (top, h) = (ly + 12.0, 120.0);
-            for j in 0..24 {
-                let f = 1.0 - j as f64 / 23.0;
-                let _ = write!(
-                    out,
-                    r#"<rect x="{lx}" y="{:.1}" width="14" height="{:.1}" fill="{}"/>"#,
-                    top + j as f64 * h / 24.0,
-                    h / 24.0 + 0.5,
-                    ramp(f)
-                );
-            }
+        ly
+    }
+
+    /// The colour bar of the points' values, below the legend (from y = `below` px).
+    fn colour_bar(&self, out: &mut String, below: f64) {
+        let (Some(label), Some((lo, hi))) = (&self.figure.colour_bar, self.values) else { return };
+        let (lx, top, h) = (self.legend_x, below + 12.0, 120.0);
+        for j in 0..24 {
+            let f = 1.0 - j as f64 / 23.0;
             let _ = write!(
                 out,
-                r#"<g class="colour-bar"><text x="{}" y="{}">{}</text><text x="{}" y="{}">{}</text><text x="{lx}" y="{}">{}</text></g>"#,
-                lx + 18.0,
-                top + 8.0,
-                number(hi),
-                lx + 18.0,
-                top + h,
-                number(lo),
-                top + h + 18.0,
-                esc(label)
+                r#"<rect x="{lx}" y="{:.1}" width="14" height="{:.1}" fill="{}"/>"#,
+                top + j as f64 * h / 24.0,
+                h / 24.0 + 0.5,
+                ramp(f)
             );
         }
-        out.push_str("</svg>");
-        out
+        let _ = write!(
+            out,
+            r#"<g class="colour-bar"><text x="{}" y="{}">{}</text><text x="{}" y="{}">{}</text><text x="{lx}" y="{}">{}</text></g>"#,
+            lx + 18.0,
+            top + 8.0,
+            number(hi),
+            lx + 18.0,
+            top + h,
+            number(lo),
+            top + h + 18.0,
+            escape(label)
+        );
     }
 }
 
