@@ -1,9 +1,11 @@
 //! The stability verdict of a run: pre-flight limits before it starts, monitors while it runs.
 //!
 //! Pre-flight ([`preflight`]): every time-step limit by name, the dt used, the expected Mach
-//! number from the scene's velocity scale, the cost. Run time ([`Monitor`]): non-finite
-//! values, Mach, density deviation, particles leaving the domain, lattice disruption and
-//! energy drift; the first to trip stops the run as `unstable`.
+//! number from the scene's velocity scale, the cost. Run time ([`Monitor`]): numerical
+//! failure stops the run as `unstable` (non-finite values, particles leaving the domain,
+//! densities running away, the lattice coming apart, total energy growing); a flow outside weak
+//! compressibility (Mach, density deviation) is an accuracy warning carrying the worst value
+//! seen, and the run completes.
 
 use std::collections::BTreeMap;
 
@@ -14,11 +16,14 @@ use crate::spec::{SpecError, SpecErrors};
 
 /// Weak compressibility wants the flow speed below this fraction of c.
 pub const MACH_WARN: f64 = 0.1;
-/// Above this Mach number the run is stopped: the pressure no longer holds the density.
-pub const MACH_STOP: f64 = 1.0;
-/// Relative density deviation |ρ/ρ0 − 1| that stops a run (weak compressibility keeps it
-/// near Ma² ≲ 1 %; 10 % is far outside the model).
-pub const DENSITY_STOP: f64 = 0.1;
+/// Relative density deviation |ρ/ρ0 − 1| past which weak compressibility is strained (it keeps
+/// the deviation near Ma² ≲ 1 %): an accuracy warning, not a failure. LAMMPS runs the paper's
+/// own collapse stably to ρ/ρ0 = 1.31.
+pub const DENSITY_WARN: f64 = 0.1;
+/// Relative density deviation that stops a run as densities running away: at ρ/ρ0 = 2 the Tait
+/// pressure B((ρ/ρ0)⁷ − 1) is 127 B, and at 0 the pressure can no longer resist any tension; no
+/// stable weakly compressible run gets there (the paper's collapse stays below 0.31).
+pub const DENSITY_RUNAWAY: f64 = 1.0;
 /// Fraction of fluid particles with fewer than half the initial median neighbour count that
 /// marks a disrupted lattice (voids).
 pub const VOID_FRACTION_STOP: f64 = 0.02;
@@ -27,7 +32,10 @@ pub const VOID_FRACTION_STOP: f64 = 0.02;
 pub const CLUSTER_DISTANCE: f64 = 0.5;
 /// Fraction of such particles that marks a lattice come apart.
 pub const CLUSTER_FRACTION_STOP: f64 = 0.02;
-/// Total-energy drift, relative to the scene's energy scale, that stops an undriven run.
+/// Growth of the total energy, relative to the scene's energy scale, that stops an undriven
+/// run: energy created by the integrator is the mark of a numerical instability (a stable run
+/// of the paper's collapse conserves it to 2e-5 in LAMMPS and here). A loss of the same size is
+/// an accuracy warning.
 pub const DRIFT_STOP: f64 = 0.2;
 
 /// Why and when a run became unstable.
@@ -143,8 +151,12 @@ pub struct Monitor {
     /// Energy scale of the drift check (J); `None` for driven scenes, where energy is put in.
     energy_scale: Option<f64>,
     initial_energy: f64,
-    /// Largest Mach number seen.
-    pub max_mach: f64,
+    /// Largest Mach number seen (–).
+    max_mach: f64,
+    /// Largest relative density deviation |ρ/ρ0 − 1| seen (–).
+    max_density_deviation: f64,
+    /// Largest loss of total energy seen, relative to the energy scale (–).
+    max_energy_loss: f64,
 }
 
 impl Monitor {
@@ -158,11 +170,43 @@ impl Monitor {
             counts.get(counts.len() / 2).copied().unwrap_or(0)
         });
         let initial_energy = if energy_scale.is_some() { system.energies().total } else { 0.0 };
-        Self { median_neighbours, nearest, energy_scale, initial_energy, max_mach: 0.0 }
+        Self {
+            median_neighbours,
+            nearest,
+            energy_scale,
+            initial_energy,
+            max_mach: 0.0,
+            max_density_deviation: 0.0,
+            max_energy_loss: 0.0,
+        }
     }
 
-    /// Checks the system; the reason if it must stop.
-    pub fn check(&mut self, system: &System) -> Option<String> {
+    /// The accuracy warnings of what the monitors saw so far, each with the worst value.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if self.max_mach > MACH_WARN {
+            warnings.push(format!(
+                "the Mach number reached {:.3} during the run (weak compressibility wants < {MACH_WARN})",
+                self.max_mach
+            ));
+        }
+        if self.max_density_deviation > DENSITY_WARN {
+            warnings.push(format!(
+                "the density deviated by up to {:.3} of ρ0 during the run (weak compressibility wants < {DENSITY_WARN}): raise fluid.c for accuracy",
+                self.max_density_deviation
+            ));
+        }
+        if self.max_energy_loss > DRIFT_STOP {
+            warnings.push(format!("the total energy fell by up to {:.3} of the energy scale", self.max_energy_loss));
+        }
+        warnings
+    }
+
+    /// Checks the system; the reason if it must stop. The per-particle checks (non-finite
+    /// values, leaving the domain, densities running away) are cheap and run on every call;
+    /// with `full`, the lattice and energy checks too. Call it every step, `full` every few:
+    /// a run blown up by an oversize time step flings particles out within a few steps.
+    pub fn check(&mut self, system: &System, full: bool) -> Option<String> {
         let p = &system.particles;
         let (rho0, c) = (system.model.eos.rho0, system.model.eos.c0);
         let d = &system.domain;
@@ -181,13 +225,13 @@ impl Monitor {
                 }
             }
         }
-        let mach = max_speed / c;
-        self.max_mach = self.max_mach.max(mach);
-        if mach > MACH_STOP {
-            return Some(format!("Mach number {mach:.3} > {MACH_STOP}: the flow outruns the sound speed"));
+        self.max_mach = self.max_mach.max(max_speed / c);
+        self.max_density_deviation = self.max_density_deviation.max(max_dev);
+        if max_dev > DENSITY_RUNAWAY {
+            return Some(format!("densities running away: deviation {max_dev:.3} > {DENSITY_RUNAWAY} of ρ0"));
         }
-        if max_dev > DENSITY_STOP {
-            return Some(format!("density deviation {max_dev:.3} > {DENSITY_STOP} of ρ0"));
+        if !full {
+            return None;
         }
         if let Some(median) = self.median_neighbours {
             let close = (CLUSTER_DISTANCE * self.nearest).powi(2);
@@ -210,9 +254,10 @@ impl Monitor {
             }
         }
         if let Some(scale) = self.energy_scale {
-            let drift = (system.energies().total - self.initial_energy).abs() / scale;
+            let drift = (system.energies().total - self.initial_energy) / scale;
+            self.max_energy_loss = self.max_energy_loss.max(-drift);
             if drift > DRIFT_STOP {
-                return Some(format!("total energy drifted by {drift:.3} of the energy scale"));
+                return Some(format!("total energy grew by {drift:.3} of the energy scale"));
             }
         }
         None

@@ -306,8 +306,10 @@ impl Grid {
             }
         }
         // A particle flung far away (or a non-finite one, which a stability monitor reports)
-        // must not make the grid huge: at most 1024 cells along a non-periodic axis.
-        let n: [usize; 3] = std::array::from_fn(|a| {
+        // must not make the grid huge: at most 1024 cells along a non-periodic axis, and no
+        // more cells in all than twice the particles (halving the longest non-periodic axis
+        // until that holds; 1024³ cells of a blown-up run took 23 GB).
+        let mut n: [usize; 3] = std::array::from_fn(|a| {
             let n = ((hi[a] - lo[a]) / reach).floor();
             if domain.periodic[a] {
                 // Along a periodic axis a block is a cell, and the colours need a multiple of
@@ -323,6 +325,11 @@ impl Grid {
                 (n.min(1024.0) as usize).max(1)
             }
         });
+        let most = (2 * x.len()).max(27);
+        while n.iter().product::<usize>() > most {
+            let Some(a) = (0..3).filter(|&a| !domain.periodic[a] && n[a] > 1).max_by_key(|&a| n[a]) else { break };
+            n[a] = n[a].div_ceil(2);
+        }
         Self {
             lo,
             inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),

@@ -119,7 +119,8 @@ pub fn check(spec: &Spec) -> Result<Verdict, SpecErrors> {
     stability::preflight(&system, spec.run.dt, spec.run.force_dt, spec.run.t_end, &scene.scales())
 }
 
-/// How often the monitors look (steps): often enough to stop within 1 % of a run.
+/// How often the lattice and energy monitors look (steps): often enough to stop within 1 %
+/// of a run.
 const MONITOR_EVERY: u64 = 20;
 
 /// Runs a spec to its end, or until a monitor, the caller or a failure stops it.
@@ -153,12 +154,10 @@ pub fn run(spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
                 shot(&system);
             }
         }
-        if step % MONITOR_EVERY == 0 || step == steps {
-            if let Some(reason) = monitor.check(&system) {
-                verdict.unstable = Some(stability::Unstable { reason, step, time_s: system.time() });
-                status = Status::Unstable;
-                break;
-            }
+        if let Some(reason) = monitor.check(&system, step % MONITOR_EVERY == 0 || step == steps) {
+            verdict.unstable = Some(stability::Unstable { reason, step, time_s: system.time() });
+            status = Status::Unstable;
+            break;
         }
         if step % report_every == 0 {
             progress(step, steps);
@@ -169,9 +168,7 @@ pub fn run(spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
             break;
         }
     }
-    if monitor.max_mach > stability::MACH_WARN {
-        verdict.warnings.push(format!("the Mach number reached {:.3} during the run", monitor.max_mach));
-    }
+    verdict.warnings.extend(monitor.warnings());
     let (result, reference) = scene.finish(&system, status == Status::Completed);
     let wall_time_s = started.elapsed().as_secs_f64();
     let particles = system.particles.len();

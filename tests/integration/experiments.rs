@@ -116,19 +116,66 @@ fn the_papers_pipe_at_c_0_1_is_flagged_before_and_stopped_while_running() {
     assert!((verdict.mach - 5.0).abs() < 1e-9, "{}", verdict.mach);
     assert!(verdict.warnings.iter().any(|w| w.contains("fluid.c ≥ 5")), "{:?}", verdict.warnings);
     let report = execute(v);
+    // Mach and density deviation are warnings now; measured: the flow reaches Mach 3.2 and a
+    // density deviation of 0.28, and the lattice comes apart (particles clustering) at 0.74 s.
     assert_eq!(report.status, Status::Unstable);
     let why = report.stability.unstable.as_ref().unwrap();
-    assert!(why.reason.contains("Mach") || why.reason.contains("density"), "{why:?}");
+    assert!(why.reason.contains("lattice come apart"), "{why:?}");
     assert!(why.time_s < 1.0);
+    assert!(report.stability.warnings.iter().any(|w| w.contains("Mach number reached")), "{:?}", report.stability);
 }
 
 #[test]
 fn a_tiny_viscosity_ends_in_a_clear_verdict() {
     let report = execute(shear(1e-15, 1e-6, 0.1, 0.05, 2.0));
-    // Measured: the nearly inviscid slab rings and compresses past 10 % within a period.
+    // Measured: the nearly inviscid slab rings, compresses by 25 % (an accuracy warning) and
+    // its lattice comes apart (half the particles clustered) within two periods.
     assert_eq!(report.status, Status::Unstable);
-    assert!(report.stability.unstable.as_ref().unwrap().reason.contains("density"));
+    assert!(report.stability.unstable.as_ref().unwrap().reason.contains("lattice"), "{:?}", report.stability);
+    assert!(report.stability.warnings.iter().any(|w| w.contains("density deviated")), "{:?}", report.stability);
     assert_eq!(report.result["clean"], json!(false));
+}
+
+/// The paper's collapse (section 5.3: c = 10 m/s, α = 0.8, ε_CS = 1e-4 J, a 0.5 × 0.5 × 0.9 m
+/// prism in a 1 m box), at dL = 0.05 m, h = 0.105 m, for `t_end` (s).
+fn papers_collapse(t_end: f64) -> Value {
+    json!({
+        "scene": "collapse",
+        "fluid": {"rho0": 1000.0, "c": 10.0, "viscosity": {"model": "artificial", "alpha": 0.8}, "eps_cs": 1e-4},
+        "lattice": {"kind": "fcc", "dl": 0.05, "h": 0.105},
+        "geometry": {"shape": "prism", "width": 0.5, "depth": 0.5, "height": 0.9, "box": [1.0, 1.0, 1.0]},
+        "drive": {"gravity": 9.81},
+        "run": {"t_end": t_end}
+    })
+}
+
+#[test]
+fn the_papers_collapse_runs_on_with_a_density_warning() {
+    // It used to stop as unstable at 0.27 s on a density deviation of 0.115, with the energy
+    // conserved; LAMMPS runs it to 1.5 s (ρ max 1310). Measured here over 1.5 s: completed,
+    // density deviation up to 0.308, energy drift −3.9e-6.
+    let report = execute(papers_collapse(0.4));
+    assert_eq!(report.status, Status::Completed, "{:?}", report.stability);
+    assert!(report.stability.warnings.iter().any(|w| w.contains("density deviated")), "{:?}", report.stability);
+    // A stable run conserves energy to round-off and O(dt²): 2e-5 in LAMMPS over 1.5 s; 1e-3
+    // is fifty times that and still two hundred times below the stop at 0.2.
+    let drift = report.result["energy_drift"].as_f64().unwrap();
+    assert!(drift.abs() < 1e-3, "{drift}");
+}
+
+#[test]
+fn a_time_step_forced_past_its_limit_still_stops_as_unstable() {
+    let mut v = papers_collapse(0.4);
+    // Five times the acoustic limit of 1.05e-3 s.
+    v["run"]["dt"] = json!(5.25e-3);
+    v["run"]["force_dt"] = json!(true);
+    let report = execute(v);
+    // Measured: densities run away (deviation 1.35) at step 32. Before the per-step checks
+    // this run grew to 23 GB in its neighbour grid and was killed by the kernel.
+    assert_eq!(report.status, Status::Unstable);
+    let why = report.stability.unstable.as_ref().unwrap();
+    assert!(why.reason.contains("running away") || why.reason.contains("non-finite"), "{why:?}");
+    assert!(why.step < 200, "{why:?}");
 }
 
 #[test]
