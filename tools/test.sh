@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The test command of the README: installs what the tests need when it is missing, then runs
+# `cargo test` (any arguments are passed on to it, e.g. `tools/test.sh --lib kernel`).
+#
+# What it installs, only when absent:
+#   - Debian's `postgresql`: the server programs (initdb, pg_ctl) with which the
+#     shared-database tests start a PostgreSQL server of their own;
+#   - Debian's `chromium`: the browser the dashboard tests drive;
+#   - Debian's `npm` (with Node.js), if there is no npm;
+#   - npm `playwright-core` in tests/dashboard, by `npm ci` from its package-lock.json, with
+#     PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 so that no browser is ever downloaded.
+# It works as root and as a user with sudo. A Rust toolchain (cargo) must be there already.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "tools/test.sh: cargo not found: install a Rust toolchain (https://rustup.rs) first" >&2
+  exit 1
+fi
+
+packages=()
+compgen -G '/usr/lib/postgresql/*/bin/initdb' >/dev/null || packages+=(postgresql)
+[ -x /usr/bin/chromium ] || packages+=(chromium)
+command -v npm >/dev/null 2>&1 || packages+=(npm)
+if [ ${#packages[@]} -gt 0 ]; then
+  sudo=()
+  if [ "$(id -u)" != 0 ]; then
+    if ! command -v sudo >/dev/null 2>&1; then
+      echo "tools/test.sh: need ${packages[*]} and am neither root nor able to sudo" >&2
+      exit 1
+    fi
+    sudo=(sudo)
+  fi
+  echo "tools/test.sh: installing Debian packages: ${packages[*]}" >&2
+  "${sudo[@]}" apt-get update
+  # env, not export: sudo does not pass the caller's environment on. The lock timeout waits
+  # for another apt (a second engineer, unattended upgrades) instead of failing at once.
+  "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive \
+    apt-get install -y -o DPkg::Lock::Timeout=600 "${packages[@]}"
+fi
+
+# npm records what it installed in node_modules/.package-lock.json: reinstall only when that
+# is missing or older than the lock file.
+dashboard=tests/dashboard
+if [ ! -d "$dashboard/node_modules/playwright-core" ] ||
+  [ "$dashboard/package-lock.json" -nt "$dashboard/node_modules/.package-lock.json" ]; then
+  echo "tools/test.sh: npm ci in $dashboard" >&2
+  PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --prefix "$dashboard" --no-audit --no-fund
+fi
+
+exec cargo test "$@"
