@@ -101,7 +101,7 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         repeats: usize,
         /// LAMMPS binary to time on the same case (e.g. ~/.cache/rheolab-lammps/lmp from
-        /// shared/tools/lammps-venv.sh); also read from RHEOLAB_LAMMPS. Ranks > 1 use `mpirun`.
+        /// `tools/lammps-venv.sh`); also read from RHEOLAB_LAMMPS. Ranks > 1 use `mpirun`.
         #[arg(long, env = "RHEOLAB_LAMMPS")]
         lammps: Option<String>,
         /// Also time, beside the many-thread run, as many separate one-thread runs at once:

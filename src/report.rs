@@ -1,4 +1,4 @@
-//! The report of a run (DESIGN.md "Contracts"): status, the scene's result, the stability
+//! The report of a run (`docs/architecture.md` "Contracts"): status, the scene's result, the stability
 //! verdict, the error against the exact answer, the groups, cost and provenance.
 
 use serde::Serialize;

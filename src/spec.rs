@@ -1,4 +1,4 @@
-//! Experiment specs: the JSON a user submits (DESIGN.md "Contracts"), validated, with the
+//! Experiment specs: the JSON a user submits (`docs/architecture.md` "Contracts"), validated, with the
 //! paper's defaults filled in, and a canonical hash of the normalised form.
 //!
 //! Unknown fields are an error; null or absent means the default. Every numeric field is

@@ -1,4 +1,4 @@
-//! Exact solutions (`physics/validation.md`): start-up plane Couette and Poiseuille flow
+//! Exact solutions (`docs/validation.md`): start-up plane Couette and Poiseuille flow
 //! (Morris, Fox & Zhu 1997, §4.1–4.2) and the hydrostatic pressure of a column at rest.
 
 use std::f64::consts::PI;

@@ -1,4 +1,4 @@
-//! Bingham pipe flow (`physics/validation.md` §4.5): the exact profile, the Buckingham–Reiner
+//! Bingham pipe flow (`docs/validation.md` §4.5): the exact profile, the Buckingham–Reiner
 //! flow rate, and the fit of (τy, μp) to a measured radial profile with the driving known.
 //! The driving G = ρ·f (Pa/m) is the pressure gradient or body force per volume along the axis.
 

@@ -1,12 +1,12 @@
 //! The affine (Born) shear modulus of a perfect lattice with pair potential U(r)
-//! (`validation.md` 4.8): shear it affinely, x → x + γ y, sum the pair energy per particle
+//! (`docs/validation.md` §4.8): shear it affinely, x → x + γ y, sum the pair energy per particle
 //! E(γ) = ½ Σ_j U(|r_j(γ)|) and take G = (1/V_p) d²E/dγ² at γ = 0.
 
 use crate::model::Lattice;
 
 /// Shear step of the central second difference. U_CS is flat below σ, where the nearest
 /// FCC neighbours sit, so U has a curvature kink there; the symmetric difference averages the
-/// stretched and compressed sides, as in `validation.md` 4.8. 1e-3 is small enough that the
+/// stretched and compressed sides, as in `docs/validation.md` §4.8. 1e-3 is small enough that the
 /// result no longer changes in its third digit.
 const STEP: f64 = 1e-3;
 
@@ -66,7 +66,7 @@ mod tests {
             cs + soft
         };
         let g = affine_shear_modulus(&lattice, u, e.cutoff());
-        // validation.md 4.8: C ≈ 27.7 for ε_Soft = 0.4 ε_CS (given to 3 digits: 0.5 %).
+        // `docs/validation.md` §4.8: C ≈ 27.7 for ε_Soft = 0.4 ε_CS (given to 3 digits: 0.5 %).
         let c = g * dl.powi(3) / eps;
         assert!((c / 27.7 - 1.0).abs() < 5e-3, "C = {c}");
     }

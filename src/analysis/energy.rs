@@ -1,4 +1,4 @@
-//! Energy-budget reductions of a run (`physics/validation.md` §4.6): the characteristic time
+//! Energy-budget reductions of a run (`docs/validation.md` §4.6): the characteristic time
 //! of the internal (pair) energy and the drift of the total energy.
 
 /// Fraction of the rise the internal energy must reach (paper §5.3: 99 %).

@@ -1,4 +1,4 @@
-//! The dimensionless groups of the paper's phase map (`physics/validation.md` §4.7).
+//! The dimensionless groups of the paper's phase map (`docs/validation.md` §4.7).
 
 /// π₁ = g ρ² h⁷ / μ², as the paper defines it; g in m/s², ρ in kg/m³, h in m, μ in Pa s.
 ///

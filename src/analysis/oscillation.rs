@@ -1,4 +1,4 @@
-//! Small-amplitude oscillatory shear (`physics/validation.md` §4.4, §4.8): reduction of a
+//! Small-amplitude oscillatory shear (`docs/validation.md` §4.4, §4.8): reduction of a
 //! stress signal to G′, G″ under the strain γ(t) = γ0 sin(ωt), the third-harmonic measure of
 //! nonlinearity, and the finite-gap (fluid-inertia) relation between the true complex
 //! modulus and the apparent one a wall stress shows, with its inverse.
@@ -189,7 +189,7 @@ fn apparent_and_slope(g: Complex64, rho: f64, omega: f64, gap: f64, wall: Wall) 
 /// Apparent complex modulus that the stress at `wall` divided by γ0 shows for a material of
 /// true modulus `g` (Pa) in a gap `gap` (m), density `rho` (kg/m³), at ω (rad/s):
 /// G*·q/sinh(q) at the fixed wall, G*·q·coth(q) at the moving wall, q = iωH√(ρ/G*)
-/// (validation.md 4.4). Returned in Pa.
+/// (`docs/validation.md` §4.4). Returned in Pa.
 pub fn apparent_modulus(g: Complex64, rho: f64, omega: f64, gap: f64, wall: Wall) -> Complex64 {
     apparent_and_slope(g, rho, omega, gap, wall).0
 }
@@ -410,7 +410,7 @@ mod tests {
         // G = 2, μ = 0.3, ω = 3, ρ = L = 1: G* = 2 + 0.9i, |q| ≈ 2.03.
         let (omega, g) = (3.0, c(2.0, 0.3 * 3.0));
         let fixed = apparent_modulus(g, 1.0, omega, 1.0, Wall::Fixed);
-        // validation.md quotes 4 decimals: 4.3678, 0.1698 (exact 4.367756, 0.169772).
+        // `docs/validation.md` §4.4 quotes 4 decimals: 4.3678, 0.1698 (exact 4.367756, 0.169772).
         assert!((fixed.re - 4.3678).abs() < 5e-5 && (fixed.im - 0.1698).abs() < 5e-5, "{fixed}");
         // The moving wall shows something else entirely (G′ < 0).
         let moving = apparent_modulus(g, 1.0, omega, 1.0, Wall::Moving);

@@ -1,4 +1,4 @@
-//! Start-up pipe Poiseuille flow of a Newtonian fluid (`physics/validation.md` §4.2b):
+//! Start-up pipe Poiseuille flow of a Newtonian fluid (`docs/validation.md` §4.2b):
 //! u(r,t) = (gR²/(4ν))·[1 − ξ² − 8 Σ J0(λn ξ)/(λn³ J1(λn))·exp(−λn² ν t/R²)], ξ = r/R,
 //! λn the positive zeros of J0.
 
@@ -88,7 +88,7 @@ mod tests {
 
     #[test]
     fn centre_line_at_half_a_viscous_time() {
-        // validation.md 4.2b: at ν t/R² = 0.5 the centre line is at 0.9385 of gR²/(4ν).
+        // `docs/validation.md` §4.2b: at ν t/R² = 0.5 the centre line is at 0.9385 of gR²/(4ν).
         let (radius, g, nu) = (1e-3, 9.81, 1e-6);
         let steady = g * radius * radius / (4.0 * nu);
         let t = 0.5 * radius * radius / nu;

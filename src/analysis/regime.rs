@@ -1,4 +1,4 @@
-//! The flow-regime rule of a pipe run, from its Bingham fit (`physics/validation.md` §4.5).
+//! The flow-regime rule of a pipe run, from its Bingham fit (`docs/validation.md` §4.5).
 
 use super::bingham::BinghamFit;
 

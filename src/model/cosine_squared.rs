@@ -1,5 +1,5 @@
 //! The attractive cosine-squared potential, paper eq. 19 (LAMMPS `pair cosine/squared` without
-//! `wca`, `lammps-formulas.md` §9.1):
+//! `wca`, `docs/lammps.md` §9.1):
 //!
 //! U(r) = −ε for r ≤ σ;  −ε cos²(π(r − σ) / (2(rc − σ))) for σ < r < rc;  0 for r ≥ rc.
 

@@ -1,4 +1,4 @@
-//! Density summation of `pair sph/rhosum` (`lammps-formulas.md` §6): every N steps the fluid
+//! Density summation of `pair sph/rhosum` (`docs/lammps.md` §6): every N steps the fluid
 //! density is overwritten by ρ_i = m_i W_Q(0) + Σ_j m_j W_Q(r_ij) over fluid neighbours, with
 //! the quartic kernel. Walls keep their continuity density.
 

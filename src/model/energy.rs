@@ -1,6 +1,6 @@
 //! Energy accounting any scene can read. With no viscosity-free dissipation path outside the
 //! SPH internal energy, kinetic + gravitational + internal + elastic is conserved up to the
-//! integrator error (`lammps-formulas.md` §5).
+//! integrator error (`docs/lammps.md` §5).
 
 use super::particles::Kind;
 use super::system::System;

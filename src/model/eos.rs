@@ -1,4 +1,4 @@
-//! Tait equation of state of `sph/taitwater` (`lammps-formulas.md` §2; paper eq. 15):
+//! Tait equation of state of `sph/taitwater` (`docs/lammps.md` §2; the paper writes none):
 //! p = B((ρ/ρ0)⁷ − 1), B = c0² ρ0 / 7.
 
 /// The weakly compressible Tait equation of state with γ = 7.

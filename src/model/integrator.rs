@@ -1,4 +1,4 @@
-//! Time integration of LAMMPS `fix sph` and `fix sph/stationary` (`lammps-formulas.md` §7):
+//! Time integration of LAMMPS `fix sph` and `fix sph/stationary` (`docs/lammps.md` §7):
 //! velocity Verlet for x and v, with the extrapolated velocity vest = v + dt·a that every
 //! velocity-dependent SPH term uses, and half steps of ρ and E on each side of the force call
 //! (so the pressure at step n+1 sees ρⁿ + ½dt ρ̇ⁿ).

@@ -1,4 +1,4 @@
-//! SPH kernels exactly as LAMMPS evaluates them (`lammps-formulas.md` §1).
+//! SPH kernels exactly as LAMMPS evaluates them (`docs/lammps.md` §1).
 //!
 //! In LAMMPS, `h` is the kernel *support radius* (the pair cutoff), not a textbook smoothing
 //! length. All gradients use the Lucy kernel; only the density summation of `sph/rhosum` uses

@@ -1,4 +1,4 @@
-//! The repulsive soft potential, paper eq. 20 (LAMMPS `pair soft`, `lammps-formulas.md` §9.2):
+//! The repulsive soft potential, paper eq. 20 (LAMMPS `pair soft`, `docs/lammps.md` §9.2):
 //!
 //! U(r) = A (1 + cos(π r / rc)) for r < rc, with A = ε_Soft.
 

@@ -1,5 +1,5 @@
 //! The pair pass: SPH pressure and viscous forces, continuity (paper eq. 14) and the
-//! internal-energy rate (`lammps-formulas.md` §3–5), plus the elastic pair forces when the
+//! internal-energy rate (`docs/lammps.md` §3–5), plus the elastic pair forces when the
 //! model has them, in one loop over the half neighbour lists.
 
 use super::elastic::PairPotential;

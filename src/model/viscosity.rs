@@ -1,6 +1,6 @@
 //! The two SPH viscosities of the paper, as LAMMPS computes them.
 //!
-//! * [`Morris`]: `pair sph/taitwater/morris` (`lammps-formulas.md` §4), the laminar viscosity
+//! * [`Morris`]: `pair sph/taitwater/morris` (`docs/lammps.md` §4), the laminar viscosity
 //!   of Morris, Fox & Zhu (1997) with dynamic viscosity μ; the viscous force acts along v_ij.
 //! * [`Artificial`]: `pair sph/taitwater` (§3), Monaghan's artificial viscosity, paper eq. 16,
 //!   with the dissipation factor α; paper eq. 17 relates it to μ = α c h ρ / (2(n + 2)).

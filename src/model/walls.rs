@@ -1,7 +1,7 @@
 //! Prescribed motion of driven walls (what LAMMPS does with `fix move` on a wall group).
 //!
 //! A driven particle sits at x_ref + d(t) with velocity d'(t); its `vest` is d'(t) at the same
-//! time (LAMMPS's three driven-wall recipes lag or lead by one step, `lammps-formulas.md` §7.5;
+//! time (LAMMPS's three driven-wall recipes lag or lead by one step, `docs/lammps.md` §7.5;
 //! rheolab uses the exact current velocity, and for a steady drive all of them agree).
 
 /// The path of the driven wall group.

@@ -1,6 +1,6 @@
 //! Plane channel between two wall slabs, for validation and convergence: start-up Poiseuille
 //! (body force along x) or start-up Couette (top wall at constant speed along x), with the
-//! error against the series solutions (`validation.md` 4.1–4.2). The wall normal is y,
+//! error against the series solutions (`docs/validation.md` §4.1–4.2). The wall normal is y,
 //! periodic in x and z ([`super::slab`]).
 
 use serde_json::{json, Value};

@@ -9,7 +9,7 @@
 //! at t = 0): for a Newtonian fluid at small gap loading, τ = μ γ0 ω cos(ωt). Strain:
 //! γ(t) = displacement / H. After `discard_periods`, τ(t) = γ0 (G' sin ωt + G'' cos ωt) is
 //! fitted over whole periods. Fluid inertia is undone by inverting the exact finite-gap
-//! relation for the fixed wall, G*_apparent = G* q / sinh q (`validation.md` 4.4).
+//! relation for the fixed wall, G*_apparent = G* q / sinh q (`docs/validation.md` §4.4).
 
 use num_complex::Complex64;
 use serde_json::{json, Value};
@@ -77,7 +77,7 @@ pub fn build(spec: &Spec, g: ShearGeometry, d: ShearDrive) -> (System, Box<dyn E
 
 impl Shear {
     /// |G*| expected from the model parameters (Pa): Kelvin–Voigt, G_el + iωμ with G_el the
-    /// lattice's affine (Born) modulus (`validation.md` 4.8).
+    /// lattice's affine (Born) modulus (`docs/validation.md` §4.8).
     fn expected_modulus(&self) -> f64 {
         Complex64::new(self.elastic_estimate, self.omega * self.mu).norm()
     }

@@ -152,7 +152,7 @@ fn a_small_strain_viscoelastic_slab_has_kelvin_voigt_moduli() {
     let corrected = &r["corrected"];
     let (g1, g2) = (corrected["g_storage"].as_f64().unwrap(), corrected["g_loss"].as_f64().unwrap());
     eprintln!("corrected G' = {g1:.4e} Pa, G'' = {g2:.4e} Pa");
-    // validation.md 4.8: G' ≈ the affine 27.7 ε/dL³ = 1.77e-3 Pa (LAMMPS measured 0.96–1.17 of
+    // `docs/validation.md` §4.8: G' ≈ the affine 27.7 ε/dL³ = 1.77e-3 Pa (LAMMPS measured 0.96–1.17 of
     // it) and G'' ≈ μω = 2e-3 Pa (0.91 of it with the dynamic-wall gap): within 30 %.
     assert!((g1 / 1.77e-3 - 1.0).abs() < 0.3, "G' = {g1}");
     assert!((g2 / 2e-3 - 1.0).abs() < 0.3, "G'' = {g2}");

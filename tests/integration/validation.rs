@@ -1,5 +1,5 @@
 //! Start-up channel flows and a column at rest against their exact solutions
-//! (`physics/validation.md` §4.1, 4.2), at two resolutions.
+//! (`docs/validation.md` §4.1, 4.2), at two resolutions.
 //!
 //! The dynamic wall particles of LAMMPS SPH put the no-slip plane a fraction of a lattice
 //! constant away from the geometric wall (midway between the last fluid and first wall
