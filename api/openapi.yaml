@@ -340,7 +340,7 @@ components:
           items: {type: object, required: [field, value, allowed]}
     Spec:
       type: object
-      description: An experiment spec (DESIGN.md "Contracts"); unknown fields are an error.
+      description: An experiment spec (docs/architecture.md "Contracts"); unknown fields are an error.
       required: [scene]
       properties:
         scene: {type: string, enum: [oscillatory_shear, pipe, collapse, channel]}
@@ -416,7 +416,7 @@ components:
         attempts: {type: integer}
         cached_from: {type: [integer, "null"], description: the run whose report and results this one took}
         spec: {type: object, description: the normalised spec}
-        report: {type: [object, "null"], description: the report (DESIGN.md "Contracts")}
+        report: {type: [object, "null"], description: the report (docs/architecture.md "Contracts")}
     RunList:
       type: object
       required: [runs, limit, offset]

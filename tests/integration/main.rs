@@ -8,5 +8,6 @@ mod engine;
 mod experiments;
 mod parity;
 mod postgres;
+mod references;
 mod service;
 mod validation;
