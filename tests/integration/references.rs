@@ -344,6 +344,11 @@ fn item_exists(root: &Path, path: &str) -> bool {
 #[test]
 fn the_readme_equation_table_names_functions_that_exist() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // The check itself can fail: a missing method, a missing type, a missing module.
+    assert!(item_exists(&root, "model::kernel::Kernel::lucy_wfd"));
+    for absent in ["model::kernel::Kernel::lucy_gradient", "model::kernel::Quintic::lucy", "model::quintic::lucy"] {
+        assert!(!item_exists(&root, absent), "{absent} was found");
+    }
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
     let table = readme.split("## The paper's equations in the code").nth(1).expect("the README has the table");
     // The table's rows after its header and separator.
