@@ -7,7 +7,8 @@ use anyhow::{Context, Result};
 use rheolab::analysis::sweep as reduce;
 use rheolab::report::Report;
 use rheolab::scene::run::{self, Control};
-use rheolab::spec::{Scene, Spec};
+use rheolab::scene::Quantity;
+use rheolab::spec::Spec;
 use rheolab::sweep;
 
 fn read_json(path: &Path) -> Result<serde_json::Value> {
@@ -75,60 +76,61 @@ pub fn run(path: &Path, json: bool, out: Option<&Path>) -> Result<()> {
     Ok(())
 }
 
-fn print_summary(r: &Report) {
-    let s = &r.stability;
-    println!(
-        "{} run: {:?}  ({} particles, {} steps, {:.2} s, {:.3e} particle-steps/s)",
-        r.scene, r.status, r.particles, r.steps, r.wall_time_s, r.particle_steps_per_s
-    );
-    println!("dt = {:.4e} s, limited by {}; expected Mach {:.3}", s.dt, s.limiting, s.mach);
-    for (name, dt) in &s.limits {
-        println!("  limit {name:<12} {dt:.4e} s");
+/// A number to 4 significant digits with its unit, e.g. `1.131e-5 Pa`.
+fn sig(v: f64, unit: &str) -> String {
+    let n = if v.is_finite() { format!("{v:.3e}") } else { format!("{v}") };
+    if unit.is_empty() {
+        n
+    } else {
+        format!("{n} {unit}")
     }
-    for w in &s.warnings {
+}
+
+/// The time-step part of a verdict: dt, its limit, every limit, Mach, warnings.
+fn print_verdict(v: &rheolab::stability::Verdict) {
+    println!("dt = {}, limited by {}; expected Mach = {}", sig(v.dt, "s"), v.limiting, sig(v.mach, ""));
+    for (name, dt) in &v.limits {
+        println!("  limit {name:<12} {}", sig(*dt, "s"));
+    }
+    if let Some(q) = v.gap_loading {
+        println!("gap loading |q| = {}", sig(q, ""));
+    }
+    for w in &v.warnings {
         println!("warning: {w}");
     }
-    if let Some(u) = &s.unstable {
-        println!("UNSTABLE at step {} (t = {:.4e} s): {}", u.step, u.time_s, u.reason);
+}
+
+fn print_summary(r: &Report) {
+    println!(
+        "{} run: {}  ({} particles, {} steps, {}, {})",
+        r.result.scene(),
+        format!("{:?}", r.status).to_lowercase(),
+        r.particles,
+        r.steps,
+        sig(r.wall_time_s, "s"),
+        sig(r.particle_steps_per_s, "particle-steps/s")
+    );
+    print_verdict(&r.stability);
+    if let Some(u) = &r.stability.unstable {
+        println!("UNSTABLE at step {} (t = {}): {}", u.step, sig(u.time_s, "s"), u.reason);
     }
     if let Some(e) = &r.error {
         println!("stopped: {e}");
     }
     if let Some(reference) = &r.reference {
-        println!("error against {}: {:.4e}", reference.name, reference.error);
+        println!("error against {} = {}", reference.name, sig(reference.error, ""));
     }
     let g = &r.groups;
-    for (name, v) in [("pi1", g.pi1), ("Ga", g.ga), ("pi2", g.pi2)] {
+    println!("μ = {}", sig(g.mu, "Pa s"));
+    for (name, v, unit) in [("π1", g.pi1, "m⁴"), ("Ga", g.ga, ""), ("π2", g.pi2, "")] {
         if let Some(v) = v {
-            println!("{name} = {v:.4e}");
+            println!("{name} = {}", sig(v, unit));
         }
     }
-    let keys = [
-        "g_storage",
-        "g_loss",
-        "tan_delta",
-        "phase_angle_deg",
-        "g_complex_abs",
-        "eta_complex_abs",
-        "i3_i1",
-        "gap_loading",
-        "fit_r2",
-        "corrected",
-        "clean",
-        "u_max",
-        "u_mean",
-        "flow_rate",
-        "wall_shear_stress",
-        "bingham",
-        "buckingham_reiner_flow_rate",
-        "regime",
-        "energy_drift",
-        "tau_s",
-        "residual_height",
-    ];
-    for key in keys {
-        if let Some(v) = r.result.get(key) {
-            println!("{key}: {v}");
+    for fact in r.result.readout().summary() {
+        match fact.value {
+            Quantity::Number(v, unit) => println!("{} = {}", fact.name, sig(v, unit)),
+            Quantity::Text(t) => println!("{}: {t}", fact.name),
         }
     }
 }
@@ -140,21 +142,15 @@ pub fn check(path: &Path, json: bool) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&verdict)?);
         return Ok(());
     }
-    println!("dt = {:.4e} s, limited by {}; expected Mach {:.3}", verdict.dt, verdict.limiting, verdict.mach);
-    for (name, dt) in &verdict.limits {
-        println!("  limit {name:<12} {dt:.4e} s");
-    }
-    if let Some(q) = verdict.gap_loading {
-        println!("gap loading |q| = {q:.4}");
-    }
+    print_verdict(&verdict);
     let c = &verdict.cost;
     println!(
-        "cost: {} particles x {} steps = {:.3e} particle-steps, about {:.1} s",
-        c.particles, c.steps, c.particle_steps, c.estimated_seconds
+        "cost: {} particles × {} steps = {} particle-steps, about {}",
+        c.particles,
+        c.steps,
+        sig(c.particle_steps, ""),
+        sig(c.estimated_seconds, "s")
     );
-    for w in &verdict.warnings {
-        println!("warning: {w}");
-    }
     Ok(())
 }
 
@@ -169,7 +165,7 @@ pub fn sweep(path: &Path, json: bool) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&reports)?);
         return Ok(());
     }
-    let oscillatory = points.iter().all(|p| matches!(p.spec.scene, Scene::OscillatoryShear { .. }));
+    let oscillatory = points.iter().all(|p| p.spec.scene.name() == "oscillatory_shear");
     if !oscillatory {
         println!("{:>5}  {:<50} {:<10} {:>12}", "point", "values", "status", "error");
         for (k, (p, r)) in points.iter().zip(&reports).enumerate() {
@@ -185,49 +181,50 @@ pub fn sweep(path: &Path, json: bool) -> Result<()> {
         }
         return Ok(());
     }
-    rheometer_table(&points, &reports);
+    rheometer_table(&reports);
     Ok(())
 }
 
-/// The rheometer table of an oscillatory sweep, with the linear limit and crossover.
-fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
+/// The rheometer table of an oscillatory sweep (the rows the store keeps), with the linear
+/// limit and crossover.
+fn rheometer_table(reports: &[Report]) {
     println!("moduli corrected for fluid inertia (finite-gap relation at the fixed wall); * marks apparent values where no unique correction exists");
     println!(
-        "{:>5} {:>10} {:>10} {:>11} {:>11} {:>9} {:>9} {:>11} {:>11} {:>8}  status",
-        "point", "gamma0(%)", "w(rad/s)", "G'(Pa)", "G''(Pa)", "tan_d", "d(deg)", "|G*|(Pa)", "|eta*|(Pa s)", "I3/I1"
+        "{:>5} {:>10} {:>10} {:>11} {:>11} {:>10} {:>10} {:>11} {:>11} {:>10}  status",
+        "point",
+        "gamma0(-)",
+        "w(rad/s)",
+        "G'(Pa)",
+        "G''(Pa)",
+        "tan_d(-)",
+        "d(deg)",
+        "|G*|(Pa)",
+        "|eta*|(Pa s)",
+        "I3/I1(-)"
     );
     let mut rows = Vec::new();
-    for (k, (p, r)) in points.iter().zip(reports).enumerate() {
-        let (gamma0, omega) = match p.spec.scene {
-            Scene::OscillatoryShear { drive, .. } => (drive.strain_amplitude, drive.angular_frequency),
-            _ => unreachable!("an oscillatory sweep"),
-        };
-        let clean = r.result.get("clean").and_then(|v| v.as_bool()).unwrap_or(false);
-        let status = if clean {
-            format!("{:?}", r.status).to_lowercase()
-        } else {
-            format!("{:?} (not clean)", r.status).to_lowercase()
-        };
-        // Apparent values, where no unique inertia correction exists, are starred.
-        let (g1, g2, corrected) = r.table_moduli();
-        let (g1, g2, star) = (g1.unwrap_or(f64::NAN), g2.unwrap_or(f64::NAN), if corrected { "" } else { "*" });
-        let d = rheolab::analysis::oscillation::derived(g1, g2, omega);
-        let i3 = r.result.get("i3_i1").and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-        println!(
-            "{:>5} {:>10.4} {:>10.4} {:>11.4e} {:>11.4e} {:>9.4} {:>9.3} {:>11.4e} {:>11.4e} {:>8.4}  {status}{star}",
-            k + 1,
-            100.0 * gamma0,
-            omega,
-            g1,
-            g2,
-            d.tan_delta,
-            d.phase_angle_deg,
-            d.g_complex_abs,
-            d.eta_complex_abs,
-            i3
-        );
-        if clean {
-            rows.push((gamma0, omega, g1, g2));
+    for (k, r) in reports.iter().enumerate() {
+        for m in r.result.readout().tables().moduli {
+            let status = format!("{:?}", r.status).to_lowercase();
+            let status = if m.clean { status } else { format!("{status} (not clean)") };
+            let star = if m.corrected { "" } else { "*" };
+            let cell = |x: Option<f64>| sig(x.unwrap_or(f64::NAN), "");
+            println!(
+                "{:>5} {:>10} {:>10} {:>11} {:>11} {:>10} {:>10} {:>11} {:>11} {:>10}  {status}{star}",
+                k + 1,
+                sig(m.gamma0, ""),
+                sig(m.omega, ""),
+                cell(m.g_storage),
+                cell(m.g_loss),
+                cell(m.tan_delta),
+                cell(m.phase_angle_deg),
+                cell(m.g_complex_abs),
+                cell(m.eta_complex_abs),
+                cell(m.i3_i1)
+            );
+            if let (true, Some(g1), Some(g2)) = (m.clean, m.g_storage, m.g_loss) {
+                rows.push((m.gamma0, m.omega, g1, g2));
+            }
         }
     }
     let points: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, r.1)).collect();
@@ -239,15 +236,13 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
         let g2: Vec<f64> = rows.iter().map(|r| r.3).collect();
         if amplitude {
             match reduce::linear_limit(&x, &g1, reduce::LINEAR_TOLERANCE) {
-                Some(l) => {
-                    println!("linear-viscoelastic limit (G' off its plateau by 5 %): gamma0 = {:.4} %", 100.0 * l)
-                }
+                Some(l) => println!("linear-viscoelastic limit (G' off its plateau by 5 %): gamma0 = {}", sig(l, "")),
                 None => println!("linear-viscoelastic limit: G' stays within 5 % of its plateau over the sweep"),
             }
         }
-        let unit = if amplitude { "gamma0" } else { "w (rad/s)" };
+        let (name, unit) = if amplitude { ("gamma0", "") } else { ("w", "rad/s") };
         match reduce::crossover(&x, &g1, &g2) {
-            Some((at, g)) => println!("G' = G'' crossover at {unit} = {at:.4e}, modulus {g:.4e} Pa"),
+            Some((at, g)) => println!("G' = G'' crossover at {name} = {}, modulus {}", sig(at, unit), sig(g, "Pa")),
             None => println!("no G' = G'' crossover in the sweep"),
         }
     }
@@ -256,16 +251,18 @@ fn rheometer_table(points: &[sweep::Point], reports: &[Report]) {
 /// `rheolab plot`: every figure of a run's report, as `out/NAME.svg`.
 pub fn plot(report: &Path, out: &Path) -> Result<()> {
     let text = std::fs::read_to_string(report).with_context(|| format!("reading {}", report.display()))?;
-    let value: serde_json::Value =
+    let mut value: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("parsing {}", report.display()))?;
     // A run as the service returns it holds the report under `report`.
-    let report_value =
-        if value.get("scene").is_some() && value.get("result").is_some() { &value } else { &value["report"] };
-    let names = rheolab::plot::figures::run_figure_names(report_value);
-    anyhow::ensure!(!names.is_empty(), "{} is not a report with figures (no scene and result)", report.display());
+    if value.get("result").is_none() {
+        value = value["report"].take();
+    }
+    let parsed: Report = serde_json::from_value(value)
+        .with_context(|| format!("{} is not a report of this version (scene and result)", report.display()))?;
+    let names = rheolab::plot::figures::run_figure_names(&parsed);
     std::fs::create_dir_all(out)?;
     for name in names {
-        if let Some(figure) = rheolab::plot::figures::run_figure(report_value, &name) {
+        if let Some(figure) = rheolab::plot::figures::run_figure(&parsed, &name) {
             let path = out.join(format!("{name}.svg"));
             std::fs::write(&path, figure.to_svg())?;
             println!("{}", path.display());

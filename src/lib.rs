@@ -18,5 +18,6 @@ pub mod scene;
 pub mod spec;
 pub mod stability;
 pub mod sweep;
+pub mod table;
 pub mod validate;
 pub mod vtk;

@@ -1,15 +1,15 @@
 //! The stability verdict of a run: pre-flight limits before it starts, monitors while it runs.
 //!
-//! Pre-flight ([`preflight`]): every time-step limit by name, the dt used, the expected Mach
-//! number from the scene's velocity scale, the cost. Run time ([`Monitor`]): non-finite
-//! values, Mach, density deviation, particles leaving the domain, lattice disruption and
-//! energy drift; the first to trip stops the run as `unstable`.
+//! Pre-flight ([`plan`], [`preflight`]): every time-step limit by name, the dt used, the
+//! expected Mach number from the scene's velocity scale, the cost, the scene's own warnings.
+//! Run time ([`Monitor`]): non-finite values, Mach, density deviation, particles leaving the
+//! domain, lattice disruption and energy drift; the first to trip stops the run as `unstable`.
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::model::{timestep, Kind, System};
+use crate::model::{timestep, Kind, Model, System};
 use crate::spec::{SpecError, SpecErrors};
 
 /// Weak compressibility wants the flow speed below this fraction of c.
@@ -31,7 +31,7 @@ pub const CLUSTER_FRACTION_STOP: f64 = 0.02;
 pub const DRIFT_STOP: f64 = 0.2;
 
 /// Why and when a run became unstable.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Unstable {
     pub reason: String,
     pub step: u64,
@@ -39,7 +39,7 @@ pub struct Unstable {
 }
 
 /// Estimated cost of a run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cost {
     pub particles: usize,
     pub steps: u64,
@@ -49,7 +49,7 @@ pub struct Cost {
 }
 
 /// The stability verdict of a run.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Verdict {
     /// Time step used (s).
     pub dt: f64,
@@ -57,7 +57,8 @@ pub struct Verdict {
     pub limiting: String,
     /// Every time-step limit by name (s).
     pub limits: BTreeMap<String, f64>,
-    /// Expected Mach number from the scene's velocity scale.
+    /// Expected Mach number from the scene's velocity scale (–).
+    #[serde(deserialize_with = "crate::report::number")]
     pub mach: f64,
     /// Gap loading |q| of an oscillatory run.
     pub gap_loading: Option<f64>,
@@ -71,21 +72,37 @@ pub struct Verdict {
 pub struct Scales {
     /// Expected largest flow speed (m/s).
     pub velocity: f64,
-    /// Gap loading of an oscillatory scene.
+    /// Gap loading |q| (–) of an oscillatory scene.
     pub gap_loading: Option<f64>,
 }
 
-/// Pre-flight of a built system: limits, the dt to use (`requested` unless it exceeds a limit
-/// without `force`), Mach, cost. Errors for what cannot run.
-pub fn preflight(
-    system: &System,
-    requested: Option<f64>,
-    force: bool,
-    t_end: f64,
-    scales: &Scales,
-) -> Result<Verdict, SpecErrors> {
-    let fluid_mass = system.particles.of_kind(Kind::Fluid).map(|i| system.particles.mass[i]).next().unwrap_or(0.0);
-    let limits = timestep::limits(&system.model, fluid_mass);
+/// The plan of a run, decided once before its scene is built: the time step, shrunk so that
+/// whole steps end on `run.t_end`, and their number.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plan {
+    /// Time step (s).
+    pub dt: f64,
+    /// Steps to `run.t_end`.
+    pub steps: u64,
+}
+
+/// The time-step limits of a model and the plan they give a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stepping {
+    pub plan: Plan,
+    /// The limiting term of the stable time step.
+    pub limiting: String,
+    /// Every time-step limit by name (s).
+    pub limits: BTreeMap<String, f64>,
+    /// Warnings about the step (a forced dt above a limit).
+    pub warnings: Vec<String>,
+}
+
+/// The plan of a run of `t_end` (s) with `model`, `mass` (kg) the fluid particle mass: the
+/// `requested` dt unless it exceeds a limit without `force`, else the smallest limit; an error
+/// for a requested dt above a limit.
+pub fn plan(model: &Model, mass: f64, requested: Option<f64>, force: bool, t_end: f64) -> Result<Stepping, SpecErrors> {
+    let limits = timestep::limits(model, mass);
     let stable = timestep::stable_dt(&limits);
     let limiting = limits.iter().find(|l| l.seconds == stable).map_or("none", |l| l.name).to_string();
     let mut warnings = Vec::new();
@@ -105,32 +122,39 @@ pub fn preflight(
         }
         None => stable,
     };
-    let c = system.model.eos.c0;
+    let steps = (t_end / dt).ceil() as u64;
+    // The last step lands exactly on t_end.
+    let plan = Plan { dt: t_end / steps as f64, steps };
+    let limits = limits.into_iter().map(|l| (l.name.to_string(), l.seconds)).collect();
+    Ok(Stepping { plan, limiting, limits, warnings })
+}
+
+/// The pre-flight verdict of a run planned by `stepping` on `particles` particles at sound
+/// speed `c` (m/s), with the scene's `scales` and its own `warnings`.
+pub fn preflight(stepping: Stepping, particles: usize, c: f64, scales: &Scales, warnings: Vec<String>) -> Verdict {
+    let Stepping { plan, limiting, limits, warnings: mut all } = stepping;
     let mach = scales.velocity / c;
     if mach > MACH_WARN {
-        warnings.push(format!(
+        all.push(format!(
             "expected Mach number {mach:.3} exceeds {MACH_WARN} (weak compressibility): fluid.c ≥ {:.4e} m/s would do",
             scales.velocity / MACH_WARN
         ));
     }
-    if let Some(q) = scales.gap_loading {
-        if q >= crate::analysis::oscillation::UNIQUE_GAP_LOADING {
-            warnings.push(format!(
-                "gap loading |q| = {q:.3} ≥ 2: the inertia correction is not unique there and will not be reported; use a smaller gap or a lower frequency"
-            ));
-        } else if q > 0.5 {
-            warnings.push(format!(
-                "gap loading |q| = {q:.3}: fluid inertia shapes the measured stress (the corrected moduli undo it)"
-            ));
-        }
-    }
-    let steps = (t_end / dt).ceil() as u64;
-    let particles = system.particles.len();
-    let particle_steps = particles as f64 * steps as f64;
+    all.extend(warnings);
+    let particle_steps = particles as f64 * plan.steps as f64;
     let threads = rayon::current_num_threads().max(1) as f64;
-    let cost = Cost { particles, steps, particle_steps, estimated_seconds: particle_steps / (1e6 * threads) };
-    let limits = limits.into_iter().map(|l| (l.name.to_string(), l.seconds)).collect();
-    Ok(Verdict { dt, limiting, limits, mach, gap_loading: scales.gap_loading, cost, warnings, unstable: None })
+    let cost =
+        Cost { particles, steps: plan.steps, particle_steps, estimated_seconds: particle_steps / (1e6 * threads) };
+    Verdict {
+        dt: plan.dt,
+        limiting,
+        limits,
+        mach,
+        gap_loading: scales.gap_loading,
+        cost,
+        warnings: all,
+        unstable: None,
+    }
 }
 
 /// Run-time monitors.

@@ -10,6 +10,7 @@ use super::cosine_squared::CosineSquared;
 use super::neighbours::NeighbourList;
 use super::particles::Kind;
 use super::soft::Soft;
+use super::{paper, LatticeKind};
 
 /// A conservative pair force that the SPH pair loop adds to each pair, composed at compile
 /// time: [`Elastic`], or [`NoPotential`], which compiles to nothing.
@@ -58,9 +59,10 @@ impl Elastic {
     /// The paper's Table 1 defaults on an FCC lattice of constant `dl` (m): σ = √2 dL/2,
     /// rc_CS = dL, rc_Soft = 0.955 rc_CS, ε_Soft = 0.4 ε_CS, for depth `eps_cs` (J).
     pub fn paper_fcc(eps_cs: f64, dl: f64, walls: bool) -> Self {
+        let l = paper::elastic_lengths(LatticeKind::Fcc);
         Self {
-            cs: CosineSquared::new(eps_cs, std::f64::consts::SQRT_2 * dl / 2.0, dl),
-            soft: Soft::new(0.4 * eps_cs, 0.955 * dl),
+            cs: CosineSquared::new(eps_cs, l.sigma * dl, l.rc_cs * dl),
+            soft: Soft::new(paper::EPS_SOFT_PER_EPS_CS * eps_cs, l.rc_soft_per_rc_cs * l.rc_cs * dl),
             walls,
         }
     }

@@ -14,6 +14,7 @@ pub mod integrator;
 pub mod kernel;
 pub mod lattice;
 pub mod neighbours;
+pub mod paper;
 pub mod parallel;
 pub mod particles;
 pub mod soft;

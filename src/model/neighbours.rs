@@ -70,7 +70,6 @@ pub struct NeighbourList {
     /// indexes it without a bounds check).
     shifts: [[f64; 3]; 32],
     x_at_build: Vec<[f64; 3]>,
-    builds: u64,
     /// Index ranges of the blocks of cells.
     blocks: Vec<Range<usize>>,
     /// The blocks in the order the passes take them: colour by colour.
@@ -127,7 +126,6 @@ impl NeighbourList {
             entries: Vec::new(),
             shifts,
             x_at_build: Vec::new(),
-            builds: 0,
             blocks: Vec::new(),
             schedule: Vec::new(),
             colour_starts: Vec::new(),
@@ -136,11 +134,6 @@ impl NeighbourList {
         };
         list.rebuild(domain, particles);
         Ok(list)
-    }
-
-    /// How many times the lists were built.
-    pub fn builds(&self) -> u64 {
-        self.builds
     }
 
     /// Whether a particle moved more than half the skin since the last build.
@@ -288,7 +281,6 @@ impl NeighbourList {
             self.entries.extend_from_slice(&part.entries);
         }
         self.x_at_build.clone_from(&p.x);
-        self.builds += 1;
     }
 
     /// Calls `body` on the index range of every block: colour by colour, blocks of one colour

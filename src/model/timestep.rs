@@ -25,7 +25,7 @@ pub fn limits(model: &Model, mass: f64) -> Vec<Limit> {
     let mut out = vec![Limit { name: "acoustic", seconds: 0.1 * h / model.eos.c0 }];
     let mu = match model.viscosity {
         ViscosityModel::Morris { mu } => mu,
-        ViscosityModel::Artificial { alpha } => alpha * model.eos.c0 * h * rho0 / 10.0,
+        ViscosityModel::Artificial { alpha } => super::paper::artificial_mu(alpha, model.eos.c0, h, rho0),
     };
     if mu > 0.0 {
         out.push(Limit { name: "viscous", seconds: 0.125 * 0.25 * h * h * rho0 / mu });

@@ -64,14 +64,6 @@ pub struct Artificial {
     pub h: f64,
 }
 
-impl Artificial {
-    /// Dynamic viscosity (Pa s) that paper eq. 17 assigns to α in `dims` dimensions at
-    /// density `rho` (kg/m³): μ = α c h ρ / (2(n + 2)).
-    pub fn equivalent_mu(&self, rho: f64, dims: u32) -> f64 {
-        self.alpha * self.c0 * self.h * rho / (2.0 * (dims as f64 + 2.0))
-    }
-}
-
 impl Viscosity for Artificial {
     #[inline(always)]
     fn pair(&self, p: &SphPair) -> ([f64; 3], f64) {

@@ -9,14 +9,17 @@
 //! (largest x of the prism, largest radius of the cylinder) and the residual height (99th
 //! percentile of the fluid heights at the end), and side views (x, z, speed) at four times.
 
+use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::run::{lattice, model, Experiment};
-use crate::analysis::{analytic, energy};
-use crate::model::{timestep, Domain, Kind, Motion, Particles, Region, System, Tait};
-use crate::report::Reference;
-use crate::spec::{CollapseDrive, CollapseGeometry, Shape, Spec};
-use crate::stability::Scales;
+use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::{analytic, energy, groups};
+use crate::model::{paper, Domain, Kind, Motion, Particles, Region, System, Tait};
+use crate::plot::svg::{number, Axis, Figure, Mark, Point, Series, Style};
+use crate::report::{number as nan_if_null, numbers_f32, Groups, Reference};
+use crate::spec::{Checker, LatticeSpec, Spec};
+use crate::stability::{Plan, Scales};
+use crate::table::{EnergySample, Tables};
 
 /// Energy and front samples over the run.
 const SAMPLES: u64 = 200;
@@ -25,65 +28,168 @@ const SNAPSHOTS: u64 = 4;
 /// Most particles a side view keeps (every k-th fluid particle).
 const SNAPSHOT_PARTICLES: usize = 1500;
 
-struct Collapse {
+/// Shape of the collapsing column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    Prism,
+    Cylinder,
+}
+
+/// The column and its box.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// A prism or a cylinder.
+    pub shape: Shape,
+    /// Column width along x (m); the diameter of a cylinder; at least one kernel support.
+    pub width: f64,
+    /// Column depth along y (m), at least 1.1 kernel supports; ignored for a cylinder.
+    pub depth: f64,
+    /// Column height along z (m); at least one kernel support.
+    pub height: f64,
+    /// Inner size of the closed box [x, y, z] (m), holding the column; the prism stands in
+    /// its x = 0 corner, the cylinder at its centre.
+    #[serde(rename = "box")]
+    pub container: [f64; 3],
+}
+
+/// What drives the collapse.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// Gravity (m/s²), > 0, along −z.
+    pub gravity: f64,
+}
+
+/// Column collapse: its column, box and gravity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Collapse {
+    pub geometry: Geometry,
+    pub drive: Drive,
+}
+
+/// Parses the scene parts of a `collapse` spec.
+pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Box<dyn Scene>> {
+    let g: Option<Geometry> = ck.part("geometry", geometry);
+    if let Some(g) = g {
+        let (dl, h) = (lattice.dl, lattice.h);
+        ck.thick("geometry.width", g.width, 1.0, dl, h);
+        if g.shape == Shape::Prism {
+            ck.thick("geometry.depth", g.depth, 1.1, dl, h);
+        }
+        ck.thick("geometry.height", g.height, 1.0, dl, h);
+        let need = [g.width, if g.shape == Shape::Prism { g.depth } else { g.width }, g.height];
+        for (a, name) in ["geometry.box[0]", "geometry.box[1]", "geometry.box[2]"].iter().enumerate() {
+            if g.container[a].partial_cmp(&need[a]).is_none_or(|o| o == std::cmp::Ordering::Less) {
+                ck.fail(name, g.container[a], format!("the box must hold the column: ≥ {:e}", need[a]));
+            }
+        }
+    }
+    let d: Drive = ck.part("drive", drive)?;
+    ck.positive("drive.gravity", d.gravity);
+    Some(Box::new(Collapse { geometry: g?, drive: d }))
+}
+
+impl Scene for Collapse {
+    fn name(&self) -> &'static str {
+        "collapse"
+    }
+
+    fn geometry(&self) -> Value {
+        json!(self.geometry)
+    }
+
+    fn drive(&self) -> Value {
+        json!(self.drive)
+    }
+
+    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
+        let wall = paper::wall_thickness(lattice.h, lattice.dl);
+        self.geometry.container.iter().map(|l| l + 2.0 * wall).product::<f64>() / setup::site_volume(lattice)
+    }
+
+    fn default_t_end(&self, _nu: f64) -> f64 {
+        // About ten free-fall times of the column.
+        10.0 * (2.0 * self.geometry.height / self.drive.gravity.max(f64::MIN_POSITIVE)).sqrt()
+    }
+
+    fn elastic_walls(&self) -> bool {
+        false
+    }
+
+    fn body_force(&self) -> [f64; 3] {
+        [0.0, 0.0, -self.drive.gravity]
+    }
+
+    fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>) {
+        let (g, gravity) = (self.geometry, self.drive.gravity);
+        let (dl, h, rho0) = (spec.lattice.dl, spec.lattice.h, spec.fluid.rho0);
+        let lat = setup::lattice(&spec.lattice);
+        let mass = lat.particle_mass(rho0);
+        let wall = paper::wall_thickness(h, dl);
+        let b = g.container;
+        let centre = [0.5 * b[0], 0.5 * b[1]];
+        let column = match g.shape {
+            Shape::Prism => Region::Box { lo: [0.0; 3], hi: [g.width, g.depth, g.height] },
+            Shape::Cylinder => {
+                Region::Shell { axis: 2, centre, r_in: 0.0, r_out: 0.5 * g.width, lo: 0.0, hi: g.height }
+            }
+        };
+        let eos = Tait::new(rho0, spec.fluid.c);
+        // Start at the hydrostatic density, so the column does not begin with a pressure wave.
+        let rho =
+            |x: [f64; 3]| eos.density_at(analytic::hydrostatic_pressure(rho0, gravity, (g.height - x[2]).max(0.0)));
+        let mut particles = Particles::default();
+        for x in lat.fill(&column) {
+            particles.push(Kind::Fluid, x, mass, rho(x));
+        }
+        let outer = Region::Box { lo: [-wall; 3], hi: [b[0] + wall, b[1] + wall, b[2] + wall] };
+        let inside = |x: [f64; 3]| (0..3).all(|a| x[a] >= 0.0 && x[a] < b[a]);
+        for x in lat.fill(&outer).into_iter().filter(|&x| !inside(x)) {
+            particles.push(Kind::Wall, x, mass, rho(x));
+        }
+        let domain = Domain { lo: [-wall; 3], hi: [b[0] + wall, b[1] + wall, b[2] + wall], periodic: [false; 3] };
+        let system = setup::system(particles, domain, setup::model(spec, self.body_force()), Motion::Still, plan);
+        let steps = plan.steps;
+        let probe = Budget {
+            shape: g.shape,
+            centre,
+            height: g.height,
+            gravity,
+            every: (steps / SAMPLES).max(1),
+            start: None,
+            series: Vec::new(),
+            front: Vec::new(),
+            snapshot_steps: (0..SNAPSHOTS).map(|k| (k * steps / (SNAPSHOTS - 1)).max(1)).collect(),
+            snapshots: Vec::new(),
+        };
+        (system, Box::new(probe))
+    }
+
+    fn groups(&self, spec: &Spec, g: &mut Groups) {
+        g.pi2 = Some(groups::pi2(g.mu, spec.lattice.h, spec.fluid.c, self.drive.gravity, spec.fluid.eps_cs));
+    }
+}
+
+/// What the collapse measures: the energy budget, the front and side views.
+struct Budget {
     shape: Shape,
     centre: [f64; 2],
     height: f64,
     gravity: f64,
+    /// Steps between energy and front samples.
     every: u64,
+    /// Gravitational and internal energy at the first sample (J).
     start: Option<(f64, f64)>,
-    series: Vec<[f64; 6]>,
-    front: Vec<(f64, f64)>,
+    series: Vec<EnergyPoint>,
+    front: Vec<FrontPoint>,
     /// Steps at which a side view is kept.
     snapshot_steps: Vec<u64>,
-    snapshots: Vec<Value>,
+    snapshots: Vec<SideView>,
 }
 
-/// Builds the box, the column and the experiment.
-pub fn build(spec: &Spec, g: CollapseGeometry, d: CollapseDrive) -> (System, Box<dyn Experiment>) {
-    let (dl, h, rho0) = (spec.lattice.dl, spec.lattice.h, spec.fluid.rho0);
-    let lat = lattice(spec);
-    let mass = lat.particle_mass(rho0);
-    let wall = (h / dl).ceil() * dl;
-    let b = g.container;
-    let centre = [0.5 * b[0], 0.5 * b[1]];
-    let column = match g.shape {
-        Shape::Prism => Region::Box { lo: [0.0; 3], hi: [g.width, g.depth, g.height] },
-        Shape::Cylinder => Region::Shell { axis: 2, centre, r_in: 0.0, r_out: 0.5 * g.width, lo: 0.0, hi: g.height },
-    };
-    let eos = Tait::new(rho0, spec.fluid.c);
-    // Start at the hydrostatic density, so the column does not begin with a pressure wave.
-    let rho = |x: [f64; 3]| eos.density_at(analytic::hydrostatic_pressure(rho0, d.gravity, (g.height - x[2]).max(0.0)));
-    let mut particles = Particles::default();
-    for x in lat.fill(&column) {
-        particles.push(Kind::Fluid, x, mass, rho(x));
-    }
-    let outer = Region::Box { lo: [-wall; 3], hi: [b[0] + wall, b[1] + wall, b[2] + wall] };
-    let inside = |x: [f64; 3]| (0..3).all(|a| x[a] >= 0.0 && x[a] < b[a]);
-    for x in lat.fill(&outer).into_iter().filter(|&x| !inside(x)) {
-        particles.push(Kind::Wall, x, mass, rho(x));
-    }
-    let domain = Domain { lo: [-wall; 3], hi: [b[0] + wall, b[1] + wall, b[2] + wall], periodic: [false; 3] };
-    let model = model(spec, [0.0, 0.0, -d.gravity]);
-    let dt = timestep::stable_dt(&timestep::limits(&model, mass));
-    let system = System::new(particles, domain, model, Motion::Still, dt, 0.1 * h).expect("no periodic axes");
-    let steps = (spec.run.t_end / dt).ceil() as u64;
-    let collapse = Collapse {
-        shape: g.shape,
-        centre,
-        height: g.height,
-        gravity: d.gravity,
-        every: (steps / SAMPLES).max(1),
-        start: None,
-        series: Vec::new(),
-        front: Vec::new(),
-        snapshot_steps: (0..SNAPSHOTS).map(|k| (k * steps / (SNAPSHOTS - 1)).max(1)).collect(),
-        snapshots: Vec::new(),
-    };
-    (system, Box::new(collapse))
-}
-
-impl Collapse {
+impl Budget {
     fn front_of(&self, system: &System) -> f64 {
         let p = &system.particles;
         let reach = |x: [f64; 3]| match self.shape {
@@ -94,18 +200,18 @@ impl Collapse {
     }
 
     /// A side view: x and z (m) and speed |v| (m/s) of every k-th fluid particle, as f32.
-    fn side_view(system: &System) -> Value {
+    fn side_view(system: &System) -> SideView {
         let p = &system.particles;
         let fluid: Vec<usize> = p.of_kind(Kind::Fluid).collect();
         let stride = fluid.len().div_ceil(SNAPSHOT_PARTICLES).max(1);
         let kept: Vec<usize> = fluid.into_iter().step_by(stride).collect();
         let speed = |i: usize| (p.v[i][0].powi(2) + p.v[i][1].powi(2) + p.v[i][2].powi(2)).sqrt();
-        json!({
-            "t": system.time(),
-            "x": kept.iter().map(|&i| p.x[i][0] as f32).collect::<Vec<_>>(),
-            "z": kept.iter().map(|&i| p.x[i][2] as f32).collect::<Vec<_>>(),
-            "speed": kept.iter().map(|&i| speed(i) as f32).collect::<Vec<_>>(),
-        })
+        SideView {
+            t: system.time(),
+            x: kept.iter().map(|&i| p.x[i][0] as f32).collect(),
+            z: kept.iter().map(|&i| p.x[i][2] as f32).collect(),
+            speed: kept.iter().map(|&i| speed(i) as f32).collect(),
+        }
     }
 
     fn fluid_mass(system: &System) -> f64 {
@@ -114,7 +220,7 @@ impl Collapse {
     }
 }
 
-impl Experiment for Collapse {
+impl Probe for Budget {
     fn scales(&self) -> Scales {
         Scales { velocity: (2.0 * self.gravity * self.height).sqrt(), gap_loading: None }
     }
@@ -136,16 +242,23 @@ impl Experiment for Collapse {
         }
         let e = system.energies();
         let (g0, i0) = *self.start.get_or_insert((e.gravitational, e.internal));
-        let (grav, internal) = (e.gravitational - g0, e.internal - i0);
+        let (gravitational, internal) = (e.gravitational - g0, e.internal - i0);
         let t = system.time();
-        self.series.push([t, e.kinetic, grav, internal, e.elastic, e.kinetic + grav + internal + e.elastic]);
-        self.front.push((t, self.front_of(system)));
+        self.series.push(EnergyPoint {
+            t,
+            kinetic: e.kinetic,
+            gravitational,
+            internal,
+            elastic: e.elastic,
+            total: e.kinetic + gravitational + internal + e.elastic,
+        });
+        self.front.push(FrontPoint { t, x: self.front_of(system) });
     }
 
-    fn finish(&mut self, system: &System, _complete: bool) -> (Value, Option<Reference>) {
-        let t: Vec<f64> = self.series.iter().map(|s| s[0]).collect();
-        let internal: Vec<f64> = self.series.iter().map(|s| s[3]).collect();
-        let total: Vec<f64> = self.series.iter().map(|s| s[5]).collect();
+    fn finish(&mut self, system: &System, _complete: bool) -> (super::Result, Option<Reference>) {
+        let t: Vec<f64> = self.series.iter().map(|s| s.t).collect();
+        let internal: Vec<f64> = self.series.iter().map(|s| s.internal).collect();
+        let total: Vec<f64> = self.series.iter().map(|s| s.total).collect();
         let scale = Self::fluid_mass(system) * self.gravity * self.height / 2.0;
         let p = &system.particles;
         // The 99th percentile of the fluid heights: the top of the deposit, not of a few
@@ -157,17 +270,191 @@ impl Experiment for Collapse {
         if self.snapshot_steps.last().is_some_and(|&s| system.steps() < s) {
             self.snapshots.push(Self::side_view(system));
         }
-        let result = json!({
-            "energy": self.series.iter().map(|s| json!({
-                "t": s[0], "kinetic": s[1], "gravitational": s[2], "internal": s[3], "elastic": s[4], "total": s[5]
-            })).collect::<Vec<_>>(),
-            "energy_drift": energy::relative_drift(&total, scale),
-            "energy_scale": scale,
-            "tau_s": energy::characteristic_time(&t, &internal),
-            "front": self.front.iter().map(|&(t, x)| json!({"t": t, "x": x})).collect::<Vec<_>>(),
-            "residual_height": residual,
-            "snapshots": std::mem::take(&mut self.snapshots),
-        });
-        (result, None)
+        let result = Result {
+            energy: std::mem::take(&mut self.series),
+            energy_drift: energy::relative_drift(&total, scale),
+            energy_scale: scale,
+            tau_s: energy::characteristic_time(&t, &internal),
+            front: std::mem::take(&mut self.front),
+            residual_height: residual,
+            snapshots: std::mem::take(&mut self.snapshots),
+        };
+        (super::Result::Collapse(result), None)
+    }
+}
+
+/// One sample of the energy budget (J), energies relative to the start where marked.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnergyPoint {
+    /// Time (s).
+    pub t: f64,
+    /// Kinetic energy (J).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub kinetic: f64,
+    /// Gravitational energy relative to the start (J).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub gravitational: f64,
+    /// SPH internal energy relative to the start (J).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub internal: f64,
+    /// Elastic energy (J).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub elastic: f64,
+    /// Their sum (J).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub total: f64,
+}
+
+/// The front at one time.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrontPoint {
+    /// Time (s).
+    pub t: f64,
+    /// Front position (m): the largest x of the prism, the largest radius of the cylinder.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub x: f64,
+}
+
+/// A side view of the fluid at one time, every k-th particle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SideView {
+    /// Time (s).
+    pub t: f64,
+    /// Positions along x (m).
+    #[serde(deserialize_with = "numbers_f32")]
+    pub x: Vec<f32>,
+    /// Heights z (m).
+    #[serde(deserialize_with = "numbers_f32")]
+    pub z: Vec<f32>,
+    /// Speeds |v| (m/s).
+    #[serde(deserialize_with = "numbers_f32")]
+    pub speed: Vec<f32>,
+}
+
+/// The result of a collapse run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Result {
+    /// The energy budget over time.
+    pub energy: Vec<EnergyPoint>,
+    /// Largest drift of the total energy relative to `energy_scale` (–).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub energy_drift: f64,
+    /// The released potential energy scale M g H/2 (J).
+    pub energy_scale: f64,
+    /// τ: the first time the internal energy reaches 99 % of its final value (s).
+    pub tau_s: Option<f64>,
+    /// The front over time.
+    pub front: Vec<FrontPoint>,
+    /// The 99th percentile of the fluid heights at the end (m).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub residual_height: f64,
+    /// Side views at the start, a third, two thirds and the end of the run.
+    pub snapshots: Vec<SideView>,
+}
+
+impl Result {
+    /// The energy budget over time, τ marked.
+    fn energy_figure(&self) -> Figure {
+        let mut f = Figure::new(
+            "energy",
+            "Energy budget (relative to the start)",
+            Axis::linear("time t (s)"),
+            Axis::linear("energy E (J)"),
+        );
+        type Term = fn(&EnergyPoint) -> f64;
+        let terms: [(&str, Term); 5] = [
+            ("kinetic", |s| s.kinetic),
+            ("gravitational", |s| s.gravitational),
+            ("internal (SPH)", |s| s.internal),
+            ("elastic", |s| s.elastic),
+            ("total", |s| s.total),
+        ];
+        for (name, term) in terms {
+            let style = if name == "total" { Style::Dashed } else { Style::Line };
+            f.series.push(Series::xy(name, style, self.energy.iter().map(|s| (s.t, term(s)))));
+        }
+        if let Some(tau) = self.tau_s {
+            f.marks.push(Mark::X(tau, format!("τ = {} s", number(tau))));
+        }
+        f
+    }
+
+    /// The front position over time.
+    fn front_figure(&self) -> Figure {
+        let mut f =
+            Figure::new("front", "Front position", Axis::linear("time t (s)"), Axis::linear("front position x_f (m)"));
+        f.series.push(Series::xy("front", Style::Line, self.front.iter().map(|s| (s.t, s.x))));
+        if let Some(tau) = self.tau_s {
+            f.marks.push(Mark::X(tau, "τ".into()));
+        }
+        f
+    }
+
+    /// A side view of the fluid coloured by speed.
+    fn snapshot_figure(&self, k: usize) -> Option<Figure> {
+        let s = self.snapshots.get(k)?;
+        let mut f = Figure::new(
+            &format!("snapshot-{k}"),
+            &format!("Side view at t = {} s", number(s.t)),
+            Axis::linear("x (m)"),
+            Axis::linear("height z (m)"),
+        );
+        let points =
+            s.x.iter()
+                .zip(&s.z)
+                .zip(&s.speed)
+                .map(|((&x, &z), &v)| Point { value: Some(v as f64), ..Point::at(x as f64, z as f64) });
+        f.series.push(Series::new("fluid particles", Style::Markers, points.collect()));
+        f.colour_bar = Some("speed |v| (m/s)".into());
+        Some(f)
+    }
+}
+
+impl Readout for Result {
+    fn figure_names(&self) -> Vec<String> {
+        let mut out = vec!["energy".to_string(), "front".to_string()];
+        out.extend((0..self.snapshots.len()).map(|k| format!("snapshot-{k}")));
+        out
+    }
+
+    fn figure(&self, name: &str) -> Option<Figure> {
+        match name {
+            "energy" => Some(self.energy_figure()),
+            "front" => Some(self.front_figure()),
+            _ => self.snapshot_figure(name.strip_prefix("snapshot-")?.parse().ok()?),
+        }
+    }
+
+    fn tables(&self) -> Tables {
+        let finite = |x: f64| x.is_finite().then_some(x);
+        let energy = self
+            .energy
+            .iter()
+            .map(|e| EnergySample {
+                t: e.t,
+                kinetic: finite(e.kinetic),
+                gravitational: finite(e.gravitational),
+                internal: finite(e.internal),
+                elastic: finite(e.elastic),
+                total: finite(e.total),
+            })
+            .collect();
+        Tables { energy, ..Tables::default() }
+    }
+
+    fn summary(&self) -> Vec<Fact> {
+        let mut out = Vec::new();
+        if let Some(tau) = self.tau_s {
+            out.push(Fact::number("τ", tau, "s"));
+        }
+        out.extend([
+            Fact::number("energy drift", self.energy_drift, ""),
+            Fact::number("energy scale M g H/2", self.energy_scale, "J"),
+            Fact::number("residual height", self.residual_height, "m"),
+        ]);
+        if let Some(front) = self.front.last() {
+            out.push(Fact::number("final front", front.x, "m"));
+        }
+        out
     }
 }

@@ -1,10 +1,169 @@
-//! Experiments built on the engine: each scene builds its particles, drives them and samples
-//! only what it needs. [`run`] turns a spec into a report.
+//! Scenes: the experiments built on the engine. Each scene is one file that owns its geometry
+//! and drive (parsed, validated, defaulted), its particle estimate and default duration, its
+//! build from the run plan the runner hands it, what it samples, its typed result with the
+//! figures and table rows drawn from it, and its dimensionless groups. [`run`] knows only the
+//! [`Scene`] and [`Probe`] traits; [`setup`] holds what the scenes share.
+//!
+//! Adding a scene: its file, and one line in the `scenes!` list below.
 
 pub mod channel;
 pub mod collapse;
 pub mod hydrostatic;
-pub mod oscillatory;
+pub mod oscillatory_shear;
 pub mod pipe;
 pub mod run;
+pub mod setup;
 pub mod slab;
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::model::System;
+use crate::plot::svg::Figure;
+use crate::report::{Groups, Reference};
+use crate::spec::{Checker, LatticeSpec, Spec};
+use crate::stability::{Plan, Scales};
+use crate::table::Tables;
+
+/// A scene with its geometry and drive, as a validated spec holds it.
+pub trait Scene: std::fmt::Debug + Send + Sync {
+    /// The scene's name in specs and reports (`oscillatory_shear`, `pipe` …).
+    fn name(&self) -> &'static str;
+    /// The geometry as the normalised spec shows it, every default filled in.
+    fn geometry(&self) -> Value;
+    /// The drive as the normalised spec shows it, every default filled in.
+    fn drive(&self) -> Value;
+    /// Particles the scene will hold on `lattice`, fluid and walls, estimated from its
+    /// volumes before anything is built (so that an oversized spec is refused first).
+    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64;
+    /// The simulated time (s) when the spec gives none, for a fluid of kinematic viscosity
+    /// `nu` (m²/s).
+    fn default_t_end(&self, nu: f64) -> f64;
+    /// Checks a `run.t_end` (s) the spec gives; `default` (s) is [`Scene::default_t_end`].
+    fn check_t_end(&self, t_end: f64, _default: f64, ck: &mut Checker) {
+        ck.positive("run.t_end", t_end);
+    }
+    /// Whether the elastic pairs act on the walls when `fluid.elastic_walls` is not given.
+    fn elastic_walls(&self) -> bool {
+        true
+    }
+    /// The body acceleration (m/s²) on the fluid.
+    fn body_force(&self) -> [f64; 3] {
+        [0.0; 3]
+    }
+    /// Builds the scene at t = 0 for the run `plan` (its dt and step count, decided once by
+    /// the runner), with what it will measure.
+    fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>);
+    /// Adds the dimensionless groups that apply to the scene.
+    fn groups(&self, _spec: &Spec, _groups: &mut Groups) {}
+}
+
+/// What a built scene measures while it runs.
+pub trait Probe {
+    /// Velocity scale and gap loading for the pre-flight.
+    fn scales(&self) -> Scales;
+    /// The scene's own pre-flight warnings.
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// Energy scale (J) of the drift monitor; `None` for scenes that put energy in.
+    fn energy_scale(&self, _system: &System) -> Option<f64> {
+        None
+    }
+    /// Whether the lattice-disruption monitor applies.
+    fn watch_voids(&self) -> bool {
+        true
+    }
+    /// Called at step 0 and after every step; samples what the scene needs.
+    fn sample(&mut self, system: &System);
+    /// The scene's result and its error against an exact solution, from what was sampled;
+    /// `complete` is false when the run stopped early.
+    fn finish(&mut self, system: &System, complete: bool) -> (Result, Option<Reference>);
+}
+
+/// What the readers of a result take from it: its figures, its table rows, its summary.
+pub trait Readout {
+    /// The names of its figures.
+    fn figure_names(&self) -> Vec<String>;
+    /// One figure by name, `None` for a name it has not.
+    fn figure(&self, name: &str) -> Option<Figure>;
+    /// Its rows of the result tables.
+    fn tables(&self) -> Tables {
+        Tables::default()
+    }
+    /// The numbers a summary prints, each with its unit.
+    fn summary(&self) -> Vec<Fact>;
+}
+
+/// One line of a summary: a name and a value with its unit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fact {
+    pub name: &'static str,
+    pub value: Quantity,
+}
+
+/// A value in a summary.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Quantity {
+    /// A number and its unit (`Pa`, `m/s`; "" for a pure number).
+    Number(f64, &'static str),
+    /// A word (a regime, yes or no).
+    Text(String),
+}
+
+impl Fact {
+    pub fn number(name: &'static str, value: f64, unit: &'static str) -> Fact {
+        Fact { name, value: Quantity::Number(value, unit) }
+    }
+    pub fn text(name: &'static str, value: impl Into<String>) -> Fact {
+        Fact { name, value: Quantity::Text(value.into()) }
+    }
+}
+
+/// A scene's parser of the spec's `geometry` and `drive` on a lattice: errors go to the
+/// checker, `None` when the parts are invalid.
+pub type Parse = fn(&Value, &Value, &LatticeSpec, &mut Checker) -> Option<Box<dyn Scene>>;
+
+/// A registry entry: a scene's name and its parser.
+pub struct Entry {
+    pub name: &'static str,
+    pub parse: Parse,
+}
+
+macro_rules! scenes {
+    ($($name:literal => $module:ident :: $variant:ident),* $(,)?) => {
+        /// Every scene, by name.
+        pub const SCENES: &[Entry] = &[$(Entry { name: $name, parse: $module::parse }),*];
+
+        /// A run's result, typed by scene. It serialises as the report's `scene` (the name)
+        /// and `result` (the scene's result) and reads back from them.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(tag = "scene", content = "result")]
+        pub enum Result {
+            $(#[serde(rename = $name)] $variant($module::Result)),*
+        }
+
+        impl Result {
+            /// The scene's name.
+            pub fn scene(&self) -> &'static str {
+                match self {
+                    $(Result::$variant(_) => $name),*
+                }
+            }
+
+            /// The result's figures, table rows and summary.
+            pub fn readout(&self) -> &dyn Readout {
+                match self {
+                    $(Result::$variant(r) => r),*
+                }
+            }
+        }
+    };
+}
+
+scenes! {
+    "oscillatory_shear" => oscillatory_shear::OscillatoryShear,
+    "pipe" => pipe::Pipe,
+    "collapse" => collapse::Collapse,
+    "channel" => channel::Channel,
+}

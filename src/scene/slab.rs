@@ -1,14 +1,63 @@
 //! The layout shared by the wall-bounded scenes: layers of fluid and wall particles stacked
-//! along y, periodic in x and z, on an FCC lattice whose sites sit a quarter cell off the
-//! planes between layers (so a plane y = const between a fluid and a wall layer is the wall of
-//! the exact solution), and the run loop with its measured outcome.
+//! along y, periodic in x and z, on a lattice whose sites sit a quarter cell off the planes
+//! between layers (so a plane y = const between a fluid and a wall layer is the wall of the
+//! exact solution); the plate geometry of the scenes built on it; and the validation run loop
+//! with its measured outcome.
 
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
+
+use serde_json::Value;
+
+use super::setup;
 use crate::analysis::{analytic, profile};
 use crate::model::{
-    timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
+    paper, timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
 };
+use crate::spec::{Checker, LatticeSpec, Spec};
+
+/// The geometry of the plate scenes: a fluid gap between two wall slabs, periodic in x and z.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plates {
+    /// Plate gap H (m), rounded to whole lattice cells; at least 2 kernel supports.
+    pub gap: f64,
+    /// Periodic length along x (m), rounded to whole lattice cells; at least 1.1 h.
+    pub length_x: f64,
+    /// Periodic length along z (m), rounded to whole lattice cells; at least 1.1 h.
+    pub length_z: f64,
+}
+
+impl Plates {
+    /// Parses and checks the spec's `geometry` on `lattice`.
+    pub fn parse(geometry: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Plates> {
+        let g: Plates = ck.part("geometry", geometry)?;
+        ck.thick("geometry.gap", g.gap, 2.0, lattice.dl, lattice.h);
+        setup::check_periodic(ck, "geometry.length_x", g.length_x, lattice);
+        setup::check_periodic(ck, "geometry.length_z", g.length_z, lattice);
+        Some(g)
+    }
+
+    /// Particles between and in the plates on `lattice`, estimated from the volume.
+    pub fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
+        let wall = paper::wall_thickness(lattice.h, lattice.dl);
+        self.length_x * self.length_z * (self.gap + 2.0 * wall) / setup::site_volume(lattice)
+    }
+
+    /// The slabs of these plates for `spec` and the gap (m), in whole lattice cells.
+    pub fn slabs(&self, spec: &Spec) -> (Slabs, f64) {
+        let dl = spec.lattice.dl;
+        let slabs = Slabs::on(
+            setup::lattice(&spec.lattice),
+            spec.lattice.h,
+            setup::whole_cells(self.length_x, dl),
+            setup::whole_cells(self.length_z, dl),
+            spec.fluid.rho0,
+        );
+        (slabs, setup::whole_cells(self.gap, dl))
+    }
+}
 
 /// A Newtonian fluid layer between wall slabs, at one resolution.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,14 +114,14 @@ impl Slabs {
     pub fn new(dl: f64, periodic_cells: usize, rho0: f64) -> Self {
         let lattice = Lattice { kind: LatticeKind::Fcc, dl, origin: [0.25 * dl; 3] };
         let l = periodic_cells as f64 * dl;
-        Self::on(lattice, 1.95 * dl, l, l, rho0)
+        Self::on(lattice, paper::H_PER_DL * dl, l, l, rho0)
     }
 
     /// Slabs on `lattice` with kernel support `h` (m), periodic lengths `lx`, `lz` (m, whole
     /// cells), density `rho0` (kg/m³).
     pub fn on(lattice: Lattice, h: f64, lx: f64, lz: f64, rho0: f64) -> Self {
         let dl = lattice.dl;
-        Self { lx, lz, wall: (h / dl).ceil() * dl, h, lattice, mass: lattice.particle_mass(rho0) }
+        Self { lx, lz, wall: paper::wall_thickness(h, dl), h, lattice, mass: lattice.particle_mass(rho0) }
     }
 
     /// Adds the sites with y in [lo, hi) as particles of `kind`, with density `rho(x)` (kg/m³).
@@ -96,16 +145,16 @@ impl Slabs {
         }
     }
 
+    /// The domain between the walls below y = 0 and above y = `height` (m), periodic in x, z.
+    pub fn domain(&self, height: f64) -> Domain {
+        Domain { lo: [0.0, -self.wall, 0.0], hi: [self.lx, height + self.wall, self.lz], periodic: [true, false, true] }
+    }
+
     /// The system of these particles between the walls below y = 0 and above y = `height` (m),
     /// at the most stable time step.
     pub fn system(&self, particles: Particles, height: f64, model: Model, motion: Motion) -> System {
-        let domain = Domain {
-            lo: [0.0, -self.wall, 0.0],
-            hi: [self.lx, height + self.wall, self.lz],
-            periodic: [true, false, true],
-        };
         let dt = timestep::stable_dt(&timestep::limits(&model, self.mass));
-        System::new(particles, domain, model, motion, dt, 0.1 * self.h)
+        System::new(particles, self.domain(height), model, motion, dt, paper::SKIN_PER_H * self.h)
             .expect("periodic lengths of at least one cutoff")
     }
 }

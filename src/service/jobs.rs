@@ -12,11 +12,10 @@ use serde_json::Value;
 use tokio::task::JoinHandle;
 
 use super::limits::Limits;
-use super::store::{EnergySample, Modulus, Outcome, ProfileBin, Results, Store};
-use rheolab::analysis::oscillation;
+use super::store::{Outcome, Store, Tables};
 use rheolab::report::{Report, Status};
 use rheolab::scene::run::{self, Control};
-use rheolab::spec::{Scene, Spec};
+use rheolab::spec::Spec;
 use rheolab::stability::Verdict;
 
 /// How often a running run's heartbeat is written (progress, lease, cancel flag): the latency
@@ -213,14 +212,14 @@ impl Worker {
                 tracing::info!(run = id, held, "stopping: the run goes back to the queue");
                 return Ok(());
             }
-            Ok((spec, Ok(report))) => return self.store_report(id, &spec, &report).await,
+            Ok((_, Ok(report))) => return self.store_report(id, &report).await,
             Ok((_, Err(e))) => e.to_string(),
             Err(e) => format!("the simulation panicked: {e}"),
         };
         self.finish(id, failed(&error)).await
     }
 
-    async fn store_report(&self, id: i64, spec: &Spec, report: &Report) -> sqlx::Result<()> {
+    async fn store_report(&self, id: i64, report: &Report) -> sqlx::Result<()> {
         let state = match report.status {
             Status::Completed => "completed",
             Status::Unstable => "unstable",
@@ -229,7 +228,8 @@ impl Worker {
         };
         let json = serde_json::to_value(report).unwrap_or(Value::Null);
         let verdict = serde_json::to_value(&report.stability).unwrap_or(Value::Null);
-        let results = if report.status == Status::Cancelled { Results::default() } else { results(spec, report) };
+        let results =
+            if report.status == Status::Cancelled { Tables::default() } else { report.result.readout().tables() };
         let outcome = Outcome {
             state,
             report: Some(&json),
@@ -242,57 +242,6 @@ impl Worker {
     }
 }
 
-/// The typed rows of a report: the rheometer-table row of an oscillatory run (moduli corrected
-/// for fluid inertia where the correction exists, else the apparent ones), a pipe's profile, a
-/// collapse's energy series.
-fn results(spec: &Spec, report: &Report) -> Results {
-    let r = &report.result;
-    let num = |v: &Value, key: &str| v.get(key).and_then(Value::as_f64);
-    let mut out = Results::default();
-    if let Scene::OscillatoryShear { drive, .. } = spec.scene {
-        let (g1, g2, corrected) = report.table_moduli();
-        let mut row = Modulus {
-            run_id: 0,
-            gamma0: drive.strain_amplitude,
-            omega: drive.angular_frequency,
-            g_storage: g1,
-            g_loss: g2,
-            i3_i1: num(r, "i3_i1"),
-            clean: r.get("clean").and_then(Value::as_bool).unwrap_or(false),
-            corrected,
-            ..Modulus::default()
-        };
-        if let (Some(g1), Some(g2)) = (g1, g2) {
-            let d = oscillation::derived(g1, g2, drive.angular_frequency);
-            let finite = |x: f64| x.is_finite().then_some(x);
-            row.tan_delta = finite(d.tan_delta);
-            row.phase_angle_deg = finite(d.phase_angle_deg);
-            row.g_complex_abs = finite(d.g_complex_abs);
-            row.eta_complex_abs = finite(d.eta_complex_abs);
-        }
-        out.moduli.push(row);
-    }
-    for b in r.get("profile").and_then(Value::as_array).into_iter().flatten() {
-        if let Some(radius) = num(b, "r") {
-            let n = b.get("n").and_then(Value::as_i64).unwrap_or(0);
-            out.profile.push(ProfileBin { r: radius, u: num(b, "u"), u_std: num(b, "u_std"), n });
-        }
-    }
-    for e in r.get("energy").and_then(Value::as_array).into_iter().flatten() {
-        if let Some(t) = num(e, "t") {
-            out.energy.push(EnergySample {
-                t,
-                kinetic: num(e, "kinetic"),
-                gravitational: num(e, "gravitational"),
-                internal: num(e, "internal"),
-                elastic: num(e, "elastic"),
-                total: num(e, "total"),
-            });
-        }
-    }
-    out
-}
-
 fn failed(error: &str) -> Outcome<'_> {
     Outcome {
         state: "failed",
@@ -300,6 +249,6 @@ fn failed(error: &str) -> Outcome<'_> {
         verdict: None,
         error: Some(error),
         wall_time_s: None,
-        results: Results::default(),
+        results: Tables::default(),
     }
 }

@@ -13,22 +13,25 @@ use super::problem::{Problem, Query};
 use super::sweeps::{map_points, runs_of};
 use super::{id, AppState};
 use rheolab::analysis::sweep;
-use rheolab::plot::figures::{self, MapPoint, ModuliRow, SweepRun};
+use rheolab::plot::figures::{self, MapPoint, SweepRun};
 use rheolab::plot::svg::Figure;
+use rheolab::report::Report;
 
 fn svg(figure: Figure) -> Response {
     ([(header::CONTENT_TYPE, "image/svg+xml")], figure.to_svg()).into_response()
 }
 
-async fn report_of(state: &AppState, text: &str) -> Result<Value, Problem> {
+/// A run's report, `None` until it has one (or for a report stored by a version whose result
+/// this one does not read).
+async fn report_of(state: &AppState, text: &str) -> Result<Option<Report>, Problem> {
     let run = state.store.run(id(text)?).await?.ok_or_else(|| Problem::not_found(&format!("run {text}")))?;
-    Ok(run.report.unwrap_or(Value::Null))
+    Ok(run.report.and_then(|r| serde_json::from_value(r).ok()))
 }
 
 /// The names of a run's figures (none until it has a report).
 pub async fn run_names(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<Value>, Problem> {
-    let report = report_of(&state, &run).await?;
-    Ok(Json(json!({"plots": figures::run_figure_names(&report)})))
+    let names = report_of(&state, &run).await?.map(|r| figures::run_figure_names(&r)).unwrap_or_default();
+    Ok(Json(json!({"plots": names})))
 }
 
 /// One figure of a run.
@@ -36,8 +39,9 @@ pub async fn run_plot(
     State(state): State<AppState>,
     Path((run, name)): Path<(String, String)>,
 ) -> Result<Response, Problem> {
-    let report = report_of(&state, &run).await?;
-    let figure = figures::run_figure(&report, &name)
+    let figure = report_of(&state, &run)
+        .await?
+        .and_then(|r| figures::run_figure(&r, &name))
         .ok_or_else(|| Problem::not_found(&format!("figure {name} of run {run}")))?;
     Ok(svg(figure))
 }
@@ -60,20 +64,7 @@ pub async fn sweep_plot(
     let (sweep_id, runs) = runs_of(&state, &sweep).await?;
     let figure = match name.as_str() {
         "moduli" => {
-            let rows: Vec<ModuliRow> = state
-                .store
-                .moduli(None, Some(sweep_id))
-                .await?
-                .into_iter()
-                .map(|m| ModuliRow {
-                    run_id: m.run_id,
-                    gamma0: m.gamma0,
-                    omega: m.omega,
-                    g_storage: m.g_storage,
-                    g_loss: m.g_loss,
-                    clean: m.clean,
-                })
-                .collect();
+            let rows = state.store.moduli(None, Some(sweep_id)).await?;
             let by = q.against.unwrap_or_else(|| {
                 let points: Vec<(f64, f64)> = rows.iter().map(|r| (r.gamma0, r.omega)).collect();
                 match sweep::axis(&points) {

@@ -22,12 +22,13 @@ fn wants_csv(q: &Format, headers: &HeaderMap) -> bool {
     q.format.as_deref() == Some("csv") || accept.contains("text/csv")
 }
 
-fn table(rows: Vec<Modulus>, csv: bool) -> Response {
-    if csv {
-        ([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], csv::moduli(&rows)).into_response()
+fn table(rows: Vec<Modulus>, csv: bool) -> Result<Response, Problem> {
+    Ok(if csv {
+        let text = csv::moduli(&rows).map_err(Problem::internal)?;
+        ([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], text).into_response()
     } else {
         Json(json!({"moduli": rows})).into_response()
-    }
+    })
 }
 
 async fn known_run(state: &AppState, text: &str) -> Result<i64, Problem> {
@@ -44,7 +45,7 @@ pub async fn run_moduli(
     headers: HeaderMap,
 ) -> Result<Response, Problem> {
     let run = known_run(&state, &run).await?;
-    Ok(table(state.store.moduli(Some(run), None).await?, wants_csv(&q, &headers)))
+    table(state.store.moduli(Some(run), None).await?, wants_csv(&q, &headers))
 }
 
 /// A sweep's rheometer table, one row per ended oscillatory run.
@@ -56,7 +57,7 @@ pub async fn sweep_moduli(
 ) -> Result<Response, Problem> {
     let sweep_id = id(&sweep)?;
     state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
-    Ok(table(state.store.moduli(None, Some(sweep_id)).await?, wants_csv(&q, &headers)))
+    table(state.store.moduli(None, Some(sweep_id)).await?, wants_csv(&q, &headers))
 }
 
 /// A pipe run's velocity profile {r (m), u, u_std (m/s), n}.

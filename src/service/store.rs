@@ -130,65 +130,7 @@ pub struct Claimed {
     pub cancel_requested: bool,
 }
 
-/// One row of the rheometer table.
-#[derive(Clone, Debug, Default, Serialize)]
-pub struct Modulus {
-    pub run_id: i64,
-    /// Strain amplitude γ0 (–).
-    pub gamma0: f64,
-    /// Angular frequency ω (rad/s).
-    pub omega: f64,
-    /// Storage modulus G′ (Pa).
-    pub g_storage: Option<f64>,
-    /// Loss modulus G″ (Pa).
-    pub g_loss: Option<f64>,
-    pub tan_delta: Option<f64>,
-    /// Phase angle δ (degrees).
-    pub phase_angle_deg: Option<f64>,
-    /// |G*| (Pa).
-    pub g_complex_abs: Option<f64>,
-    /// |η*| (Pa s).
-    pub eta_complex_abs: Option<f64>,
-    /// Third-harmonic ratio I3/I1 (–).
-    pub i3_i1: Option<f64>,
-    /// Whether the run was clean (linear, stable, well resolved).
-    pub clean: bool,
-    /// Whether G′, G″ are corrected for fluid inertia (else apparent).
-    pub corrected: bool,
-}
-
-/// One bin of a pipe's velocity profile.
-#[derive(Clone, Debug, Serialize)]
-pub struct ProfileBin {
-    /// Radius (m).
-    pub r: f64,
-    /// Mean axial velocity (m/s).
-    pub u: Option<f64>,
-    /// Its standard deviation (m/s).
-    pub u_std: Option<f64>,
-    /// Particles in the bin.
-    pub n: i64,
-}
-
-/// One sample of a collapse's energy series (J).
-#[derive(Clone, Debug, Serialize)]
-pub struct EnergySample {
-    /// Time (s).
-    pub t: f64,
-    pub kinetic: Option<f64>,
-    pub gravitational: Option<f64>,
-    pub internal: Option<f64>,
-    pub elastic: Option<f64>,
-    pub total: Option<f64>,
-}
-
-/// The typed results of a finished run, written with it.
-#[derive(Default)]
-pub struct Results {
-    pub moduli: Vec<Modulus>,
-    pub profile: Vec<ProfileBin>,
-    pub energy: Vec<EnergySample>,
-}
+pub use rheolab::table::{EnergySample, Modulus, ProfileBin, Tables};
 
 /// How a run ended.
 pub struct Outcome<'a> {
@@ -198,7 +140,7 @@ pub struct Outcome<'a> {
     pub error: Option<&'a str>,
     /// Wall time of the simulation (s).
     pub wall_time_s: Option<f64>,
-    pub results: Results,
+    pub results: Tables,
 }
 
 /// Filters of the run list.

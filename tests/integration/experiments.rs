@@ -3,8 +3,11 @@
 
 use std::sync::atomic::AtomicBool;
 
+use proptest::prelude::*;
+use rheolab::analysis::regime::Regime;
 use rheolab::report::{Report, Status};
 use rheolab::scene::run::{self, Control};
+use rheolab::scene::{self, oscillatory_shear};
 use rheolab::spec::Spec;
 use serde_json::{json, Value};
 
@@ -29,6 +32,14 @@ pub fn papers_pipe() -> Value {
         "drive": {"body_force": 0.5},
         "run": {"t_end": 1.0}
     })
+}
+
+/// The result of an oscillatory shear report.
+fn shear_result(report: &Report) -> &oscillatory_shear::Result {
+    match &report.result {
+        scene::Result::OscillatoryShear(r) => r,
+        other => panic!("an oscillatory result, not {}", other.scene()),
+    }
 }
 
 fn errors(v: Value) -> String {
@@ -59,6 +70,77 @@ fn bad_specs_name_the_field_the_value_and_the_range() {
     v["fluid"]["colour"] = json!("blue");
     let e = errors(v);
     assert!(e.contains("unknown field `colour`"), "{e}");
+}
+
+#[test]
+fn every_deserialisation_error_names_the_dotted_field_and_the_value() {
+    let plates = json!({"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4});
+    let drive = json!({"strain_amplitude": 0.05, "angular_frequency": 2.0});
+    let with = |path: &[&str], value: Value| {
+        let mut v = json!({"scene": "oscillatory_shear", "geometry": plates, "drive": drive});
+        let (last, parents) = path.split_last().unwrap();
+        let mut node = &mut v;
+        for key in parents {
+            node = node.as_object_mut().unwrap().entry(key.to_string()).or_insert(json!({}));
+        }
+        node[*last] = value;
+        v
+    };
+    // (spec, the field named, the value shown)
+    let cases = [
+        (with(&["fluid", "rho0"], json!("1000")), "fluid.rho0", "\"1000\""),
+        (with(&["fluid", "colour"], json!("blue")), "fluid.colour", "\"blue\""),
+        (with(&["lattice", "dl"], json!([1])), "lattice.dl", "[1]"),
+        (with(&["run", "seed"], json!(-1)), "run.seed", "-1"),
+        (with(&["run", "threads"], json!(1.5)), "run.threads", "1.5"),
+        (with(&["geometry", "gap"], json!("wide")), "geometry.gap", "\"wide\""),
+        (with(&["geometry", "height"], json!(1.0)), "geometry.height", "1.0"),
+        (with(&["drive", "strain_amplitude"], json!(null)), "drive.strain_amplitude", "null"),
+        (with(&["drive", "periods"], json!(-3)), "drive.periods", "-3"),
+        (with(&["scene"], json!(7)), "scene", "7"),
+    ];
+    for (spec, field, value) in cases {
+        let errors = Spec::from_value(spec.clone()).expect_err("the spec is invalid").0;
+        let e = &errors[0];
+        assert_eq!((e.field.as_str(), e.value.as_str()), (field, value), "{spec}: {errors:?}");
+    }
+    // A missing field is named inside its part, with the part as given.
+    let mut v = with(&["scene"], json!("collapse"));
+    v["geometry"] = json!({"shape": "prism", "width": 1e-3, "depth": 1e-3, "height": 1e-3});
+    v["drive"] = json!({"gravity": 9.81});
+    let e = &Spec::from_value(v).unwrap_err().0[0];
+    assert_eq!(e.field, "geometry", "{e:?}");
+    assert!(e.allowed.contains("missing field `box`"), "{e:?}");
+    v = with(&["geometry", "box"], json!([1e-3, 1e-3]));
+    v["scene"] = json!("collapse");
+    v["geometry"] = json!({"shape": "prism", "width": 1e-3, "depth": 1e-3, "height": 1e-3, "box": [1e-2, 1e-2]});
+    v["drive"] = json!({"gravity": 9.81});
+    let e = &Spec::from_value(v).unwrap_err().0[0];
+    assert_eq!((e.field.as_str(), e.value.as_str()), ("geometry.box", "[0.01,0.01]"), "{e:?}");
+}
+
+#[test]
+fn periodic_lengths_are_checked_as_they_will_be_built() {
+    // dL = 5e-4 m, h = 9.75e-4 m: 1.1e-3 m passes 1.1 h = 1.0725e-3 m but rounds down to two
+    // cells, 1.0e-3 m, shorter than the cutoff plus the skin the neighbour lists need.
+    let mut v = shear(0.0, 1e-3, 1.0, 0.05, 1.0);
+    v["lattice"]["dl"] = json!(5e-4);
+    v["geometry"] = json!({"gap": 2e-3, "length_x": 1.1e-3, "length_z": 1.1e-3});
+    let errors = Spec::from_value(v.clone()).unwrap_err().0;
+    let fields: Vec<&str> = errors.iter().map(|e| e.field.as_str()).collect();
+    assert_eq!(fields, ["geometry.length_x", "geometry.length_z"], "{errors:?}");
+    assert!(errors[0].allowed.contains("rounds to 1e-3"), "{errors:?}");
+    // Three cells build.
+    v["geometry"]["length_x"] = json!(1.5e-3);
+    v["geometry"]["length_z"] = json!(1.5e-3);
+    run::check(&Spec::from_value(v).unwrap()).unwrap();
+    // The pipe's periodic length the same, at 1.1 h.
+    let mut p = papers_pipe();
+    p["lattice"]["dl"] = json!(5e-4);
+    // 1.08e-3 m ≥ 1.1 h = 1.0725e-3 m, rounded to 1.0e-3 m.
+    p["geometry"]["length"] = json!(1.08e-3);
+    let e = Spec::from_value(p).unwrap_err().to_string();
+    assert!(e.starts_with("geometry.length = ") && e.contains("rounds to"), "{e}");
 }
 
 #[test]
@@ -128,7 +210,7 @@ fn a_tiny_viscosity_ends_in_a_clear_verdict() {
     // Measured: the nearly inviscid slab rings and compresses past 10 % within a period.
     assert_eq!(report.status, Status::Unstable);
     assert!(report.stability.unstable.as_ref().unwrap().reason.contains("density"));
-    assert_eq!(report.result["clean"], json!(false));
+    assert!(!shear_result(&report).clean);
 }
 
 #[test]
@@ -141,23 +223,23 @@ fn a_strain_of_one_breaks_the_lattice_and_says_so() {
     let why = report.stability.unstable.as_ref().unwrap();
     assert!(why.reason.contains("lattice"), "{why:?}");
     // Moduli over a broken lattice are never reported as clean.
-    assert_eq!(report.result["clean"], json!(false));
+    assert!(!shear_result(&report).clean);
 }
 
 #[test]
 fn a_small_strain_viscoelastic_slab_has_kelvin_voigt_moduli() {
     let report = execute(shear(1e-15, 1e-3, 0.1, 0.05, 2.0));
     assert_eq!(report.status, Status::Completed, "{:?}", report.stability);
-    let r = &report.result;
-    let corrected = &r["corrected"];
-    let (g1, g2) = (corrected["g_storage"].as_f64().unwrap(), corrected["g_loss"].as_f64().unwrap());
+    let r = shear_result(&report);
+    let corrected = r.corrected.expect("a unique inertia correction at this gap loading");
+    let (g1, g2) = (corrected.g_storage, corrected.g_loss);
     eprintln!("corrected G' = {g1:.4e} Pa, G'' = {g2:.4e} Pa");
     // validation.md 4.8: G' ≈ the affine 27.7 ε/dL³ = 1.77e-3 Pa (LAMMPS measured 0.96–1.17 of
     // it) and G'' ≈ μω = 2e-3 Pa (0.91 of it with the dynamic-wall gap): within 30 %.
     assert!((g1 / 1.77e-3 - 1.0).abs() < 0.3, "G' = {g1}");
     assert!((g2 / 2e-3 - 1.0).abs() < 0.3, "G'' = {g2}");
-    assert!(r["fit_r2"].as_f64().unwrap() > 0.99);
-    assert_eq!(r["clean"], json!(true));
+    assert!(r.fit_r2.unwrap() > 0.99);
+    assert!(r.clean);
 }
 
 #[test]
@@ -224,5 +306,59 @@ fn the_lattice_coming_apart_under_flow_is_reported_with_its_time() {
     eprintln!("{why:?}");
     assert!(why.reason.contains("lattice come apart"), "{why:?}");
     assert!(why.time_s > 0.1 && why.time_s < 3.0);
-    assert_eq!(report.result["regime"], json!("unstable"));
+    match &report.result {
+        scene::Result::Pipe(r) => assert_eq!(r.regime, Regime::Unstable),
+        other => panic!("a pipe result, not {}", other.scene()),
+    }
+}
+
+/// A spec near the limits of every check: lengths from half a support to a few, on each
+/// lattice, with and without the elastic pairs.
+fn edge_spec() -> impl Strategy<Value = Value> {
+    let lattice =
+        (prop_oneof![Just("fcc"), Just("bcc"), Just("sc")], prop_oneof![Just(2.5e-4), Just(5e-4)], 1.0..3.0f64);
+    let lengths = proptest::collection::vec(0.4..4.0f64, 6);
+    (0..4usize, lattice, lengths, prop_oneof![Just(0.0), Just(1e-15)]).prop_map(|(scene, (kind, dl, hf), l, eps)| {
+        let h = hf * dl;
+        let (scene, geometry, drive) = match scene {
+            0 => (
+                "oscillatory_shear",
+                json!({"gap": l[0] * h, "length_x": l[1] * h, "length_z": l[2] * h}),
+                json!({"strain_amplitude": 0.05, "angular_frequency": 100.0, "periods": 1, "discard_periods": 0}),
+            ),
+            1 => (
+                "channel",
+                json!({"gap": l[0] * h, "length_x": l[1] * h, "length_z": l[2] * h}),
+                json!({"body_force": 1.0}),
+            ),
+            2 => ("pipe", json!({"radius": l[0] * h, "length": l[1] * h}), json!({"body_force": 1.0})),
+            _ => (
+                "collapse",
+                json!({"shape": if l[5] > 2.0 { "prism" } else { "cylinder" }, "width": l[0] * h, "depth": l[1] * h,
+                       "height": l[2] * h, "box": [l[0] * h * (1.0 + l[3]), l[1] * h * (1.0 + l[4]), l[2] * h * 1.5]}),
+                json!({"gravity": 9.81}),
+            ),
+        };
+        json!({
+            "scene": scene,
+            "fluid": {"c": 1.0, "eps_cs": eps},
+            "lattice": {"kind": kind, "dl": dl, "h": h},
+            "geometry": geometry,
+            "drive": drive,
+            "run": if scene == "oscillatory_shear" { json!({}) } else { json!({"t_end": 1e-3}) }
+        })
+    })
+}
+
+proptest! {
+    // 64 small builds, a few seconds: enough to cross every rounding edge of the checks.
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn every_spec_that_validates_passes_its_pre_flight_without_a_panic(v in edge_spec()) {
+        if let Ok(spec) = Spec::from_value(v) {
+            // An error (a dt over a limit) is an answer; a panic is the defect.
+            let _ = run::check(&spec);
+        }
+    }
 }

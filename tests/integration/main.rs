@@ -8,5 +8,6 @@ mod engine;
 mod experiments;
 mod parity;
 mod postgres;
+mod scenes;
 mod service;
 mod validation;

@@ -176,7 +176,7 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
     assert!(kind.starts_with("text/csv"), "{kind}");
     let mut lines = csv.lines();
     let header = lines.next().unwrap();
-    for unit in ["gamma0 (%)", "omega (rad/s)", "G' (Pa)", "G'' (Pa)", "|eta*| (Pa s)"] {
+    for unit in ["gamma0 (-)", "omega (rad/s)", "G' (Pa)", "G'' (Pa)", "|eta*| (Pa s)"] {
         assert!(header.contains(unit), "{header}");
     }
     assert_eq!(lines.count(), 3);
@@ -192,7 +192,7 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
     let run = server.json(&format!("/runs/{}", runs[0]));
     assert_eq!(run["state"], "completed");
     assert_eq!(run["report"]["status"], "completed");
-    assert!(run["report"]["result"]["g_loss"].is_f64());
+    assert!(run["report"]["result"]["apparent"]["g_loss"].is_f64());
     let (status, _, events) = server.get_with(&format!("/runs/{}/events", runs[0]), "text/event-stream");
     assert_eq!(status, 200);
     assert!(events.contains("event: end") && events.contains("\"completed\""), "{events}");

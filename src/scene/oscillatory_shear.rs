@@ -1,0 +1,497 @@
+//! Oscillatory shear between plates, the virtual rheometer's main experiment.
+//!
+//! A fluid slab between a fixed bottom wall and a top wall displaced x(t) = γ0 H sin(ωt),
+//! periodic in x and z, no gravity. The elastic pairs act between fluid and wall particles
+//! when `fluid.elastic_walls` (the default here), so the network is anchored to the plates.
+//!
+//! Stress: τ(t) = F_x / A, the x force of the fluid on the *fixed bottom* wall over the plate
+//! area, positive when the fluid drags the plate along +x (the direction the top plate moves
+//! at t = 0): for a Newtonian fluid at small gap loading, τ = μ γ0 ω cos(ωt). Strain:
+//! γ(t) = displacement / H. After `discard_periods`, τ(t) = γ0 (G' sin ωt + G'' cos ωt) is
+//! fitted over whole periods: the apparent moduli. Fluid inertia is undone by inverting the
+//! exact finite-gap relation for the fixed wall, G*_apparent = G* q / sinh q
+//! (`validation.md` 4.4): the corrected moduli. Each set carries its own tan δ, δ, |G*|, |η*|.
+
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use super::slab::Plates;
+use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::born;
+use crate::analysis::oscillation::{self, Wall};
+use crate::model::{Kind, Motion, Particles, System};
+use crate::plot::svg::{number, Axis, Figure, Series, Style};
+use crate::report::{number as nan_if_null, numbers, Reference};
+use crate::spec::{Checker, LatticeSpec, Spec};
+use crate::stability::{Plan, Scales};
+use crate::table::{Modulus, Tables};
+
+/// The drive of the top plate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// Strain amplitude γ0 (–), in (0, 10]: the top plate moves γ0 H sin(ωt).
+    pub strain_amplitude: f64,
+    /// Angular frequency ω (rad/s), > 0.
+    pub angular_frequency: f64,
+    /// Periods simulated, 1 to 1000; default 4. They set `run.t_end`.
+    #[serde(default)]
+    pub periods: Option<u32>,
+    /// Periods discarded before the fit, fewer than `periods`; default 1.
+    #[serde(default)]
+    pub discard_periods: Option<u32>,
+}
+
+/// Periods simulated when the drive gives none.
+const PERIODS: u32 = 4;
+/// Periods discarded before the fit when the drive gives none.
+const DISCARD_PERIODS: u32 = 1;
+
+/// Oscillatory shear: its plates and drive, every default filled in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OscillatoryShear {
+    pub geometry: Plates,
+    pub drive: Drive,
+}
+
+/// Parses the scene parts of an `oscillatory_shear` spec.
+pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Box<dyn Scene>> {
+    let geometry = Plates::parse(geometry, lattice, ck);
+    let mut d: Drive = ck.part("drive", drive)?;
+    ck.range("drive.strain_amplitude", d.strain_amplitude, 0.0, false, 10.0);
+    ck.positive("drive.angular_frequency", d.angular_frequency);
+    let periods = *d.periods.get_or_insert(PERIODS);
+    let discard = *d.discard_periods.get_or_insert(DISCARD_PERIODS);
+    ck.range("drive.periods", periods as f64, 1.0, true, 1000.0);
+    if discard >= periods {
+        ck.fail("drive.discard_periods", discard, format!("must be < drive.periods = {periods}"));
+    }
+    Some(Box::new(OscillatoryShear { geometry: geometry?, drive: d }))
+}
+
+impl OscillatoryShear {
+    fn periods(&self) -> u32 {
+        self.drive.periods.unwrap_or(PERIODS)
+    }
+}
+
+impl Scene for OscillatoryShear {
+    fn name(&self) -> &'static str {
+        "oscillatory_shear"
+    }
+
+    fn geometry(&self) -> Value {
+        json!(self.geometry)
+    }
+
+    fn drive(&self) -> Value {
+        json!(self.drive)
+    }
+
+    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
+        self.geometry.estimated_particles(lattice)
+    }
+
+    fn default_t_end(&self, _nu: f64) -> f64 {
+        self.periods() as f64 * 2.0 * std::f64::consts::PI / self.drive.angular_frequency
+    }
+
+    fn check_t_end(&self, t_end: f64, default: f64, ck: &mut Checker) {
+        // A normalised spec carries the t_end that drive.periods gave it: accept that one.
+        if (t_end / default - 1.0).abs() > 1e-12 {
+            ck.fail(
+                "run.t_end",
+                t_end,
+                format!("must be null (or {default:e}) for oscillatory_shear: drive.periods sets the duration"),
+            );
+        }
+    }
+
+    fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>) {
+        let (slabs, gap) = self.geometry.slabs(spec);
+        let rho0 = spec.fluid.rho0;
+        let d = self.drive;
+        let mut particles = Particles::default();
+        slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
+        slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
+        slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
+        let motion = Motion::Sinusoid { amplitude: [d.strain_amplitude * gap, 0.0, 0.0], omega: d.angular_frequency };
+        let model = setup::model(spec, self.body_force());
+        let system = setup::system(particles, slabs.domain(gap), model, motion, plan);
+        let lat = slabs.lattice;
+        let probe = Rheometer {
+            gap,
+            area: slabs.lx * slabs.lz,
+            gamma0: d.strain_amplitude,
+            omega: d.angular_frequency,
+            periods: self.periods(),
+            discard: d.discard_periods.unwrap_or(DISCARD_PERIODS),
+            rho: rho0,
+            mu: spec.dynamic_viscosity(),
+            elastic_estimate: system.model.elastic.map_or(0.0, |e| {
+                let u = |r: f64| {
+                    let cs = if r < e.cs.rc { e.cs.energy(r) } else { 0.0 };
+                    cs + if r < e.soft.rc { e.soft.energy(r) } else { 0.0 }
+                };
+                born::affine_shear_modulus(&lat, u, e.cutoff())
+            }),
+            newtonian: spec.fluid.eps_cs == 0.0,
+            t: Vec::new(),
+            stress: Vec::new(),
+        };
+        (system, Box::new(probe))
+    }
+}
+
+/// What the rheometer measures: the wall stress over time.
+struct Rheometer {
+    gap: f64,
+    area: f64,
+    gamma0: f64,
+    omega: f64,
+    periods: u32,
+    discard: u32,
+    rho: f64,
+    mu: f64,
+    elastic_estimate: f64,
+    newtonian: bool,
+    t: Vec<f64>,
+    stress: Vec<f64>,
+}
+
+impl Rheometer {
+    /// |G*| expected from the model parameters (Pa): Kelvin–Voigt, G_el + iωμ with G_el the
+    /// lattice's affine (Born) modulus (`validation.md` 4.8).
+    fn expected_modulus(&self) -> f64 {
+        Complex64::new(self.elastic_estimate, self.omega * self.mu).norm()
+    }
+
+    fn gap_loading(&self) -> f64 {
+        oscillation::gap_loading(self.expected_modulus(), self.rho, self.omega, self.gap)
+    }
+}
+
+impl Probe for Rheometer {
+    fn scales(&self) -> Scales {
+        Scales { velocity: self.gamma0 * self.gap * self.omega, gap_loading: Some(self.gap_loading()) }
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        let q = self.gap_loading();
+        if q >= oscillation::UNIQUE_GAP_LOADING {
+            vec![format!(
+                "gap loading |q| = {q:.3} ≥ 2: the inertia correction is not unique there and will not be reported; use a smaller gap or a lower frequency"
+            )]
+        } else if q > 0.5 {
+            vec![format!(
+                "gap loading |q| = {q:.3}: fluid inertia shapes the measured stress (the corrected moduli undo it)"
+            )]
+        } else {
+            Vec::new()
+        }
+    }
+
+    fn sample(&mut self, system: &System) {
+        self.t.push(system.time());
+        self.stress.push(system.force_on(Kind::Wall)[0] / self.area);
+    }
+
+    fn finish(&mut self, system: &System, complete: bool) -> (super::Result, Option<Reference>) {
+        let period = 2.0 * std::f64::consts::PI / self.omega;
+        let from = self.discard as f64 * period;
+        // Whole periods after the discarded ones, as far as the run got.
+        let whole = ((system.time() - from) / period + 1e-9).floor();
+        let to = from + whole * period;
+        let window: Vec<usize> =
+            (0..self.t.len()).filter(|&k| self.t[k] > from && self.t[k] <= to + 1e-12 * period).collect();
+        let mut result = Result {
+            strain_amplitude: self.gamma0,
+            angular_frequency: self.omega,
+            apparent: None,
+            corrected: None,
+            i3_i1: None,
+            gap_loading: None,
+            fit_r2: None,
+            stress_wall: "fixed bottom wall, +x".into(),
+            affine_modulus: self.elastic_estimate,
+            gap: self.gap,
+            periods_fitted: 0,
+            periods_requested: self.periods,
+            clean: false,
+            series: downsample(&self.t, &self.stress, self.gamma0, self.omega, 400),
+        };
+        if whole < 1.0 || window.len() < 8 {
+            return (super::Result::OscillatoryShear(result), None);
+        }
+        let t: Vec<f64> = window.iter().map(|&k| self.t[k]).collect();
+        let tau: Vec<f64> = window.iter().map(|&k| self.stress[k]).collect();
+        let fit = oscillation::fit_moduli(&t, &tau, self.gamma0, self.omega);
+        let apparent = Complex64::new(fit.g_storage, fit.g_loss);
+        // Above |q| = 2 several materials show the same stress at the wall, and a root with
+        // G'' < 0 is no passive material: no correction is reported then.
+        let corrected =
+            oscillation::correct_for_inertia(apparent, self.rho, self.omega, self.gap, Wall::Fixed).filter(|g| {
+                g.im >= 0.0
+                    && oscillation::gap_loading(g.norm(), self.rho, self.omega, self.gap)
+                        < oscillation::UNIQUE_GAP_LOADING
+            });
+        let g_abs = corrected.unwrap_or(apparent).norm();
+        result.apparent = Some(Moduli::of(apparent, self.omega));
+        result.corrected = corrected.map(|g| Moduli::of(g, self.omega));
+        result.i3_i1 = Some(oscillation::third_harmonic_ratio(&t, &tau, self.omega));
+        result.gap_loading = Some(oscillation::gap_loading(g_abs, self.rho, self.omega, self.gap));
+        result.fit_r2 = Some(fit.fit_r2);
+        result.periods_fitted = whole as u32;
+        result.clean = complete;
+        let reference = if self.newtonian {
+            let exact = oscillation::newtonian_apparent(self.mu, self.rho, self.omega, self.gap, Wall::Fixed);
+            Some(Reference {
+                name: "newtonian finite-gap oscillatory Couette, fixed wall: G* q/sinh q".into(),
+                error: (apparent - exact).norm() / exact.norm(),
+            })
+        } else if self.mu == 0.0 {
+            // Elastic only: the storage modulus against the lattice's affine modulus.
+            corrected.map(|g| Reference {
+                name: "affine (Born) shear modulus of the lattice".into(),
+                error: (g.re - self.elastic_estimate).abs() / self.elastic_estimate,
+            })
+        } else {
+            None
+        };
+        (super::Result::OscillatoryShear(result), reference)
+    }
+}
+
+/// About `points` samples of (t, strain, stress) for plots (s, –, Pa).
+fn downsample(t: &[f64], stress: &[f64], gamma0: f64, omega: f64, points: usize) -> StressSeries {
+    let stride = (t.len() / points).max(1);
+    let idx: Vec<usize> = (0..t.len()).step_by(stride).collect();
+    StressSeries {
+        t: idx.iter().map(|&k| t[k]).collect(),
+        strain: idx.iter().map(|&k| gamma0 * (omega * t[k]).sin()).collect(),
+        stress: idx.iter().map(|&k| stress[k]).collect(),
+    }
+}
+
+/// A storage and loss modulus with the quantities derived from them, all of this one pair.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Moduli {
+    /// Storage modulus G′ (Pa).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub g_storage: f64,
+    /// Loss modulus G″ (Pa).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub g_loss: f64,
+    /// Loss tangent tan δ = G″/G′ of this pair (–).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub tan_delta: f64,
+    /// Phase angle δ = atan2(G″, G′) (degrees).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub phase_angle_deg: f64,
+    /// |G*| = √(G′² + G″²) (Pa).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub g_complex_abs: f64,
+    /// |η*| = |G*|/ω (Pa s).
+    #[serde(deserialize_with = "nan_if_null")]
+    pub eta_complex_abs: f64,
+}
+
+impl Moduli {
+    /// The pair G* = G′ + iG″ (Pa) at ω (rad/s) with its derived quantities.
+    pub fn of(g: Complex64, omega: f64) -> Moduli {
+        let d = oscillation::derived(g.re, g.im, omega);
+        Moduli {
+            g_storage: g.re,
+            g_loss: g.im,
+            tan_delta: d.tan_delta,
+            phase_angle_deg: d.phase_angle_deg,
+            g_complex_abs: d.g_complex_abs,
+            eta_complex_abs: d.eta_complex_abs,
+        }
+    }
+}
+
+/// The wall stress and imposed strain over time, downsampled for plots.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StressSeries {
+    /// Times (s).
+    #[serde(deserialize_with = "numbers")]
+    pub t: Vec<f64>,
+    /// Strain γ0 sin ωt (–).
+    #[serde(deserialize_with = "numbers")]
+    pub strain: Vec<f64>,
+    /// Shear stress on the fixed wall (Pa).
+    #[serde(deserialize_with = "numbers")]
+    pub stress: Vec<f64>,
+}
+
+/// The result of an oscillatory shear run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Result {
+    /// The drive's strain amplitude γ0 (–).
+    pub strain_amplitude: f64,
+    /// The drive's angular frequency ω (rad/s).
+    pub angular_frequency: f64,
+    /// The moduli the wall stress shows, fitted over whole periods; null without one.
+    pub apparent: Option<Moduli>,
+    /// The moduli with fluid inertia undone; null where no unique correction exists.
+    pub corrected: Option<Moduli>,
+    /// Third-harmonic ratio I3/I1 (–).
+    pub i3_i1: Option<f64>,
+    /// Gap loading |q| (–) of the corrected (else apparent) |G*|.
+    pub gap_loading: Option<f64>,
+    /// Coefficient of determination of the fit (–).
+    pub fit_r2: Option<f64>,
+    /// Where and along which direction the stress is read.
+    pub stress_wall: String,
+    /// The lattice's affine (Born) shear modulus (Pa), 0 without elastic pairs.
+    #[serde(deserialize_with = "nan_if_null")]
+    pub affine_modulus: f64,
+    /// The gap H as built, in whole lattice cells (m).
+    pub gap: f64,
+    /// Whole periods fitted.
+    pub periods_fitted: u32,
+    /// Periods the drive asked for.
+    pub periods_requested: u32,
+    /// Whether the run completed and its moduli were fitted.
+    pub clean: bool,
+    /// The stress and strain over time.
+    pub series: StressSeries,
+}
+
+impl Result {
+    /// The moduli a rheometer table shows: the corrected ones where they exist, else the
+    /// apparent ones; and whether they are the corrected ones.
+    pub fn table_moduli(&self) -> Option<(Moduli, bool)> {
+        match (self.corrected, self.apparent) {
+            (Some(c), _) => Some((c, true)),
+            (None, Some(a)) => Some((a, false)),
+            (None, None) => None,
+        }
+    }
+
+    /// Wall stress and imposed strain over time, with the stress of the fitted (apparent)
+    /// moduli.
+    fn stress_figure(&self) -> Figure {
+        let s = &self.series;
+        let title = match self.apparent {
+            Some(a) => format!(
+                "Wall stress and strain; fit G′ = {} Pa, G″ = {} Pa (apparent)",
+                number(a.g_storage),
+                number(a.g_loss)
+            ),
+            None => "Wall stress and strain (no fit: too few periods)".into(),
+        };
+        let mut f = Figure::new("stress", &title, Axis::linear("time t (s)"), Axis::linear("shear stress σ (Pa)"));
+        f.y2 = Some(Axis::linear("strain γ (–)"));
+        f.series.push(Series::xy("stress σ(t)", Style::Line, s.t.iter().copied().zip(s.stress.iter().copied())));
+        // σ = γ0 (G′ sin ωt + G″ cos ωt) from γ = γ0 sin ωt.
+        if let (Some(a), Some(&t1)) = (self.apparent, s.t.last()) {
+            let (gamma0, omega) = (self.strain_amplitude, self.angular_frequency);
+            let fitted = (0..=400).map(|k| {
+                let tk = t1 * k as f64 / 400.0;
+                (tk, gamma0 * (a.g_storage * (omega * tk).sin() + a.g_loss * (omega * tk).cos()))
+            });
+            f.series.push(Series::xy("fitted moduli", Style::Dashed, fitted));
+        }
+        let mut strain = Series::xy("strain γ(t)", Style::Line, s.t.iter().copied().zip(s.strain.iter().copied()));
+        strain.right = true;
+        f.series.push(strain);
+        f
+    }
+}
+
+impl Readout for Result {
+    fn figure_names(&self) -> Vec<String> {
+        vec!["stress".into()]
+    }
+
+    fn figure(&self, name: &str) -> Option<Figure> {
+        (name == "stress").then(|| self.stress_figure())
+    }
+
+    fn tables(&self) -> Tables {
+        let finite = |x: f64| x.is_finite().then_some(x);
+        let moduli = self.table_moduli();
+        let m = moduli.map(|(m, _)| m);
+        let row = Modulus {
+            run_id: 0,
+            gamma0: self.strain_amplitude,
+            omega: self.angular_frequency,
+            g_storage: m.map(|m| m.g_storage),
+            g_loss: m.map(|m| m.g_loss),
+            tan_delta: m.and_then(|m| finite(m.tan_delta)),
+            phase_angle_deg: m.and_then(|m| finite(m.phase_angle_deg)),
+            g_complex_abs: m.and_then(|m| finite(m.g_complex_abs)),
+            eta_complex_abs: m.and_then(|m| finite(m.eta_complex_abs)),
+            i3_i1: self.i3_i1,
+            clean: self.clean,
+            corrected: moduli.is_some_and(|(_, c)| c),
+        };
+        Tables { moduli: vec![row], ..Tables::default() }
+    }
+
+    fn summary(&self) -> Vec<Fact> {
+        let mut out = Vec::new();
+        for (which, m) in [("apparent", self.apparent), ("corrected", self.corrected)] {
+            let Some(m) = m else { continue };
+            let apparent = which == "apparent";
+            out.extend([
+                Fact::number(if apparent { "G′ apparent" } else { "G′ corrected" }, m.g_storage, "Pa"),
+                Fact::number(if apparent { "G″ apparent" } else { "G″ corrected" }, m.g_loss, "Pa"),
+                Fact::number(if apparent { "tan δ apparent" } else { "tan δ corrected" }, m.tan_delta, ""),
+                Fact::number(if apparent { "δ apparent" } else { "δ corrected" }, m.phase_angle_deg, "°"),
+                Fact::number(if apparent { "|G*| apparent" } else { "|G*| corrected" }, m.g_complex_abs, "Pa"),
+                Fact::number(if apparent { "|η*| apparent" } else { "|η*| corrected" }, m.eta_complex_abs, "Pa s"),
+            ]);
+        }
+        if self.apparent.is_some() && self.corrected.is_none() {
+            out.push(Fact::text("corrected", "none (no unique inertia correction)"));
+        }
+        for (name, value) in [("I3/I1", self.i3_i1), ("gap loading |q|", self.gap_loading), ("fit R²", self.fit_r2)] {
+            if let Some(v) = value {
+                out.push(Fact::number(name, v, ""));
+            }
+        }
+        out.push(Fact::text("periods fitted", format!("{} of {}", self.periods_fitted, self.periods_requested)));
+        out.push(Fact::text("clean", if self.clean { "yes" } else { "no" }));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_set_of_moduli_carries_its_own_tan_delta_and_the_table_takes_the_corrected() {
+        let omega = 2.0;
+        let apparent = Moduli::of(Complex64::new(1.0, 3.0), omega);
+        let corrected = Moduli::of(Complex64::new(2.0, 1.0), omega);
+        assert_eq!((apparent.tan_delta, corrected.tan_delta), (3.0, 0.5));
+        assert_eq!(corrected.eta_complex_abs, 5f64.sqrt() / omega);
+        let mut r = Result {
+            strain_amplitude: 0.1,
+            angular_frequency: omega,
+            apparent: Some(apparent),
+            corrected: Some(corrected),
+            i3_i1: Some(0.01),
+            gap_loading: Some(0.5),
+            fit_r2: Some(1.0),
+            stress_wall: String::new(),
+            affine_modulus: 0.0,
+            gap: 1e-3,
+            periods_fitted: 1,
+            periods_requested: 2,
+            clean: true,
+            series: StressSeries { t: vec![], strain: vec![], stress: vec![] },
+        };
+        let row = r.tables().moduli[0].clone();
+        assert_eq!((row.g_storage, row.g_loss, row.tan_delta, row.corrected), (Some(2.0), Some(1.0), Some(0.5), true));
+        // Without a correction the table shows the apparent moduli, and says so.
+        r.corrected = None;
+        let row = r.tables().moduli[0].clone();
+        assert_eq!((row.g_storage, row.tan_delta, row.corrected), (Some(1.0), Some(3.0), false));
+    }
+}

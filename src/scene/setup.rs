@@ -1,0 +1,77 @@
+//! What every scene builds from a spec: its lattice, its model, periodic lengths in whole
+//! lattice cells (checked before anything is built), and a system at the run plan's step.
+
+use crate::model::ViscosityModel;
+use crate::model::{paper, CosineSquared, Domain, Elastic, Lattice, Model, Motion, Particles, Soft, System, Tait};
+use crate::spec::{Checker, LatticeSpec, Spec, Viscosity};
+use crate::stability::Plan;
+
+/// The model of a spec with body acceleration `g` (m/s²).
+pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
+    let f = &spec.fluid;
+    Model {
+        eos: Tait::new(f.rho0, f.c),
+        h: spec.lattice.h,
+        viscosity: match f.viscosity {
+            Viscosity::Morris { mu } => ViscosityModel::Morris { mu },
+            Viscosity::Artificial { alpha } => ViscosityModel::Artificial { alpha },
+        },
+        elastic: (f.eps_cs > 0.0).then(|| Elastic {
+            cs: CosineSquared::new(f.eps_cs, f.sigma, f.rc_cs),
+            soft: Soft::new(f.eps_soft, f.rc_soft),
+            walls: f.elastic_walls,
+        }),
+        body_force: g,
+        density_sum_every: 0,
+    }
+}
+
+/// The spec's lattice, its sites a quarter cell off the origin planes.
+pub fn lattice(spec: &LatticeSpec) -> Lattice {
+    let dl = spec.dl;
+    Lattice { kind: spec.kind, dl, origin: [0.25 * dl; 3] }
+}
+
+/// The volume (m³) of one lattice site of `lattice`: particles per volume is its inverse.
+pub fn site_volume(lattice: &LatticeSpec) -> f64 {
+    lattice.dl.powi(3) / lattice.kind.basis().len() as f64
+}
+
+/// A length (m) rounded to whole lattice cells of `dl` (m), at least one, so that periodic
+/// images tile.
+pub fn whole_cells(length: f64, dl: f64) -> f64 {
+    (length / dl).round().max(1.0) * dl
+}
+
+/// The shortest periodic length (m) the neighbour lists take at support radius `h` (m): the
+/// cutoff plus the skin, computed as the lists compute it.
+fn shortest_periodic(h: f64) -> f64 {
+    h + paper::SKIN_PER_H * h
+}
+
+/// Checks a periodic length `v` (m) of the spec at `field` as the scene will build it:
+/// rounded to whole cells, it must hold the cutoff and the skin.
+pub fn check_periodic(ck: &mut Checker, field: &str, v: f64, lattice: &LatticeSpec) {
+    let before = ck.0.len();
+    ck.thick(field, v, 1.1, lattice.dl, lattice.h);
+    let (rounded, needed) = (whole_cells(v, lattice.dl), shortest_periodic(lattice.h));
+    if ck.0.len() == before && rounded < needed {
+        ck.fail(
+            field,
+            v,
+            format!(
+                "rounds to {rounded:e} m (whole cells of lattice.dl = {:e}), below the {needed:e} m \
+                 (1.1 lattice.h) a periodic length needs: must round to at least that",
+                lattice.dl
+            ),
+        );
+    }
+}
+
+/// The system of `particles` in `domain` with `model` and wall `motion`, stepping at the
+/// plan's dt, with the paper's neighbour skin.
+pub fn system(particles: Particles, domain: Domain, model: Model, motion: Motion, plan: &Plan) -> System {
+    let skin = paper::SKIN_PER_H * model.h;
+    System::new(particles, domain, model, motion, plan.dt, skin)
+        .expect("the spec check keeps every periodic length at least the cutoff plus the skin")
+}

@@ -1,0 +1,93 @@
+//! The result tables a run's result gives rows to: the rheometer table (oscillatory shear),
+//! a pipe's velocity profile and a collapse's energy series. One serde row type per table,
+//! the same for the JSON and the CSV outputs.
+
+use serde::Serialize;
+
+/// One row of the rheometer table. G′ and G″ are the ones a rheometer reports: corrected
+/// for fluid inertia where the correction exists (`corrected`), else the apparent ones; tan δ,
+/// δ, |G*| and |η*| are those of this G′ and G″.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Modulus {
+    /// The run (0 before the store numbers it).
+    pub run_id: i64,
+    /// Strain amplitude γ0 (–).
+    pub gamma0: f64,
+    /// Angular frequency ω (rad/s).
+    pub omega: f64,
+    /// Storage modulus G′ (Pa).
+    pub g_storage: Option<f64>,
+    /// Loss modulus G″ (Pa).
+    pub g_loss: Option<f64>,
+    /// Loss tangent tan δ = G″/G′ (–).
+    pub tan_delta: Option<f64>,
+    /// Phase angle δ (degrees).
+    pub phase_angle_deg: Option<f64>,
+    /// |G*| (Pa).
+    pub g_complex_abs: Option<f64>,
+    /// |η*| = |G*|/ω (Pa s).
+    pub eta_complex_abs: Option<f64>,
+    /// Third-harmonic ratio I3/I1 (–).
+    pub i3_i1: Option<f64>,
+    /// Whether the run was clean (complete, stable, fitted over whole periods).
+    pub clean: bool,
+    /// Whether G′, G″ are corrected for fluid inertia (else apparent).
+    pub corrected: bool,
+}
+
+impl Modulus {
+    /// The CSV header: the fields in order, each with its unit.
+    pub const CSV_HEADER: [&'static str; 12] = [
+        "run_id",
+        "gamma0 (-)",
+        "omega (rad/s)",
+        "G' (Pa)",
+        "G'' (Pa)",
+        "tan_delta (-)",
+        "delta (deg)",
+        "|G*| (Pa)",
+        "|eta*| (Pa s)",
+        "I3/I1 (-)",
+        "clean",
+        "corrected",
+    ];
+}
+
+/// One bin of a pipe's velocity profile.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProfileBin {
+    /// Mean radius of the bin's particles (m).
+    pub r: f64,
+    /// Mean axial velocity (m/s).
+    pub u: Option<f64>,
+    /// Its standard deviation (m/s).
+    pub u_std: Option<f64>,
+    /// Particles in the bin.
+    pub n: i64,
+}
+
+/// One sample of a collapse's energy series, each energy relative to the start where so
+/// marked in [`crate::scene::collapse`] (J).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnergySample {
+    /// Time (s).
+    pub t: f64,
+    /// Kinetic energy (J).
+    pub kinetic: Option<f64>,
+    /// Gravitational energy relative to the start (J).
+    pub gravitational: Option<f64>,
+    /// SPH internal energy relative to the start (J).
+    pub internal: Option<f64>,
+    /// Elastic energy (J).
+    pub elastic: Option<f64>,
+    /// Their sum (J).
+    pub total: Option<f64>,
+}
+
+/// The rows a run gives the result tables.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tables {
+    pub moduli: Vec<Modulus>,
+    pub profile: Vec<ProfileBin>,
+    pub energy: Vec<EnergySample>,
+}

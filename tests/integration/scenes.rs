@@ -1,0 +1,179 @@
+//! Every scene end to end on a small case: its report reads back from the JSON it is stored
+//! as, every figure carries its data points, the moduli printed side by side agree with
+//! their tan δ, and a user's `run.dt` keeps the sampling on the real run.
+
+use std::sync::atomic::AtomicBool;
+
+use rheolab::report::{Report, Status};
+use rheolab::scene;
+use rheolab::scene::run::{self, Control};
+use rheolab::spec::Spec;
+use serde_json::{json, Value};
+
+/// A clean oscillatory run of about 300 particles and 500 steps.
+fn oscillatory() -> Value {
+    json!({
+        "scene": "oscillatory_shear",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 1e-15},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4},
+        "drive": {"strain_amplitude": 0.05, "angular_frequency": 50.0, "periods": 2, "discard_periods": 1}
+    })
+}
+
+/// A Newtonian pipe of about 1,400 particles, 0.2 s.
+fn pipe() -> Value {
+    json!({
+        "scene": "pipe",
+        "fluid": {"rho0": 1000.0, "c": 0.05, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"radius": 1e-3, "length": 7.5e-4},
+        "drive": {"body_force": 0.01},
+        "run": {"t_end": 0.2}
+    })
+}
+
+/// A small prism collapsing for 5 ms.
+fn collapse() -> Value {
+    json!({
+        "scene": "collapse",
+        "fluid": {"rho0": 1000.0, "c": 2.0, "viscosity": {"model": "artificial", "alpha": 0.2}},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4, "h": 5.25e-4},
+        "geometry": {"shape": "prism", "width": 1e-3, "depth": 7.5e-4, "height": 1e-3, "box": [2e-3, 7.5e-4, 1.5e-3]},
+        "drive": {"gravity": 9.81},
+        "run": {"t_end": 5e-3}
+    })
+}
+
+/// Start-up Couette flow across 10 cells, 21 steps.
+fn channel() -> Value {
+    json!({
+        "scene": "channel",
+        "fluid": {"rho0": 1000.0, "c": 0.02, "viscosity": {"model": "morris", "mu": 1e-3}},
+        "lattice": {"kind": "fcc", "dl": 1e-4},
+        "geometry": {"gap": 1e-3, "length_x": 3e-4, "length_z": 3e-4},
+        "drive": {"wall_velocity": 1e-3},
+        "run": {"t_end": 0.02}
+    })
+}
+
+fn execute(v: Value) -> Report {
+    let spec = Spec::from_value(v).expect("a valid spec");
+    let cancel = AtomicBool::new(false);
+    run::run(&spec, Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None })
+        .expect("it passes pre-flight")
+}
+
+/// The report as the store keeps it and a reader gets it back.
+fn stored(report: &Report) -> Report {
+    let text = serde_json::to_string(report).unwrap();
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("the stored report reads back: {e}\n{text}"))
+}
+
+#[test]
+fn every_figure_of_every_scene_carries_its_data_points() {
+    for (spec, figures) in [
+        (oscillatory(), &["stress"][..]),
+        (pipe(), &["profile"][..]),
+        (collapse(), &["energy", "front", "snapshot-0", "snapshot-1", "snapshot-2", "snapshot-3"][..]),
+        (channel(), &["profile"][..]),
+    ] {
+        let report = stored(&execute(spec));
+        let scene = report.result.scene();
+        assert_eq!(report.status, Status::Completed, "{scene}: {:?}", report.stability);
+        let names = rheolab::plot::figures::run_figure_names(&report);
+        assert_eq!(names, figures, "{scene}");
+        for name in &names {
+            let figure = rheolab::plot::figures::run_figure(&report, name).unwrap();
+            // The measured series is the first one of every run figure.
+            let measured = &figure.series[0];
+            let finite = measured.points.iter().filter(|p| p.x.is_finite() && p.y.is_finite()).count();
+            assert!(finite >= 3, "{scene} {name}: {finite} finite points in {:?}", measured.name);
+            let svg = figure.to_svg();
+            assert!(!svg.contains(r#"class="empty""#), "{scene} {name} is drawn empty");
+        }
+        // The serialised report is the one the readers see: the same JSON after a round trip.
+        assert_eq!(serde_json::to_value(&report).unwrap(), serde_json::to_value(stored(&report)).unwrap());
+    }
+}
+
+#[test]
+fn a_channel_reports_and_draws_its_profile_across_the_gap() {
+    let report = stored(&execute(channel()));
+    let scene::Result::Channel(r) = &report.result else { panic!("a channel result") };
+    // 10 cells across the gap, two lattice layers (bins dL/2 wide) a cell.
+    assert_eq!(r.profile.len(), 20, "{:?}", r.profile);
+    assert!(r.profile.iter().all(|b| b.y > 0.0 && b.y < r.gap && b.n > 0));
+    let svg = rheolab::plot::figures::run_figure(&report, "profile").unwrap().to_svg();
+    // Every bin is a marker with its data.
+    assert_eq!(svg.matches(r#"<circle class="point""#).count(), 20, "{svg}");
+    let facts: Vec<&str> = report.result.readout().summary().iter().map(|f| f.name).collect();
+    assert!(facts.contains(&"u_max"), "{facts:?}");
+}
+
+#[test]
+fn tan_delta_is_the_ratio_of_the_moduli_it_is_printed_beside() {
+    let report = stored(&execute(oscillatory()));
+    let scene::Result::OscillatoryShear(r) = &report.result else { panic!("an oscillatory result") };
+    let apparent = r.apparent.expect("fitted over a whole period");
+    let corrected = r.corrected.expect("a unique correction at |q| about 1");
+    // The inertia correction moves the moduli at this gap loading: the two tan δ differ.
+    assert!((apparent.tan_delta / corrected.tan_delta - 1.0).abs() > 1e-3);
+    for m in [apparent, corrected] {
+        // The same division, so equal to the last bit.
+        assert_eq!(m.tan_delta, m.g_loss / m.g_storage, "{m:?}");
+    }
+    let row = &report.result.readout().tables().moduli[0];
+    assert!(row.corrected);
+    assert_eq!((row.g_storage, row.g_loss), (Some(corrected.g_storage), Some(corrected.g_loss)));
+    assert_eq!(row.tan_delta, Some(row.g_loss.unwrap() / row.g_storage.unwrap()));
+    // The summary prints each tan δ under the name of its own moduli.
+    let summary = report.result.readout().summary();
+    let value = |name: &str| match summary.iter().find(|f| f.name == name).map(|f| &f.value) {
+        Some(scene::Quantity::Number(v, _)) => *v,
+        other => panic!("{name}: {other:?}"),
+    };
+    assert_eq!(value("tan δ corrected"), value("G″ corrected") / value("G′ corrected"));
+    assert_eq!(value("tan δ apparent"), value("G″ apparent") / value("G′ apparent"));
+}
+
+/// The stable dt of a spec (s), from its pre-flight.
+fn stable_dt(v: &Value) -> f64 {
+    run::check(&Spec::from_value(v.clone()).unwrap()).unwrap().dt
+}
+
+#[test]
+fn a_users_dt_keeps_the_collapse_samples_and_side_views_on_the_run() {
+    let mut v = collapse();
+    v["run"]["dt"] = json!(0.5 * stable_dt(&v));
+    let report = execute(v);
+    assert_eq!(report.status, Status::Completed);
+    let scene::Result::Collapse(r) = &report.result else { panic!("a collapse result") };
+    let t_end = 5e-3;
+    let last = r.snapshots.last().unwrap();
+    // The last side view is the end of the run (to the rounding of steps × dt).
+    assert!((last.t / t_end - 1.0).abs() < 1e-9, "last side view at {} s of {t_end} s", last.t);
+    assert_eq!(r.snapshots.len(), 4);
+    // 200 samples over the run, one more at step 0; the stride rounds down, so up to 1 % more.
+    assert!((201..=204).contains(&r.energy.len()), "{} energy samples", r.energy.len());
+}
+
+#[test]
+fn a_users_dt_keeps_the_pipe_average_to_its_samples() {
+    let mut v = pipe();
+    v["run"]["dt"] = json!(0.25 * stable_dt(&v));
+    let report = execute(v);
+    let scene::Result::Pipe(r) = &report.result else { panic!("a pipe result") };
+    // 50 samples in the last fifth of the run; the stride rounds down and the window's edges
+    // may each take one more.
+    assert!((50..=53).contains(&r.samples_averaged), "{} samples averaged", r.samples_averaged);
+}
+
+#[test]
+fn a_collapse_is_not_glued_to_its_box_unless_asked() {
+    assert!(!Spec::from_value(collapse()).unwrap().fluid.elastic_walls);
+    let mut v = collapse();
+    v["fluid"]["elastic_walls"] = json!(true);
+    assert!(Spec::from_value(v).unwrap().fluid.elastic_walls);
+    assert!(Spec::from_value(pipe()).unwrap().fluid.elastic_walls, "a gel adheres to its pipe");
+}
