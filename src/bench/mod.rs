@@ -14,7 +14,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
-    Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
+    paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
 };
 
 /// The LAMMPS input of the same case.
@@ -94,7 +94,7 @@ pub fn build(case: Case) -> System {
     let l = CELLS as f64 * DL;
     let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.0; 3] };
     let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
-    let (rho0, c, h) = (1000.0, 0.1, 1.95 * DL);
+    let (rho0, c, h) = (1000.0, 0.1, paper::H_PER_DL * DL);
     let mass = lattice.particle_mass(rho0);
     let mut particles = Particles::default();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
@@ -112,7 +112,8 @@ pub fn build(case: Case) -> System {
         body_force: [0.0; 3],
         density_sum_every: 0,
     };
-    System::new(particles, domain, model, Motion::Still, 0.1 * h / c, 0.1 * h).expect("the bench box fits its cutoff")
+    System::new(particles, domain, model, Motion::Still, 0.1 * h / c, paper::SKIN_PER_H * h)
+        .expect("the bench box fits its cutoff")
 }
 
 /// One timing of one configuration.

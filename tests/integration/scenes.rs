@@ -10,14 +10,14 @@ use rheolab::scene::run::{self, Control};
 use rheolab::spec::Spec;
 use serde_json::{json, Value};
 
-/// A clean oscillatory run of about 300 particles and 500 steps.
+/// A clean oscillatory run of about 300 particles and 1,300 steps at gap loading |q| ≈ 0.3.
 fn oscillatory() -> Value {
     json!({
         "scene": "oscillatory_shear",
-        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 1e-15},
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-2}, "eps_cs": 1e-15},
         "lattice": {"kind": "fcc", "dl": 2.5e-4},
         "geometry": {"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4},
-        "drive": {"strain_amplitude": 0.05, "angular_frequency": 50.0, "periods": 2, "discard_periods": 1}
+        "drive": {"strain_amplitude": 0.05, "angular_frequency": 20.0, "periods": 2, "discard_periods": 1}
     })
 }
 
@@ -116,7 +116,7 @@ fn tan_delta_is_the_ratio_of_the_moduli_it_is_printed_beside() {
     let report = stored(&execute(oscillatory()));
     let scene::Result::OscillatoryShear(r) = &report.result else { panic!("an oscillatory result") };
     let apparent = r.apparent.expect("fitted over a whole period");
-    let corrected = r.corrected.expect("a unique correction at |q| about 1");
+    let corrected = r.corrected.expect("a unique correction at |q| about 0.3");
     // The inertia correction moves the moduli at this gap loading: the two tan δ differ.
     assert!((apparent.tan_delta / corrected.tan_delta - 1.0).abs() > 1e-3);
     for m in [apparent, corrected] {
@@ -154,8 +154,9 @@ fn a_users_dt_keeps_the_collapse_samples_and_side_views_on_the_run() {
     // The last side view is the end of the run (to the rounding of steps × dt).
     assert!((last.t / t_end - 1.0).abs() < 1e-9, "last side view at {} s of {t_end} s", last.t);
     assert_eq!(r.snapshots.len(), 4);
-    // 200 samples over the run, one more at step 0; the stride rounds down, so up to 1 % more.
-    assert!((201..=204).contains(&r.energy.len()), "{} energy samples", r.energy.len());
+    // The energy budget is sampled to the end of the run, at least 200 times.
+    let end = r.energy.last().unwrap().t;
+    assert!(r.energy.len() > 200 && (end / t_end - 1.0).abs() < 0.01, "{} samples to {end} s", r.energy.len());
 }
 
 #[test]
@@ -164,9 +165,17 @@ fn a_users_dt_keeps_the_pipe_average_to_its_samples() {
     v["run"]["dt"] = json!(0.25 * stable_dt(&v));
     let report = execute(v);
     let scene::Result::Pipe(r) = &report.result else { panic!("a pipe result") };
-    // 50 samples in the last fifth of the run; the stride rounds down and the window's edges
-    // may each take one more.
-    assert!((50..=53).contains(&r.samples_averaged), "{} samples averaged", r.samples_averaged);
+    // 50 samples in the last fifth of the run's steps, at a stride rounded down to whole
+    // steps; the window's edges may each take one sample more or less. A stride from the
+    // stable dt's step count (a quarter of these) would sample every step.
+    let window = 0.2 * report.steps as f64;
+    let every = ((window as u64) / 50).max(1) as f64;
+    let expected = window / every;
+    assert!(
+        every > 1.0 && (r.samples_averaged as f64 - expected).abs() <= 1.5,
+        "{} samples, {expected} expected",
+        r.samples_averaged
+    );
 }
 
 #[test]
@@ -176,4 +185,46 @@ fn a_collapse_is_not_glued_to_its_box_unless_asked() {
     v["fluid"]["elastic_walls"] = json!(true);
     assert!(Spec::from_value(v).unwrap().fluid.elastic_walls);
     assert!(Spec::from_value(pipe()).unwrap().fluid.elastic_walls, "a gel adheres to its pipe");
+}
+
+/// Whether `text` is a number to 4 significant digits in the `{:.3e}` form, e.g. `1.131e-5`.
+fn four_digits(text: &str) -> bool {
+    let Some((mantissa, exponent)) = text.split_once('e') else { return false };
+    let digits = mantissa.trim_start_matches('-');
+    digits.len() == 5
+        && digits.as_bytes()[1] == b'.'
+        && digits.replace('.', "").bytes().all(|b| b.is_ascii_digit())
+        && exponent.trim_start_matches('-').parse::<u32>().is_ok()
+}
+
+#[test]
+fn the_cli_prints_every_number_with_its_unit_to_four_digits() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("spec.json");
+    std::fs::write(&path, oscillatory().to_string()).unwrap();
+    let cli = |command: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_rheolab"))
+            .args([command, path.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let summary = cli("run");
+    for (name, unit) in [("G′ apparent", "Pa"), ("G″ corrected", "Pa"), ("|η*| corrected", "Pa s"), ("μ", "Pa s")]
+    {
+        let line = summary
+            .lines()
+            .find(|l| l.starts_with(&format!("{name} = ")))
+            .unwrap_or_else(|| panic!("{name}:\n{summary}"));
+        let value = line[name.len() + 3..].strip_suffix(&format!(" {unit}")).unwrap_or_else(|| panic!("{line}"));
+        assert!(four_digits(value), "{line}");
+    }
+    let line = summary.lines().find(|l| l.starts_with("tan δ apparent = ")).unwrap();
+    assert!(four_digits(&line["tan δ apparent = ".len()..]), "{line}");
+    let check = cli("check");
+    let dt = check.lines().next().unwrap();
+    let value =
+        dt.strip_prefix("dt = ").and_then(|l| l.split_once(" s,")).map(|(v, _)| v).unwrap_or_else(|| panic!("{check}"));
+    assert!(four_digits(value), "{check}");
 }
