@@ -9,7 +9,7 @@ use crate::scene;
 use crate::stability::Verdict;
 
 /// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
     Completed,
@@ -19,7 +19,7 @@ pub enum Status {
 }
 
 /// The error of a run against an exact solution.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Reference {
     /// Which exact solution.
     pub name: String,
@@ -29,7 +29,7 @@ pub struct Reference {
 }
 
 /// The paper's dimensionless groups and the viscosity they use.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Groups {
     /// π1 = g ρ² h⁷ / μ² as the paper defines it (pipe): m⁴ with μ in Pa s, see `pi1_units`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -50,7 +50,7 @@ pub struct Groups {
 }
 
 /// A run's report.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Report {
     pub status: Status,
     /// The scene's name (`scene`) and its measurements (`result`; what was measured up to
@@ -61,6 +61,7 @@ pub struct Report {
     /// rheolab version that ran it.
     pub version: String,
     /// The normalised spec, every default filled in.
+    #[schema(value_type = Object)]
     pub spec: Value,
     pub particles: usize,
     pub steps: u64,
@@ -94,4 +95,22 @@ pub fn numbers<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
 /// [`numbers`] in single precision (side views).
 pub fn numbers_f32<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f32>, D::Error> {
     Ok(Vec::<Option<f32>>::deserialize(d)?.into_iter().map(|x| x.unwrap_or(f32::NAN)).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use utoipa::PartialSchema;
+
+    #[test]
+    fn the_report_schema_holds_the_typed_result_of_every_scene() {
+        let report = serde_json::to_string(&Report::schema()).unwrap();
+        for name in ["SceneResult", "Verdict", "Groups", "Reference"] {
+            assert!(report.contains(&format!("#/components/schemas/{name}")), "{name} missing from {report}");
+        }
+        let result = serde_json::to_string(&scene::Result::schema()).unwrap();
+        for name in ["OscillatoryShearResult", "PipeResult", "CollapseResult", "ChannelResult", "\"scene\""] {
+            assert!(result.contains(name), "{name} missing from {result}");
+        }
+    }
 }

@@ -31,7 +31,7 @@ pub const CLUSTER_FRACTION_STOP: f64 = 0.02;
 pub const DRIFT_STOP: f64 = 0.2;
 
 /// Why and when a run became unstable.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Unstable {
     pub reason: String,
     pub step: u64,
@@ -39,7 +39,7 @@ pub struct Unstable {
 }
 
 /// Estimated cost of a run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Cost {
     pub particles: usize,
     pub steps: u64,
@@ -49,7 +49,7 @@ pub struct Cost {
 }
 
 /// The stability verdict of a run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Verdict {
     /// Time step used (s).
     pub dt: f64,

@@ -7,7 +7,7 @@ use serde::Serialize;
 /// One row of the rheometer table. G′ and G″ are the ones a rheometer reports: corrected
 /// for fluid inertia where the correction exists (`corrected`), else the apparent ones; tan δ,
 /// δ, |G*| and |η*| are those of this G′ and G″.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Modulus {
     /// The run (0 before the store numbers it).
     pub run_id: i64,
@@ -54,7 +54,7 @@ impl Modulus {
 }
 
 /// One bin of a pipe's velocity profile.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct ProfileBin {
     /// Mean radius of the bin's particles (m).
     pub r: f64,
@@ -68,7 +68,7 @@ pub struct ProfileBin {
 
 /// One sample of a collapse's energy series, each energy relative to the start where so
 /// marked in [`crate::scene::collapse`] (J).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct EnergySample {
     /// Time (s).
     pub t: f64,

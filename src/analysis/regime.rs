@@ -10,7 +10,7 @@ pub const NEWTONIAN_MAX_FIT_ERROR: f64 = 0.05;
 pub const BINGHAM_MAX_FIT_ERROR: f64 = 0.10;
 
 /// The regime of a pipe flow.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Regime {
     /// Parabolic profile: no plug.

@@ -16,7 +16,8 @@ use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 
 /// What drives a channel: exactly one of the two, finite and non-zero.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = ChannelDrive)]
 #[serde(deny_unknown_fields)]
 pub struct Drive {
     /// Body force per unit mass along x (m/s²): plane Poiseuille.
@@ -166,7 +167,8 @@ impl Probe for Velocimeter {
 }
 
 /// One bin of the channel's velocity profile.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = ChannelBin)]
 pub struct Bin {
     /// Mean height of the bin's particles above the bottom wall (m).
     pub y: f64,
@@ -184,7 +186,8 @@ pub struct Bin {
 }
 
 /// The result of a channel run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = ChannelResult)]
 pub struct Result {
     /// The velocity profile across the gap at the end, beside the exact one.
     pub profile: Vec<Bin>,

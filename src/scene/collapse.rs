@@ -29,7 +29,7 @@ const SNAPSHOTS: u64 = 4;
 const SNAPSHOT_PARTICLES: usize = 1500;
 
 /// Shape of the collapsing column.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Shape {
     Prism,
@@ -37,7 +37,8 @@ pub enum Shape {
 }
 
 /// The column and its box.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = CollapseGeometry)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
     /// A prism or a cylinder.
@@ -55,7 +56,8 @@ pub struct Geometry {
 }
 
 /// What drives the collapse.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = CollapseDrive)]
 #[serde(deny_unknown_fields)]
 pub struct Drive {
     /// Gravity (m/s²), > 0, along −z.
@@ -284,7 +286,7 @@ impl Probe for Budget {
 }
 
 /// One sample of the energy budget (J), energies relative to the start where marked.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct EnergyPoint {
     /// Time (s).
     pub t: f64,
@@ -306,7 +308,7 @@ pub struct EnergyPoint {
 }
 
 /// The front at one time.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct FrontPoint {
     /// Time (s).
     pub t: f64,
@@ -316,7 +318,7 @@ pub struct FrontPoint {
 }
 
 /// A side view of the fluid at one time, every k-th particle.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SideView {
     /// Time (s).
     pub t: f64,
@@ -332,7 +334,8 @@ pub struct SideView {
 }
 
 /// The result of a collapse run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = CollapseResult)]
 pub struct Result {
     /// The energy budget over time.
     pub energy: Vec<EnergyPoint>,

@@ -137,7 +137,8 @@ macro_rules! scenes {
 
         /// A run's result, typed by scene. It serialises as the report's `scene` (the name)
         /// and `result` (the scene's result) and reads back from them.
-        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+        #[schema(as = SceneResult)]
         #[serde(tag = "scene", content = "result")]
         pub enum Result {
             $(#[serde(rename = $name)] $variant($module::Result)),*

@@ -28,7 +28,8 @@ use crate::stability::{Plan, Scales};
 use crate::table::{Modulus, Tables};
 
 /// The drive of the top plate.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = OscillatoryShearDrive)]
 #[serde(deny_unknown_fields)]
 pub struct Drive {
     /// Strain amplitude γ0 (–), in (0, 10]: the top plate moves γ0 H sin(ωt).
@@ -275,7 +276,7 @@ fn downsample(t: &[f64], stress: &[f64], gamma0: f64, omega: f64, points: usize)
 }
 
 /// A storage and loss modulus with the quantities derived from them, all of this one pair.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Moduli {
     /// Storage modulus G′ (Pa).
     #[serde(deserialize_with = "nan_if_null")]
@@ -313,7 +314,7 @@ impl Moduli {
 }
 
 /// The wall stress and imposed strain over time, downsampled for plots.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct StressSeries {
     /// Times (s).
     #[serde(deserialize_with = "numbers")]
@@ -327,7 +328,8 @@ pub struct StressSeries {
 }
 
 /// The result of an oscillatory shear run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = OscillatoryShearResult)]
 pub struct Result {
     /// The drive's strain amplitude γ0 (–).
     pub strain_amplitude: f64,

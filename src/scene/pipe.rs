@@ -32,7 +32,8 @@ const SAMPLES: u64 = 50;
 const SLIP_STEPS: usize = 20;
 
 /// The pipe.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = PipeGeometry)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
     /// Pipe radius R (m); at least 2 kernel supports.
@@ -42,7 +43,8 @@ pub struct Geometry {
 }
 
 /// What drives the flow.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = PipeDrive)]
 #[serde(deny_unknown_fields)]
 pub struct Drive {
     /// Body force per unit mass along the axis (m/s²), finite and non-zero.
@@ -248,7 +250,8 @@ impl Probe for Profiler {
 }
 
 /// One bin of a velocity profile.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = PipeBin)]
 pub struct Bin {
     /// Mean radius of the bin's samples (m).
     pub r: f64,
@@ -263,7 +266,7 @@ pub struct Bin {
 }
 
 /// A Bingham fit of the profile.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Bingham {
     /// Yield stress τy (Pa).
     #[serde(deserialize_with = "nan_if_null")]
@@ -280,7 +283,8 @@ pub struct Bingham {
 }
 
 /// The result of a pipe run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+#[schema(as = PipeResult)]
 pub struct Result {
     /// The axial velocity profile, averaged over the last fifth of the run.
     pub profile: Vec<Bin>,

@@ -18,7 +18,7 @@ use crate::model::{
 use crate::spec::{Checker, LatticeSpec, Spec};
 
 /// The geometry of the plate scenes: a fluid gap between two wall slabs, periodic in x and z.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Plates {
     /// Plate gap H (m), rounded to whole lattice cells; at least 2 kernel supports.

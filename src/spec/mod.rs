@@ -20,7 +20,7 @@ use crate::model::{paper, LatticeKind};
 use crate::scene::{self, Scene};
 
 /// The SPH viscosity of the fluid. Default: Morris, μ = 1e-3 Pa s (water).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(tag = "model", rename_all = "lowercase", deny_unknown_fields)]
 pub enum Viscosity {
     /// Morris laminar viscosity, dynamic viscosity μ (Pa s).
@@ -38,7 +38,7 @@ impl Default for Viscosity {
 /// The fluid, with every default resolved (SI units). The defaults of the elastic lengths
 /// depend on the lattice ([`Fluid::on`]); [`Fluid::default`] is the fluid on the default
 /// lattice.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Fluid {
     /// Reference density ρ0 (kg/m³); default 1000.
     pub rho0: f64,
@@ -88,9 +88,10 @@ impl Default for Fluid {
 }
 
 /// The lattice, with every default resolved.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct LatticeSpec {
-    /// The lattice kind; default FCC.
+    /// The lattice kind, `fcc`, `bcc` or `sc`; default `fcc`.
+    #[schema(value_type = String, example = "fcc")]
     pub kind: LatticeKind,
     /// Lattice constant dL (m); default 2.5e-4.
     pub dl: f64,
@@ -106,7 +107,7 @@ impl Default for LatticeSpec {
 }
 
 /// How to run, with every default resolved.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct RunSpec {
     /// Simulated time (s); default by scene (oscillatory shear: set by `drive.periods`).
     pub t_end: f64,
@@ -340,5 +341,26 @@ fn dynamic_viscosity(fluid: &Fluid, lattice: &LatticeSpec) -> f64 {
     match fluid.viscosity {
         Viscosity::Morris { mu } => mu,
         Viscosity::Artificial { alpha } => paper::artificial_mu(alpha, fluid.c, lattice.h, fluid.rho0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use utoipa::PartialSchema;
+
+    #[test]
+    fn the_fluid_schema_describes_each_field_with_its_unit_and_default() {
+        let schema = serde_json::to_value(Fluid::schema()).unwrap();
+        let properties = &schema["properties"];
+        for (field, words) in
+            [("rho0", "(kg/m³); default 1000"), ("c", "(m/s)"), ("eps_cs", "(J)"), ("sigma", "Table 1")]
+        {
+            let description = properties[field]["description"].as_str().unwrap_or_default();
+            assert!(description.contains(words), "{field}: {description:?} in {schema}");
+        }
+        assert!(properties.get("viscosity").is_some(), "{schema}");
+        let lattice = serde_json::to_value(LatticeSpec::schema()).unwrap();
+        assert_eq!(lattice["properties"]["kind"]["type"], "string", "{lattice}");
     }
 }
