@@ -207,6 +207,23 @@ fn apparent_and_slope(g: Complex64, rho: f64, omega: f64, gap: f64, wall: Wall) 
     }
 }
 
+/// Standard errors (Pa) of the corrected G′ and G″ from those of the apparent ones (Pa),
+/// `se_apparent`, taken as independent: near the correction the map G*_apparent → G* is
+/// multiplication of small changes by w = 1/(dG*_apparent/dG*), evaluated at the corrected
+/// `g` (Pa), so var G′ = (Re w)² s′² + (Im w)² s″² and var G″ = (Im w)² s′² + (Re w)² s″².
+pub fn corrected_errors(
+    g: Complex64,
+    se_apparent: (f64, f64),
+    rho: f64,
+    omega: f64,
+    gap: f64,
+    wall: Wall,
+) -> (f64, f64) {
+    let w = 1.0 / apparent_and_slope(g, rho, omega, gap, wall).1;
+    let (s1, s2) = (se_apparent.0.powi(2), se_apparent.1.powi(2));
+    ((w.re * w.re * s1 + w.im * w.im * s2).sqrt(), (w.im * w.im * s1 + w.re * w.re * s2).sqrt())
+}
+
 /// Apparent complex modulus that the stress at `wall` divided by γ0 shows for a material of
 /// true modulus `g` (Pa) in a gap `gap` (m), density `rho` (kg/m³), at ω (rad/s):
 /// G*·q/sinh(q) at the fixed wall, G*·q·coth(q) at the moving wall, q = iωH√(ρ/G*)
@@ -489,6 +506,26 @@ mod tests {
         // No inertia: nothing to correct; nothing to invert.
         assert_eq!(correct_for_inertia(c(1.0, 2.0), 0.0, 1.0, 1.0, Wall::Fixed), Some(c(1.0, 2.0)));
         assert_eq!(correct_for_inertia(c(0.0, 0.0), 1.0, 1.0, 1.0, Wall::Fixed), None);
+    }
+
+    #[test]
+    fn corrected_errors_follow_the_correction() {
+        let (rho, omega, gap) = (1000.0, 3.0, 2e-3);
+        let g = c(0.5, 0.8);
+        let se = (1e-3, 2e-3);
+        let (s1, s2) = corrected_errors(g, se, rho, omega, gap, Wall::Fixed);
+        // By finite differences of the correction itself: a change of the apparent G′ by its
+        // error moves the corrected one by (Re w)·s′, and G″ by (Im w)·s′.
+        let apparent = apparent_modulus(g, rho, omega, gap, Wall::Fixed);
+        let moved = |d: Complex64| correct_for_inertia(apparent + d, rho, omega, gap, Wall::Fixed).unwrap() - g;
+        let (d1, d2) = (moved(c(se.0, 0.0)), moved(c(0.0, se.1)));
+        let fd = ((d1.re.powi(2) + d2.re.powi(2)).sqrt(), (d1.im.powi(2) + d2.im.powi(2)).sqrt());
+        // The map is smooth on a scale of |G*| = 0.94 Pa and the steps are ~2e-3 of it, so the
+        // linearisation is good to a few 1e-3 relative.
+        assert!((s1 / fd.0 - 1.0).abs() < 1e-2 && (s2 / fd.1 - 1.0).abs() < 1e-2, "{s1} {s2} vs {fd:?}");
+        // Where inertia is negligible the correction is the identity and so are the errors.
+        let (t1, t2) = corrected_errors(c(1e6, 1e3), se, rho, 1e-3, 1e-6, Wall::Fixed);
+        assert!((t1 / se.0 - 1.0).abs() < 1e-6 && (t2 / se.1 - 1.0).abs() < 1e-6, "{t1} {t2}");
     }
 
     #[test]

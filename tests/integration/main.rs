@@ -9,5 +9,6 @@ mod experiments;
 mod parity;
 mod postgres;
 mod references;
+mod scenes;
 mod service;
 mod validation;
