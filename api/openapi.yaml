@@ -4,17 +4,27 @@ info:
   version: 0.1.0
   description: >
     A virtual rheometer as a service. Specs and sweeps are queued in the database and run by
-    workers; results are read back as JSON or CSV. SI units everywhere. With a token configured
-    (`--token` or RHEOLAB_TOKEN) every POST needs `Authorization: Bearer <token>`.
+    workers; results are read back as JSON or CSV. SI units everywhere. Every POST needs
+    `Content-Type: application/json` (else 415) and either the server's token (`--token` or
+    RHEOLAB_TOKEN: `Authorization: Bearer <token>`, the scheme in any case; with a token
+    configured it is required, else 401) or a same-origin request (an `Origin` other than the
+    server, or `Sec-Fetch-Site: cross-site`, is 403). Bound to loopback, the server answers
+    only to a `Host` naming it (else 403). A method a path does not have is 405, and every
+    error is `application/problem+json`; a 500 names only an id the server's log explains.
 servers:
   - url: /api/v1
 paths:
   /health:
     get:
-      summary: Database reachable, queue depth, workers busy.
+      summary: Database state (takes writes, locked, unreachable), queue depth, workers busy.
       responses:
         "200":
-          description: health
+          description: healthy
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Health"}
+        "503":
+          description: the database is locked or unreachable
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Health"}
@@ -35,17 +45,25 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Submitted"}
         "200":
-          description: the same spec already ran; that run (cached true)
+          description: >-
+            the same spec already ran (cached true) or is queued or running now (cached false):
+            that run; concurrent submissions of one spec make one run
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Submitted"}
         "400": {$ref: "#/components/responses/Problem"}
         "401": {$ref: "#/components/responses/Problem"}
-        "413": {description: body too large}
+        "403": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
   /check:
     post:
-      summary: The pre-flight verdict of a spec; runs nothing.
+      summary: >-
+        The pre-flight verdict of a spec; runs nothing. Within a budget: a spec estimated over
+        --max-preflight-particles is 422 (type /problems/preflight-budget, field lattice.dl), a
+        pre-flight not ended within --preflight-timeout-s is 503 (type /problems/preflight-timeout).
       requestBody:
         required: true
         content:
@@ -58,13 +76,18 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Verdict"}
         "400": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Problem"}
+        "403": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
   /sweeps:
     get:
       summary: The newest sweeps with their state, counts by state and progress, paginated.
       parameters:
-        - {name: limit, in: query, schema: {type: integer, default: 50, maximum: 500}}
-        - {name: offset, in: query, schema: {type: integer, default: 0}}
+        - {name: limit, in: query, schema: {type: integer, format: int64, default: 50, minimum: 1, maximum: 500}}
+        - {name: offset, in: query, schema: {type: integer, format: int64, default: 0, minimum: 0}}
       responses:
         "200":
           description: page
@@ -99,6 +122,11 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/SweepCreated"}
         "400": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Problem"}
+        "403": {$ref: "#/components/responses/Problem"}
+        "413": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
   /sweeps/{id}:
     get:
@@ -111,6 +139,27 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Sweep"}
         "404": {$ref: "#/components/responses/Problem"}
+  /sweeps/{id}/cancel:
+    post:
+      summary: Cancel every queued or running run of a sweep (as /runs/{id}/cancel).
+      parameters: [{$ref: "#/components/parameters/Id"}]
+      responses:
+        "200":
+          description: requested
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [id, cancel_requested]
+                properties:
+                  id: {type: integer, format: int64}
+                  cancel_requested: {type: integer, description: runs asked to stop}
+        "404": {$ref: "#/components/responses/Problem"}
+        "409": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Problem"}
+        "403": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Problem"}
   /sweeps/{id}/moduli:
     get:
       summary: The sweep's rheometer table (JSON, or CSV with format=csv or Accept text/csv).
@@ -125,6 +174,7 @@ paths:
               schema: {$ref: "#/components/schemas/ModuliTable"}
             text/csv:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
   /sweeps/{id}/phase-map:
     get:
@@ -140,23 +190,25 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/PhaseMap"}
+        "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
   /runs:
     get:
       summary: Runs, newest first, filtered and paginated.
       parameters:
-        - {name: sweep, in: query, schema: {type: integer}}
+        - {name: sweep, in: query, schema: {type: integer, format: int64}}
         - {name: scene, in: query, schema: {type: string}}
         - {name: state, in: query, schema: {type: string}}
-        - {name: limit, in: query, schema: {type: integer, default: 50, maximum: 500}}
-        - {name: offset, in: query, schema: {type: integer, default: 0}}
+        - {name: limit, in: query, schema: {type: integer, format: int64, default: 50, minimum: 1, maximum: 500}}
+        - {name: offset, in: query, schema: {type: integer, format: int64, default: 0, minimum: 0}}
         - name: min.PATH
           in: query
           schema: {type: number}
           description: >-
             lower bound on a parameter: any numeric dotted spec path (min.fluid.viscosity.mu=1e-3)
-            or a group (min.pi1, min.ga, min.pi2, min.mu); max.PATH likewise
+            or a group (min.pi1, min.ga, min.pi2, min.mu); max.PATH likewise; at most 32
+            parameter ranges (else 400)
       responses:
         "200":
           description: page
@@ -178,7 +230,7 @@ paths:
         "404": {$ref: "#/components/responses/Problem"}
   /runs/{id}/cancel:
     post:
-      summary: Cancel a run (queued at once, running within a second).
+      summary: Cancel a run (queued at once, running within a second); an ended run is 409.
       parameters: [{$ref: "#/components/parameters/Id"}]
       responses:
         "200":
@@ -187,6 +239,12 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Cancelled"}
         "404": {$ref: "#/components/responses/Problem"}
+        "409": {$ref: "#/components/responses/Problem"}
+        "401": {$ref: "#/components/responses/Problem"}
+        "403": {$ref: "#/components/responses/Problem"}
+        "415": {$ref: "#/components/responses/Problem"}
+        "503": {$ref: "#/components/responses/Problem"}
+
   /runs/{id}/events:
     get:
       summary: Server-sent events, `progress` every half second and one `end`.
@@ -212,6 +270,7 @@ paths:
               schema: {$ref: "#/components/schemas/ModuliTable"}
             text/csv:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/Problem"}
         "404": {$ref: "#/components/responses/Problem"}
   /runs/{id}/profile:
     get:
@@ -315,7 +374,7 @@ paths:
         "422": {$ref: "#/components/responses/Problem"}
 components:
   parameters:
-    Id: {name: id, in: path, required: true, schema: {type: integer}}
+    Id: {name: id, in: path, required: true, schema: {type: integer, format: int64}}
     Format: {name: format, in: query, schema: {type: string, enum: [json, csv]}}
   responses:
     Problem:
@@ -335,6 +394,7 @@ components:
         field: {type: string, description: dotted path of the wrong field}
         value: {type: string, description: the value given}
         allowed: {type: string, description: what is allowed}
+        instance: {type: string, description: "an internal error's id in the server's log (/errors/ID)"}
         errors:
           type: array
           items: {type: object, required: [field, value, allowed]}
@@ -365,6 +425,7 @@ components:
         state: {type: string}
         spec_hash: {type: string}
         cached: {type: boolean}
+        preflighted: {type: boolean, description: "pre-flighted now (else, over the pre-flight budget, by its worker)"}
     SweepCreated:
       type: object
       required: [id, runs, cached, preflighted]
@@ -480,8 +541,9 @@ components:
       type: object
       required: [status, db, queue_depth, workers, workers_busy, version]
       properties:
-        status: {type: string}
-        db: {type: boolean}
+        status: {type: string, enum: [ok, degraded]}
+        db: {type: boolean, description: the database takes writes}
+        database: {type: string, enum: [ok, locked, unreachable]}
         queue_depth: {type: integer}
         workers: {type: integer}
         workers_busy: {type: integer}

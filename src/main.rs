@@ -1,15 +1,15 @@
 //! The `rheolab` command line.
 
 use std::io::IsTerminal;
+use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use rheolab::bench::{self, Code};
-use rheolab::validate;
+use rheolab::{service, validate};
 
 mod cli_run;
-mod service;
 
 #[derive(Parser)]
 #[command(name = "rheolab", version, about = "A virtual rheometer on the Discrete Multiphysics (SPH + elastic) model")]
@@ -37,10 +37,10 @@ struct Queue {
     #[arg(long, default_value_t = 10.0, value_parser = lease_seconds)]
     lease_s: f64,
     /// Most particles a run may have (pre-flight count).
-    #[arg(long, default_value_t = 2_000_000)]
+    #[arg(long, default_value_t = service::Limits::default().max_particles)]
     max_particles: usize,
     /// Most time steps a run may take.
-    #[arg(long, default_value_t = 10_000_000)]
+    #[arg(long, default_value_t = service::Limits::default().max_steps)]
     max_steps: u64,
 }
 
@@ -57,7 +57,7 @@ impl Queue {
         service::JobOptions {
             workers: self.workers,
             threads: self.threads.unwrap_or(cores / self.workers.max(1)).max(1),
-            lease: std::time::Duration::from_secs_f64(self.lease_s),
+            lease: Duration::from_secs_f64(self.lease_s),
             until_empty,
             limits: service::Limits { max_particles: self.max_particles, max_steps: self.max_steps },
         }
@@ -72,12 +72,38 @@ struct Serve {
     /// Address to listen on (port 0 picks a free one; the bound address is printed).
     #[arg(long, default_value = "127.0.0.1:8080")]
     addr: std::net::SocketAddr,
-    /// Bearer token every POST must carry.
+    /// Bearer token every write (POST) must carry; without it, writes are taken only from the
+    /// server's own pages (same origin).
     #[arg(long, env = "RHEOLAB_TOKEN")]
     token: Option<String>,
+    /// A name (or `name:port`) the server answers to besides its address and `localhost` when
+    /// bound to loopback (the `Host` check against DNS rebinding); repeatable.
+    #[arg(long = "allow-host")]
+    allow_hosts: Vec<String>,
     /// Most points a sweep may expand to.
     #[arg(long, default_value_t = rheolab::sweep::MAX_POINTS)]
     max_sweep: usize,
+    /// Most particles (estimated) a request may pre-flight: its memory budget, about 0.56 kB
+    /// a particle. A larger single run is queued and pre-flighted by its worker.
+    #[arg(long, default_value_t = service::PreflightLimits::default().max_particles)]
+    max_preflight_particles: usize,
+    /// Longest a request waits for its pre-flight (s); then 503.
+    #[arg(long, default_value_t = service::PreflightLimits::default().timeout.as_secs_f64(), value_parser = positive_seconds)]
+    preflight_timeout_s: f64,
+    /// Most connections open at once; more wait in the listen backlog.
+    #[arg(long, default_value_t = service::ConnectionLimits::default().max_connections)]
+    max_connections: usize,
+    /// Longest a connection may take to send a request's headers, or stay idle between
+    /// requests (s).
+    #[arg(long, default_value_t = service::ConnectionLimits::default().header_timeout.as_secs_f64(), value_parser = positive_seconds)]
+    header_timeout_s: f64,
+}
+
+fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s <= 86_400.0 => Ok(s),
+        _ => Err(format!("{text:?}: allowed is a number of seconds above 0, at most 86400")),
+    }
 }
 
 #[derive(Subcommand)]
@@ -190,15 +216,32 @@ fn runtime() -> Result<tokio::runtime::Runtime> {
 
 fn run_serve(o: Serve) -> Result<()> {
     init_tracing();
-    let config = service::Config {
-        jobs: o.queue.jobs(false),
-        db: o.queue.db,
-        addr: o.addr,
-        token: o.token.filter(|t| !t.is_empty()),
-        max_sweep: o.max_sweep,
+    let mut config = service::Config::new(o.queue.db.clone());
+    config.jobs = o.queue.jobs(false);
+    config.token = o.token.filter(|t| !t.is_empty());
+    config.allowed_hosts = o.allow_hosts;
+    config.max_sweep = o.max_sweep;
+    config.preflight = service::PreflightLimits {
+        max_particles: o.max_preflight_particles,
+        timeout: Duration::from_secs_f64(o.preflight_timeout_s),
     };
-    runtime()?.block_on(service::serve(config))
+    config.connections = service::ConnectionLimits {
+        max_connections: o.max_connections,
+        header_timeout: Duration::from_secs_f64(o.header_timeout_s),
+    };
+    let runtime = runtime()?;
+    let served = runtime.block_on(async {
+        let listener = tokio::net::TcpListener::bind(o.addr).await?;
+        println!("listening on http://{}", listener.local_addr()?);
+        service::serve(listener, config, service::shutdown_signal()).await
+    });
+    // A pre-flight still building on a blocking thread is not waited for.
+    runtime.shutdown_timeout(SHUTDOWN_WAIT);
+    served
 }
+
+/// How long the process waits at exit for blocking work (a pre-flight) to end.
+const SHUTDOWN_WAIT: Duration = Duration::from_secs(1);
 
 pub(crate) fn progress(len: usize) -> ProgressBar {
     if !std::io::stderr().is_terminal() {

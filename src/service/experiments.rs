@@ -1,5 +1,5 @@
 //! `POST /experiments` (one spec, de-duplicated by its canonical hash) and `POST /check` (the
-//! pre-flight verdict alone).
+//! pre-flight verdict alone, within the pre-flight budget).
 
 use axum::body::Bytes;
 use axum::extract::State;
@@ -8,45 +8,21 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Deserialize;
 use serde_json::{json, Value};
-use tokio::sync::Semaphore;
 
+use super::body::parse;
+use super::preflight::preflight;
 use super::problem::{Problem, Query};
 use super::store::NewRun;
 use super::{params, AppState};
-use rheolab::report::VERSION;
-use rheolab::scene::run;
-use rheolab::spec::Spec;
-use rheolab::stability::Verdict;
-
-/// Parses a JSON body.
-pub fn parse(body: &Bytes) -> Result<Value, Problem> {
-    serde_json::from_slice(body).map_err(|e| Problem::bad_json(&e))
-}
-
-/// One pre-flight build at a time: it holds the whole system (about 0.5 kB a particle), so
-/// concurrent requests cannot add up to more than one largest allowed system.
-static PREFLIGHT: Semaphore = Semaphore::const_new(1);
+use crate::report::VERSION;
+use crate::spec::Spec;
+use crate::stability::Verdict;
 
 /// Validates a spec against the service's particle limit, estimated without building it.
 pub fn validate(state: &AppState, value: Value) -> Result<Spec, Problem> {
     let spec = Spec::from_value(value)?;
     state.config.jobs.limits.admit_estimate(spec.estimated_particles())?;
     Ok(spec)
-}
-
-/// Pre-flights a valid spec (it builds the system, so on a blocking thread with a pool of its
-/// own) and checks the verdict against the service's particle and step limits.
-pub async fn preflight(state: &AppState, spec: Spec) -> Result<(Spec, Verdict), Problem> {
-    let _permit = PREFLIGHT.acquire().await.map_err(Problem::internal)?;
-    let (spec, verdict) = tokio::task::spawn_blocking(move || {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(Problem::internal)?;
-        let verdict = pool.install(|| run::check(&spec))?;
-        Ok::<_, Problem>((spec, verdict))
-    })
-    .await
-    .map_err(Problem::internal)??;
-    state.config.jobs.limits.admit(&verdict)?;
-    Ok((spec, verdict))
 }
 
 /// A run to queue for a spec, answered from the store when the same spec already completed
@@ -63,19 +39,24 @@ pub struct Rerun {
     pub rerun: bool,
 }
 
-/// Queues one spec: 201 {id, state, spec_hash}, or 200 with `"cached": true` and the earlier
-/// run's id when the same spec already completed at this code version (unless `?rerun=true`).
+/// Queues one spec: 201 {id, state, spec_hash, cached, preflighted}, or 200 with the earlier
+/// run's id when the same spec already completed at this code version (`"cached": true`,
+/// unless `?rerun=true`) or is queued or running now (`"cached": false`). A spec over the
+/// pre-flight budget is queued without its pre-flight, which its worker makes.
 pub async fn submit(State(state): State<AppState>, Query(q): Query<Rerun>, body: Bytes) -> Result<Response, Problem> {
-    let (spec, _) = preflight(&state, validate(&state, parse(&body)?)?).await?;
+    let spec = validate(&state, parse(&body)?)?;
+    let preflighted = state.config.preflight.fits(spec.estimated_particles());
+    let spec = if preflighted { preflight(&state, spec).await?.0 } else { spec };
     let run = new_run(&state, &spec, q.rerun).await?;
     if let Some(id) = run.cached {
         let state = state.store.run(id).await?.map_or_else(|| "completed".into(), |r| r.state);
-        let body = json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": true});
+        let body = json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": true, "preflighted": preflighted});
         return Ok((StatusCode::OK, Json(body)).into_response());
     }
-    let id = state.store.insert_run(&run, VERSION).await?;
-    let body = json!({"id": id, "state": "queued", "spec_hash": run.spec_hash, "cached": false});
-    Ok((StatusCode::CREATED, Json(body)).into_response())
+    let (id, state, new) = state.store.insert_run(&run, VERSION).await?;
+    let body = json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": false, "preflighted": preflighted});
+    let status = if new { StatusCode::CREATED } else { StatusCode::OK };
+    Ok((status, Json(body)).into_response())
 }
 
 /// The pre-flight verdict of a spec; runs nothing.

@@ -13,11 +13,11 @@ use tokio::task::JoinHandle;
 
 use super::limits::Limits;
 use super::store::{EnergySample, Modulus, Outcome, ProfileBin, Results, Store};
-use rheolab::analysis::oscillation;
-use rheolab::report::{Report, Status};
-use rheolab::scene::run::{self, Control};
-use rheolab::spec::{Scene, Spec};
-use rheolab::stability::Verdict;
+use crate::analysis::oscillation;
+use crate::report::{Report, Status};
+use crate::scene::run::{self, Control};
+use crate::spec::{Scene, Spec};
+use crate::stability::Verdict;
 
 /// How often a running run's heartbeat is written (progress, lease, cancel flag): the latency
 /// of a cancellation, and the granularity of a lease.

@@ -1,16 +1,22 @@
 //! The service's size limits on a run, checked on its pre-flight verdict: at submission, and
 //! again by the worker for sweep points whose pre-flight was left to it.
 
-use rheolab::spec::{SpecError, SpecErrors};
-use rheolab::stability::Verdict;
+use crate::spec::{SpecError, SpecErrors};
+use crate::stability::Verdict;
 
 /// Largest run the service takes.
 #[derive(Clone, Copy, Debug)]
 pub struct Limits {
-    /// Most particles (pre-flight count).
+    /// Most particles (pre-flight count); default 2,000,000.
     pub max_particles: usize,
-    /// Most time steps (pre-flight count).
+    /// Most time steps (pre-flight count); default 10,000,000.
     pub max_steps: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { max_particles: 2_000_000, max_steps: 10_000_000 }
+    }
 }
 
 impl Limits {

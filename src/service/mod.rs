@@ -1,86 +1,139 @@
-//! The REST service under `/api/v1` (see `api/openapi.yaml`): the router, its layers, the
-//! token check on POSTs, `serve`, which opens the store, starts the workers and listens, and
-//! `worker`, the workers alone on a shared database.
+//! The REST service under `/api/v1` (see `api/openapi.yaml`) and its workers: the router and
+//! its layers, [`serve`], which opens the store, starts the workers and serves a bound
+//! listener until a shutdown future resolves, and [`worker`], the workers alone on a shared
+//! database.
+//!
+//! ```no_run
+//! # async fn f() -> anyhow::Result<()> {
+//! let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await?;
+//! let config = rheolab::service::Config::new("lab.db");
+//! rheolab::service::serve(listener, config, rheolab::service::shutdown_signal()).await
+//! # }
+//! ```
 
+use std::future::Future;
 use std::net::SocketAddr;
-use std::path::Path;
 use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
 use std::time::Duration;
 
-use axum::extract::{DefaultBodyLimit, Request, State};
-use axum::http::{header, Method, StatusCode};
-use axum::middleware::{self, Next};
-use axum::response::Response;
+use axum::extract::DefaultBodyLimit;
+use axum::http::StatusCode;
+use axum::middleware;
 use axum::routing::{get, post};
 use axum::Router;
+use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::compression::CompressionLayer;
 use tower_http::limit::RequestBodyLimitLayer;
-use tower_http::services::ServeDir;
 use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
+mod body;
 mod csv;
 mod experiments;
+mod guard;
 mod jobs;
 mod limits;
+mod listen;
 mod params;
 mod plots;
+mod preflight;
 mod problem;
 mod results;
 mod runs;
 mod store;
 mod sweeps;
+mod web;
 
 pub use jobs::Options as JobOptions;
 pub use limits::Limits;
+pub use listen::ConnectionLimits;
+pub use preflight::PreflightLimits;
 use problem::Problem;
 use store::{Backend, Store};
 
 /// Largest request body (bytes); larger gets 413.
-const BODY_LIMIT: usize = 1 << 20;
-/// Longest a request may take (SSE streams excepted).
-const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
+pub const BODY_LIMIT: usize = 1 << 20;
+/// Longest a request may take, reading its body included (SSE streams excepted); longer
+/// gets 408.
+pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// How the service runs.
+#[derive(Clone, Debug)]
 pub struct Config {
     /// SQLite path, `sqlite:` URL or `postgres://` URL.
     pub db: String,
-    pub addr: SocketAddr,
     /// The workers of this process (`workers` 0: a pure front end to a shared database).
     pub jobs: jobs::Options,
-    /// Bearer token every POST must carry, if set.
+    /// Bearer token every write must carry, if set.
     pub token: Option<String>,
+    /// Names besides its own address and `localhost` that a loopback server answers to in
+    /// the `Host` header (a name or `name:port`).
+    pub allowed_hosts: Vec<String>,
     /// Most points a sweep may expand to.
     pub max_sweep: usize,
+    /// The pre-flight's memory and time budget within a request.
+    pub preflight: PreflightLimits,
+    /// Connections open at once and their header timeout.
+    pub connections: ConnectionLimits,
+}
+
+impl Config {
+    /// The defaults of `rheolab serve` on the database `db`: one worker with every core,
+    /// a 10 s lease, and the limits stated in the README.
+    pub fn new(db: impl Into<String>) -> Config {
+        Config {
+            db: db.into(),
+            jobs: jobs::Options {
+                workers: 1,
+                threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+                lease: Duration::from_secs(10),
+                until_empty: false,
+                limits: Limits::default(),
+            },
+            token: None,
+            allowed_hosts: Vec::new(),
+            max_sweep: crate::sweep::MAX_POINTS,
+            preflight: PreflightLimits::default(),
+            connections: ConnectionLimits::default(),
+        }
+    }
 }
 
 /// What the handlers share.
 #[derive(Clone)]
 pub struct AppState {
-    pub store: Store,
-    pub config: Arc<Config>,
+    store: Store,
+    config: Arc<Config>,
+    /// The address the server listens on.
+    local: SocketAddr,
     /// Workers running a simulation now.
-    pub busy: Arc<AtomicUsize>,
+    busy: Arc<AtomicUsize>,
+    /// The pre-flight builds admitted at once (see [`preflight`]).
+    preflights: Arc<tokio::sync::Semaphore>,
 }
 
-/// Opens the store, starts the workers, and serves until interrupted. Prints `listening on
-/// http://ADDR` on stdout once bound.
-/// On SIGTERM or SIGINT (ctrl-c), stops the workers. SQLite keeps a crashed server's runs
-/// for its next start; a shared database puts them back in the queue for any worker.
-pub async fn serve(config: Config) -> anyhow::Result<()> {
-    let store = Store::open(&config.db).await?;
+/// Opens the store, starts the workers, and serves `listener` until `shutdown` resolves,
+/// then stops the workers (a running run goes back to the queue). On SQLite, the server
+/// holds the database's lock file, so that a second server on it refuses to start, and
+/// puts runs a crashed server left running back in the queue; a shared database relies on
+/// leases instead.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    config: Config,
+    shutdown: impl Future<Output = ()>,
+) -> anyhow::Result<()> {
+    let store = Store::open(&config.db, true).await?;
     if store.backend() == Backend::Sqlite {
-        // One machine: a run left running is a crashed server's.
         store.requeue_running().await?;
     }
     let busy = Arc::new(AtomicUsize::new(0));
     let workers = jobs::start(store.clone(), config.jobs.clone(), busy.clone())?;
-    let listener = tokio::net::TcpListener::bind(config.addr).await?;
-    let state = AppState { store, config: Arc::new(config), busy };
-    let app = router(state, Path::new("web"));
-    println!("listening on http://{}", listener.local_addr()?);
-    axum::serve(listener, app).with_graceful_shutdown(shutdown_signal()).await?;
+    let local = listener.local_addr()?;
+    let connections = config.connections;
+    let preflights = Arc::new(tokio::sync::Semaphore::new(1));
+    let state = AppState { store, config: Arc::new(config), local, busy, preflights };
+    listen::run(listener, router(state), connections, shutdown).await?;
     workers.stop();
     workers.join().await;
     Ok(())
@@ -90,7 +143,7 @@ pub async fn serve(config: Config) -> anyhow::Result<()> {
 /// `until_empty`, until nothing is left to claim. A stopped worker puts its run back in the
 /// queue.
 pub async fn worker(db: &str, options: jobs::Options) -> anyhow::Result<()> {
-    let store = Store::open(db).await?;
+    let store = Store::open(db, false).await?;
     let workers = jobs::start(store, options.clone(), Arc::new(AtomicUsize::new(0)))?;
     println!(
         "worker on {}: {} worker(s) of {} thread(s), lease {} s",
@@ -111,7 +164,7 @@ pub async fn worker(db: &str, options: jobs::Options) -> anyhow::Result<()> {
 }
 
 /// Resolves on SIGTERM (a batch system's or `kill`'s stop) or SIGINT (ctrl-c).
-async fn shutdown_signal() {
+pub async fn shutdown_signal() {
     #[cfg(unix)]
     {
         use tokio::signal::unix::{signal, SignalKind};
@@ -131,20 +184,21 @@ async fn shutdown_signal() {
     tokio::signal::ctrl_c().await.ok();
 }
 
-/// The whole application: the API under `/api/v1`, and `web/` at `/` if that folder exists.
-pub fn router(state: AppState, web: &Path) -> Router {
+/// The whole application: the API under `/api/v1` and the embedded dashboard at `/`.
+fn router(state: AppState) -> Router {
     let api = Router::new()
         .route("/health", get(runs::health))
         .route("/experiments", post(experiments::submit))
         .route("/check", post(experiments::check))
         .route("/sweeps", post(sweeps::submit).get(sweeps::list))
         .route("/sweeps/{id}", get(sweeps::show))
-        .route("/sweeps/{id}/moduli", get(results::sweep_moduli))
+        .route("/sweeps/{id}/cancel", post(sweeps::cancel))
+        .route("/sweeps/{id}/moduli", get(results::sweep_moduli).layer(middleware::from_fn(known_format)))
         .route("/sweeps/{id}/phase-map", get(sweeps::phase_map))
         .route("/runs", get(runs::list))
         .route("/runs/{id}", get(runs::show))
         .route("/runs/{id}/cancel", post(runs::cancel))
-        .route("/runs/{id}/moduli", get(results::run_moduli))
+        .route("/runs/{id}/moduli", get(results::run_moduli).layer(middleware::from_fn(known_format)))
         .route("/runs/{id}/profile", get(results::profile))
         .route("/runs/{id}/energy", get(results::energy))
         .route("/runs/{id}/plots", get(plots::run_names))
@@ -155,15 +209,16 @@ pub fn router(state: AppState, web: &Path) -> Router {
         // The event stream lasts as long as its run: no timeout, no compression buffering.
         .route("/runs/{id}/events", get(runs::events))
         .fallback(not_found);
-    let mut app = Router::new().nest("/api/v1", api);
-    app = if web.is_dir() {
-        app.fallback_service(ServeDir::new(web).fallback(axum::routing::any(not_found).with_state(())))
-    } else {
-        app.fallback(not_found)
-    };
-    app.layer(middleware::from_fn_with_state(state.clone(), authorize))
+    Router::new()
+        .nest("/api/v1", api)
+        .fallback(web::file)
+        .layer(middleware::from_fn_with_state(state.clone(), guard::guard))
         .layer(DefaultBodyLimit::disable())
         .layer(RequestBodyLimitLayer::new(BODY_LIMIT))
+        // Every error answer, the body limit's and the timeout's included, as problem+json.
+        .layer(middleware::from_fn(problem::as_problems))
+        .layer(middleware::from_fn(web::security_headers))
+        .layer(CatchPanicLayer::custom(problem::panicked))
         .layer(TraceLayer::new_for_http())
         .with_state(state)
 }
@@ -172,19 +227,22 @@ async fn not_found() -> Problem {
     Problem::not_found("such resource")
 }
 
-/// With a token configured, every POST needs `Authorization: Bearer <token>`.
-async fn authorize(State(state): State<AppState>, request: Request, next: Next) -> Result<Response, Problem> {
-    if let (Some(token), &Method::POST) = (&state.config.token, request.method()) {
-        let given = request.headers().get(header::AUTHORIZATION).and_then(|v| v.to_str().ok());
-        if given.and_then(|v| v.strip_prefix("Bearer ")) != Some(token.as_str()) {
-            return Err(Problem::new(
-                StatusCode::UNAUTHORIZED,
-                "unauthorized",
-                "POST needs Authorization: Bearer <token>",
-            ));
-        }
+/// Refuses a table's `format` query parameter unless it is `json` or `csv` (given once), so
+/// that `format=xml` is not answered as JSON.
+async fn known_format(request: axum::extract::Request, next: middleware::Next) -> axum::response::Response {
+    use axum::response::IntoResponse;
+    let formats: Vec<&str> = request
+        .uri()
+        .query()
+        .into_iter()
+        .flat_map(|q| q.split('&'))
+        .filter_map(|pair| pair.strip_prefix("format="))
+        .collect();
+    match formats[..] {
+        [] | ["json" | "csv"] => next.run(request).await,
+        [one] => Problem::bad_query("format", one, "json or csv").into_response(),
+        _ => Problem::bad_query("format", &formats.join(","), "json or csv, given once").into_response(),
     }
-    Ok(next.run(request).await)
 }
 
 /// A path id, or 404.

@@ -8,8 +8,8 @@ use std::collections::HashMap;
 use serde_json::Value;
 
 use super::problem::Problem;
-use rheolab::scene::run;
-use rheolab::spec::Spec;
+use crate::scene::run;
+use crate::spec::Spec;
 
 /// The parameters of a spec: (dotted path, value in the unit of that field).
 pub fn of(spec: &Spec) -> Vec<(String, f64)> {
@@ -51,7 +51,12 @@ pub struct Range {
     pub max: Option<f64>,
 }
 
-/// The ranges named by `min.PATH=x` and `max.PATH=y` query keys, sorted by path.
+/// The most parameter ranges one run list may filter on: each is a sub-select, and a
+/// database's expression tree has bounds (999 ranges answered 500 before this limit).
+pub const MAX_RANGES: usize = 32;
+
+/// The ranges named by `min.PATH=x` and `max.PATH=y` query keys, sorted by path; more than
+/// [`MAX_RANGES`] paths is a 400 naming the limit.
 pub fn ranges(query: &HashMap<String, String>) -> Result<Vec<Range>, Problem> {
     let mut out: Vec<Range> = Vec::new();
     for (key, text) in query {
@@ -76,6 +81,13 @@ pub fn ranges(query: &HashMap<String, String>) -> Result<Vec<Range>, Problem> {
             out[at].max = Some(value);
         }
     }
+    if out.len() > MAX_RANGES {
+        return Err(Problem::bad_query(
+            "min.PATH / max.PATH",
+            &format!("{} parameter ranges", out.len()),
+            &format!("at most {MAX_RANGES} parameter ranges in one query"),
+        ));
+    }
     out.sort_by(|a, b| a.path.cmp(&b.path));
     Ok(out)
 }
@@ -96,5 +108,10 @@ mod tests {
         let bad: HashMap<String, String> = [("max.pi1".to_string(), "lots".to_string())].into_iter().collect();
         let p = ranges(&bad).unwrap_err();
         assert_eq!(p.0.field.as_deref(), Some("max.pi1"));
+        let many = |n: usize| -> HashMap<String, String> { (0..n).map(|k| (format!("min.p{k}"), "1".into())).collect() };
+        assert_eq!(ranges(&many(MAX_RANGES)).unwrap().len(), MAX_RANGES);
+        let p = ranges(&many(MAX_RANGES + 1)).unwrap_err();
+        assert_eq!(p.0.status, 400);
+        assert!(p.0.detail.contains(&MAX_RANGES.to_string()), "{}", p.0.detail);
     }
 }

@@ -1,4 +1,4 @@
-//! The dashboard's figures as SVG (`image/svg+xml`), drawn on the server by `rheolab::plot`:
+//! The dashboard's figures as SVG (`image/svg+xml`), drawn on the server by `crate::plot`:
 //! `GET /runs/{id}/plots` (their names), `GET /runs/{id}/plots/{name}`, and
 //! `GET /sweeps/{id}/plots/{moduli | phase-map | convergence}`.
 
@@ -12,9 +12,9 @@ use serde_json::{json, Value};
 use super::problem::{Problem, Query};
 use super::sweeps::{map_points, runs_of};
 use super::{id, AppState};
-use rheolab::analysis::sweep;
-use rheolab::plot::figures::{self, MapPoint, ModuliRow, SweepRun};
-use rheolab::plot::svg::Figure;
+use crate::analysis::sweep;
+use crate::plot::figures::{self, MapPoint, ModuliRow, SweepRun};
+use crate::plot::svg::Figure;
 
 fn svg(figure: Figure) -> Response {
     ([(header::CONTENT_TYPE, "image/svg+xml")], figure.to_svg()).into_response()

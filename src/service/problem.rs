@@ -1,14 +1,19 @@
 //! Errors as RFC 9457 `application/problem+json`: type, title, status, detail, and for a bad
-//! spec the field, the value given and what is allowed.
+//! spec the field, the value given and what is allowed. Every error answer is one, the
+//! framework's own (405, 413, 408) included. A 500 never shows its cause (a panic's text, a
+//! SQL error): the cause goes to the log under an id the answer names.
 
-use axum::extract::FromRequestParts;
+use std::any::Any;
+
+use axum::extract::{FromRequestParts, Request};
 use axum::http::request::Parts;
-use axum::http::{header, StatusCode};
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use rheolab::spec::SpecErrors;
+use crate::spec::SpecErrors;
 
 /// An error answer (boxed: it travels in `Result`s).
 #[derive(Debug)]
@@ -30,7 +35,13 @@ pub struct Body {
     pub allowed: Option<String>,
     /// Every error of a spec, when there are several.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub errors: Vec<rheolab::spec::SpecError>,
+    pub errors: Vec<crate::spec::SpecError>,
+    /// Where the server's log tells the cause of an internal error (`/errors/ID`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub instance: Option<String>,
+    /// Seconds after which the request may succeed (the `Retry-After` header).
+    #[serde(skip)]
+    pub retry_after_s: Option<u64>,
 }
 
 impl Problem {
@@ -44,6 +55,8 @@ impl Problem {
             value: None,
             allowed: None,
             errors: Vec::new(),
+            instance: None,
+            retry_after_s: None,
         }))
     }
 
@@ -80,8 +93,25 @@ impl Problem {
         p
     }
 
-    pub fn internal(e: impl std::fmt::Display) -> Problem {
-        Problem::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string())
+    /// An internal error: `cause` goes to the log under a fresh id, the answer names only the id.
+    pub fn internal(cause: impl std::fmt::Display) -> Problem {
+        let id = format!("{:016x}", rand::random::<u64>());
+        tracing::error!(error_id = %id, "internal error: {cause}");
+        let mut p = Problem::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "internal",
+            format!("internal error {id}; the server's log has its cause"),
+        );
+        p.0.instance = Some(format!("/errors/{id}"));
+        p
+    }
+
+    /// The service cannot answer now (the database is locked, a pre-flight is running): 503
+    /// with `Retry-After`.
+    pub fn unavailable(kind: &str, detail: impl Into<String>, retry_after_s: u64) -> Problem {
+        let mut p = Problem::new(StatusCode::SERVICE_UNAVAILABLE, kind, detail);
+        p.0.retry_after_s = Some(retry_after_s);
+        p
     }
 }
 
@@ -98,8 +128,19 @@ impl From<SpecErrors> for Problem {
     }
 }
 
+/// Seconds a client should wait after the database was busy.
+const BUSY_RETRY_S: u64 = 5;
+
 impl From<sqlx::Error> for Problem {
     fn from(e: sqlx::Error) -> Problem {
+        if super::store::is_busy(&e) {
+            tracing::warn!("database busy: {e}");
+            return Problem::unavailable(
+                "database-busy",
+                "the database is locked or busy (another process holds it); try again shortly",
+                BUSY_RETRY_S,
+            );
+        }
         Problem::internal(e)
     }
 }
@@ -108,8 +149,60 @@ impl IntoResponse for Problem {
     fn into_response(self) -> Response {
         let status = StatusCode::from_u16(self.0.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
         let body = serde_json::to_string(&self.0).unwrap_or_default();
-        (status, [(header::CONTENT_TYPE, "application/problem+json")], body).into_response()
+        let mut response = (status, [(header::CONTENT_TYPE, "application/problem+json")], body).into_response();
+        if let Some(s) = self.0.retry_after_s {
+            response.headers_mut().insert(header::RETRY_AFTER, HeaderValue::from(s));
+        }
+        response
     }
+}
+
+/// Makes every error answer that is not one yet (the framework's 405, 408, 413 and
+/// rejections) a problem+json of the same status and headers; a 4xx keeps its text as the
+/// detail, a 5xx shows none.
+pub async fn as_problems(request: Request, next: Next) -> Response {
+    let response = next.run(request).await;
+    let status = response.status();
+    let is_problem =
+        response.headers().get(header::CONTENT_TYPE).is_some_and(|v| v.as_bytes().starts_with(b"application/problem+json"));
+    if status.as_u16() < 400 || is_problem {
+        return response;
+    }
+    let (mut parts, body) = response.into_parts();
+    let text = axum::body::to_bytes(body, 4096).await.map(|b| String::from_utf8_lossy(&b).into_owned());
+    let problem = match status {
+        StatusCode::METHOD_NOT_ALLOWED => {
+            let allow = parts.headers.get(header::ALLOW).and_then(|v| v.to_str().ok()).unwrap_or("");
+            Problem::new(status, "method-not-allowed", format!("this resource allows only {allow}"))
+        }
+        StatusCode::PAYLOAD_TOO_LARGE => Problem::new(
+            status,
+            "body-too-large",
+            format!("the request body is over the limit of {} bytes", super::BODY_LIMIT),
+        ),
+        StatusCode::REQUEST_TIMEOUT => Problem::new(
+            status,
+            "timeout",
+            format!("the request took longer than {} s", super::REQUEST_TIMEOUT.as_secs()),
+        ),
+        s if s.is_server_error() => Problem::internal(format!("{s} answered as {:?}", text.unwrap_or_default())),
+        s => Problem::new(s, "bad-request", text.ok().filter(|t| !t.is_empty()).unwrap_or_else(|| s.to_string())),
+    };
+    parts.headers.remove(header::CONTENT_LENGTH);
+    let answer = problem.into_response();
+    parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static("application/problem+json"));
+    Response::from_parts(parts, answer.into_body())
+}
+
+/// The answer to a handler that panicked: a 500 naming an id under which the log holds the
+/// panic's message.
+pub fn panicked(panic: Box<dyn Any + Send + 'static>) -> Response {
+    let text = panic
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| panic.downcast_ref::<&str>().copied())
+        .unwrap_or("a panic without a message");
+    Problem::internal(format!("a handler panicked: {text}")).into_response()
 }
 
 /// `axum::extract::Query` whose rejection is a problem+json 400 naming the parameter.

@@ -7,6 +7,7 @@ use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use axum::extract::{Path, State};
+use axum::http::StatusCode;
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::Json;
 use futures_util::stream::{self, Stream};
@@ -14,28 +15,45 @@ use serde::Deserialize;
 use serde_json::{json, Value};
 
 use super::problem::{Problem, Query};
-use super::store::{RunFilter, RunRow, ENDED};
+use super::store::{Cancel, DbState, RunFilter, RunRow, ENDED};
 use super::{id, params, AppState};
-use rheolab::report::VERSION;
+use crate::report::VERSION;
 
 /// How often the event stream looks at its run.
 const EVENT_EVERY: Duration = Duration::from_millis(500);
-/// Longest page of `GET /runs`.
+/// Longest page of a list.
 const MAX_LIMIT: i64 = 500;
 
-/// Database reachable, queue depth, workers busy.
-pub async fn health(State(state): State<AppState>) -> Json<Value> {
-    let db = state.store.ping().await;
+/// The `limit` (1 to [`MAX_LIMIT`], default 50) and `offset` (≥ 0, default 0) of a list page.
+pub fn page(limit: Option<i64>, offset: Option<i64>) -> Result<(i64, i64), Problem> {
+    let limit = limit.unwrap_or(50);
+    if !(1..=MAX_LIMIT).contains(&limit) {
+        return Err(Problem::bad_query("limit", &limit.to_string(), &format!("an integer from 1 to {MAX_LIMIT}")));
+    }
+    let offset = offset.unwrap_or(0);
+    if offset < 0 {
+        return Err(Problem::bad_query("offset", &offset.to_string(), "an integer ≥ 0"));
+    }
+    Ok((limit, offset))
+}
+
+/// The database's state (`ok`, `locked`: its write lock held elsewhere, `unreachable`), queue
+/// depth, workers busy; 503 unless the database is `ok`.
+pub async fn health(State(state): State<AppState>) -> (StatusCode, Json<Value>) {
+    let db = state.store.health().await;
     let queue_depth = state.store.queue_depth().await.ok();
-    Json(json!({
-        "status": if db { "ok" } else { "degraded" },
-        "db": db,
+    let ok = db == DbState::Ok;
+    let body = json!({
+        "status": if ok { "ok" } else { "degraded" },
+        "db": ok,
+        "database": db,
         "queue_depth": queue_depth,
         "workers": state.config.jobs.workers,
         "workers_busy": state.busy.load(Ordering::Relaxed),
         "threads_per_worker": state.config.jobs.threads,
         "version": VERSION,
-    }))
+    });
+    (if ok { StatusCode::OK } else { StatusCode::SERVICE_UNAVAILABLE }, Json(body))
 }
 
 #[derive(Deserialize)]
@@ -54,11 +72,7 @@ pub async fn list(
     Query(q): Query<ListQuery>,
     Query(all): Query<HashMap<String, String>>,
 ) -> Result<Json<Value>, Problem> {
-    let limit = q.limit.unwrap_or(50);
-    if !(1..=MAX_LIMIT).contains(&limit) {
-        return Err(Problem::invalid("limit", limit, format!("1 to {MAX_LIMIT}")));
-    }
-    let offset = q.offset.unwrap_or(0).max(0);
+    let (limit, offset) = page(q.limit, q.offset)?;
     let ranges = params::ranges(&all)?;
     let filter = RunFilter { sweep: q.sweep, scene: q.scene, state: q.state, ranges, limit, offset };
     let runs = state.store.runs(&filter).await?;
@@ -74,11 +88,19 @@ pub async fn show(State(state): State<AppState>, Path(run): Path<String>) -> Res
     Ok(Json(find(&state, &run).await?))
 }
 
-/// Cancels a run: at once if queued, within a second if running; an ended run stays as it is.
+/// Cancels a run: at once if queued, within a second if running; an ended run stays as it
+/// is and the answer is 409.
 pub async fn cancel(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<Value>, Problem> {
     let run_id = id(&run)?;
-    let now = state.store.request_cancel(run_id).await?.ok_or_else(|| Problem::not_found(&format!("run {run}")))?;
-    Ok(Json(json!({"id": run_id, "state": now, "cancel_requested": true})))
+    match state.store.request_cancel(run_id).await? {
+        Cancel::Requested(now) => Ok(Json(json!({"id": run_id, "state": now, "cancel_requested": true}))),
+        Cancel::Ended(ended) => Err(Problem::new(
+            StatusCode::CONFLICT,
+            "run-ended",
+            format!("run {run_id} already ended as {ended}; there is nothing to cancel"),
+        )),
+        Cancel::NotFound => Err(Problem::not_found(&format!("run {run}"))),
+    }
 }
 
 /// Server-sent `progress` events {id, state, progress, eta_s} every half second until the run

@@ -10,12 +10,16 @@ use axum::Json;
 use serde::Deserialize;
 use serde_json::{json, Value};
 
-use super::experiments::{new_run, parse, preflight, validate, Rerun};
+use super::body::parse;
+use super::experiments::{new_run, validate, Rerun};
+use super::preflight::preflight;
+use super::runs::page;
 use super::problem::{Problem, Query};
 use super::store::{RunRow, ENDED};
+use crate::spec::Spec;
 use super::{id, AppState};
-use rheolab::report::VERSION;
-use rheolab::sweep;
+use crate::report::VERSION;
+use crate::sweep;
 
 /// Total estimated particles of the sweep points pre-flighted within the request (building
 /// takes about 1.5 µs a particle, so this is about 3 s); the workers pre-flight the rest when
@@ -31,19 +35,16 @@ pub async fn submit(
     body: Bytes,
 ) -> Result<(StatusCode, Json<Value>), Problem> {
     let value = parse(&body)?;
-    let (base, axes) =
-        (value.get("base").cloned().unwrap_or(Value::Null), value.get("axes").cloned().unwrap_or(Value::Null));
-    let points = sweep::expand(value)?;
+    let axes = value.get("axes").cloned().unwrap_or(Value::Null);
+    let points = sweep::expand(value.clone())?;
+    // The base is stored as its normalised spec, so it must be one on its own.
+    let base = value.get("base").cloned().unwrap_or(Value::Null);
+    let base = Spec::from_value(base).map_err(|e| within("base", e.into()))?.to_value();
     let max = state.config.max_sweep;
     if points.len() > max {
         return Err(Problem::invalid("axes", points.len(), format!("a sweep may have at most {max} points")));
     }
-    let at_point = |k: usize| {
-        move |mut p: Problem| {
-            p.0.field = p.0.field.take().map(|f| format!("point {k}: {f}"));
-            p
-        }
-    };
+    let at_point = |k: usize| move |p: Problem| within(&format!("point {k}:"), p);
     let specs = points
         .into_iter()
         .enumerate()
@@ -64,6 +65,17 @@ pub async fn submit(
     let (sweep_id, ids) = state.store.insert_sweep(&base, &axes, &runs, VERSION).await?;
     let body = json!({"id": sweep_id, "runs": ids, "cached": cached, "preflighted": preflighted});
     Ok((StatusCode::CREATED, Json(body)))
+}
+
+/// A problem of a part of the sweep request: its field prefixed with `part` (`base`,
+/// `point 3:`).
+fn within(part: &str, mut p: Problem) -> Problem {
+    let sep = if part.ends_with(':') { " " } else { "." };
+    p.0.field = p.0.field.take().map(|f| format!("{part}{sep}{f}"));
+    for e in &mut p.0.errors {
+        e.field = format!("{part}{sep}{}", e.field);
+    }
+    p
 }
 
 /// A sweep's id and runs (with reports), or 404.
@@ -117,13 +129,25 @@ pub struct Page {
     offset: Option<i64>,
 }
 
+/// Cancels every queued or running run of a sweep (see `POST /runs/{id}/cancel`): {id,
+/// cancel_requested: how many runs were asked}; 409 if every run had ended.
+pub async fn cancel(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Value>, Problem> {
+    let sweep_id = id(&sweep)?;
+    state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
+    let asked = state.store.cancel_sweep(sweep_id).await?;
+    if asked == 0 {
+        return Err(Problem::new(
+            StatusCode::CONFLICT,
+            "sweep-ended",
+            format!("every run of sweep {sweep_id} already ended; there is nothing to cancel"),
+        ));
+    }
+    Ok(Json(json!({"id": sweep_id, "cancel_requested": asked})))
+}
+
 /// The newest sweeps with their summaries, paginated (`limit` ≤ 500).
 pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Result<Json<Value>, Problem> {
-    let limit = q.limit.unwrap_or(50);
-    if !(1..=500).contains(&limit) {
-        return Err(Problem::invalid("limit", limit, "1 to 500"));
-    }
-    let offset = q.offset.unwrap_or(0).max(0);
+    let (limit, offset) = page(q.limit, q.offset)?;
     let sweeps: Vec<Value> = state
         .store
         .sweeps(limit, offset)
@@ -169,6 +193,9 @@ fn axis(run: &RunRow, path: &str) -> Value {
 /// (run, x, y, colour) as JSON values (null where a run has none).
 pub fn map_points(runs: &[RunRow], x: &str, y: &str, color: &str) -> Result<Vec<(i64, Value, Value, Value)>, Problem> {
     for (name, path) in [("x", x), ("y", y)] {
+        if path.is_empty() {
+            return Err(Problem::bad_query(name, path, "a dotted spec path (e.g. fluid.eps_cs) or one of pi1, pi2, ga, mu"));
+        }
         let known = GROUPS.contains(&path) || runs.iter().any(|r| at(&r.spec, path).is_some());
         if !known && !runs.is_empty() {
             return Err(Problem::invalid(

@@ -18,7 +18,7 @@ fn dashboard_pages_render_their_plots_in_chromium() {
         "playwright-core is missing: run `npm ci --prefix tests/dashboard` (.ci/run does), and install Debian's chromium"
     );
     let dir = tempfile::tempdir().unwrap();
-    let server = Server::start(&dir.path().join("r.db"), &["--workers", "2"]);
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 2);
     // μ = 10 mPa s keeps the gap loading below 1, so the moduli come out positive.
     let mut base = tiny(2, 0.01);
     base["fluid"]["viscosity"]["mu"] = json!(1e-2);

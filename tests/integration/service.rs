@@ -1,41 +1,83 @@
-//! The service end to end: the real binary on a real SQLite file, over HTTP.
+//! The service end to end over HTTP on a real SQLite file: in process (`rheolab::service::serve`
+//! on a runtime of the test's own, on 127.0.0.1:0), and the real binary where the process
+//! matters (kill -9, signals, the working directory).
 
 use std::ffi::OsStr;
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use rheolab::service::Config;
 use serde_json::{json, Value};
 
-/// A running `rheolab serve`, killed on drop.
+/// A running server, stopped on drop: the binary (killed) or in process (shut down).
 pub(crate) struct Server {
-    pub(crate) child: Child,
+    /// The `rheolab serve` process, when it is one.
+    pub(crate) child: Option<Child>,
+    /// The in-process server's stop signal and thread.
+    in_process: Option<(tokio::sync::oneshot::Sender<()>, std::thread::JoinHandle<anyhow::Result<()>>)>,
     pub(crate) base: String,
     pub(crate) agent: ureq::Agent,
+}
+
+fn agent() -> ureq::Agent {
+    ureq::Agent::config_builder().http_status_as_error(false).timeout_global(Some(Duration::from_secs(30))).build().into()
 }
 
 impl Server {
     /// Starts the binary on a free loopback port with the database `db` (a path or URL) and
     /// reads the bound address from its first line.
     pub(crate) fn start(db: &(impl AsRef<OsStr> + ?Sized), extra: &[&str]) -> Server {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_rheolab"))
+        Server::start_in(db, extra, None)
+    }
+
+    /// [`Server::start`] with the working directory `cwd`.
+    pub(crate) fn start_in(db: &(impl AsRef<OsStr> + ?Sized), extra: &[&str], cwd: Option<&std::path::Path>) -> Server {
+        let mut command = Command::new(env!("CARGO_BIN_EXE_rheolab"));
+        command
             .args(["serve", "--addr", "127.0.0.1:0", "--threads", "1", "--db"])
             .arg(db.as_ref())
             .args(extra)
             .env_remove("RHEOLAB_TOKEN")
             .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("the rheolab binary starts");
+            .stderr(Stdio::null());
+        if let Some(dir) = cwd {
+            command.current_dir(dir);
+        }
+        let mut child = command.spawn().expect("the rheolab binary starts");
         let mut line = String::new();
         BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
         let base = line.trim().strip_prefix("listening on ").unwrap_or_else(|| panic!("no address in {line:?}"));
-        let agent = ureq::Agent::config_builder()
-            .http_status_as_error(false)
-            .timeout_global(Some(Duration::from_secs(30)))
-            .build()
-            .into();
-        Server { child, base: format!("{base}/api/v1"), agent }
+        Server { child: Some(child), in_process: None, base: format!("{base}/api/v1"), agent: agent() }
+    }
+
+    /// Serves in this process, on a runtime of its own, the database `db` (a fresh file for
+    /// each test) with one thread per worker and the defaults of [`Config::new`] as
+    /// `configure` leaves them.
+    pub(crate) fn spawn(db: &std::path::Path, configure: impl FnOnce(&mut Config)) -> Server {
+        let mut config = Config::new(db.to_str().unwrap());
+        config.jobs.threads = 1;
+        configure(&mut config);
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        listener.set_nonblocking(true).unwrap();
+        let base = format!("http://{}/api/v1", listener.local_addr().unwrap());
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let thread = std::thread::spawn(move || {
+            let runtime = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()?;
+            let served = runtime.block_on(async move {
+                let listener = tokio::net::TcpListener::from_std(listener)?;
+                rheolab::service::serve(listener, config, async {
+                    stopped.await.ok();
+                })
+                .await
+            });
+            runtime.shutdown_timeout(Duration::from_secs(1));
+            served
+        });
+        let server = Server { child: None, in_process: Some((stop, thread)), base, agent: agent() };
+        // The store opens after the listener is bound: wait until it answers.
+        server.wait("/health", 20.0, |v| v["status"] == "ok");
+        server
     }
 
     /// GET: (status, content type, body).
@@ -100,8 +142,17 @@ impl Server {
 
 impl Drop for Server {
     fn drop(&mut self) {
-        self.child.kill().ok();
-        self.child.wait().ok();
+        if let Some(child) = &mut self.child {
+            child.kill().ok();
+            child.wait().ok();
+        }
+        if let Some((stop, thread)) = self.in_process.take() {
+            stop.send(()).ok();
+            let served = thread.join();
+            if !std::thread::panicking() {
+                served.expect("the server thread does not panic").expect("the server ends cleanly");
+            }
+        }
     }
 }
 
@@ -151,7 +202,7 @@ pub(crate) fn ended(v: &Value) -> bool {
 #[test]
 fn service_runs_a_sweep_and_serves_its_tables_once() {
     let dir = tempfile::tempdir().unwrap();
-    let server = Server::start(&dir.path().join("r.db"), &["--workers", "2"]);
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 2);
     let started = Instant::now();
     let (status, created) = server.post_json("/sweeps", &sweep3());
     assert_eq!(status, 201, "{created}");
@@ -232,7 +283,10 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
 #[test]
 fn service_rejects_bad_input_naming_the_field() {
     let dir = tempfile::tempdir().unwrap();
-    let server = Server::start(&dir.path().join("r.db"), &["--token", "s3cret", "--max-particles", "1000"]);
+    let server = Server::spawn(&dir.path().join("r.db"), |c| {
+        c.token = Some("s3cret".into());
+        c.jobs.limits.max_particles = 1000;
+    });
     let post = |path: &str, body: &Value| {
         let (status, kind, text) = server.post(path, &body.to_string(), Some("s3cret"));
         (status, kind, serde_json::from_str::<Value>(&text).unwrap_or(Value::Null))
@@ -275,8 +329,7 @@ fn service_rejects_bad_input_naming_the_field() {
         let (status, kind, _) = server.get(path);
         assert_eq!((status, kind.as_str()), (404, "application/problem+json"), "{path}");
     }
-    assert_eq!(server.get("/runs?limit=0").0, 422);
-    for (query, field) in [("limit=ten", "limit"), ("min.pi1=lots", "min.pi1")] {
+    for (query, field) in [("limit=ten", "limit"), ("limit=0", "limit"), ("offset=-5", "offset"), ("min.pi1=lots", "min.pi1")] {
         let (status, kind, body) = server.get(&format!("/runs?{query}"));
         assert_eq!((status, kind.as_str()), (400, "application/problem+json"), "{query}: {body}");
         let problem: Value = serde_json::from_str(&body).unwrap();
@@ -311,9 +364,9 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     let next = format!("/runs/{}", next["id"]);
     server.wait_running(&next, 20.0);
     let mut server = server;
-    let pid = server.child.id().to_string();
-    assert!(Command::new("kill").args(["-9", &pid]).status().unwrap().success());
-    server.child.wait().unwrap();
+    let child = server.child.as_mut().unwrap();
+    assert!(Command::new("kill").args(["-9", &child.id().to_string()]).status().unwrap().success());
+    child.wait().unwrap();
     drop(server);
     let server = Server::start(&db, &["--workers", "1"]);
     let run = server.wait(&next, 40.0, ended);
@@ -337,14 +390,14 @@ fn service_answers_every_path_of_its_openapi_document() {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/api/openapi.yaml")).unwrap();
     let doc: serde_yaml::Value = serde_yaml::from_str(&text).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
+    let server = Server::spawn(&dir.path().join("r.db"), |_| {});
     let sweep = json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.02]}});
     let (_, created) = server.post_json("/sweeps", &sweep);
     let (sweep_id, run_id) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
     server.wait(&format!("/sweeps/{sweep_id}"), 30.0, |v| v["state"] == "completed");
 
     let paths = doc["paths"].as_mapping().unwrap();
-    assert_eq!(paths.len(), 17, "the document names every route");
+    assert_eq!(paths.len(), 18, "the document names every route");
     for (path, item) in paths {
         let path = path.as_str().unwrap();
         let id = if path.starts_with("/sweeps/") { sweep_id } else { run_id };
@@ -380,7 +433,7 @@ fn service_answers_every_path_of_its_openapi_document() {
 #[test]
 fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     let dir = tempfile::tempdir().unwrap();
-    let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
+    let server = Server::spawn(&dir.path().join("r.db"), |_| {});
     // The paper's pipe at c = 0.1 m/s: Mach 5, stopped by a monitor within about 5 s.
     let pipe = crate::experiments::papers_pipe();
     let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [0.5]}}));
@@ -417,4 +470,69 @@ fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
         assert!(last[key].is_f64(), "{key} in {last}");
     }
     assert!(last["kinetic"].as_f64().unwrap() > 0.0, "the column moves: {last}");
+}
+
+/// The status of a raw HTTP/1.1 request `head` (its lines, without the blank line ending
+/// it) with `body`, sent to the server at `base`.
+pub(crate) fn raw_status(base: &str, head: &str, body: &str) -> u16 {
+    use std::io::{Read, Write};
+    let host = base.strip_prefix("http://").unwrap().split('/').next().unwrap();
+    let mut stream = std::net::TcpStream::connect(host).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    let request = format!("{head}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}", body.len());
+    stream.write_all(request.as_bytes()).unwrap();
+    let mut reply = String::new();
+    stream.read_to_string(&mut reply).ok();
+    reply.get(9..12).and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("no status in {reply:?}"))
+}
+
+#[test]
+fn service_refuses_cross_site_and_non_json_writes_and_foreign_hosts() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| {
+        c.jobs.workers = 0;
+        c.allowed_hosts = vec!["lab.example".into()];
+    });
+    let host = server.base.strip_prefix("http://").unwrap().split('/').next().unwrap().to_string();
+    let spec = tiny(2, 0.01).to_string();
+    let post = |path: &str, headers: &str| {
+        raw_status(&server.base, &format!("POST /api/v1{path} HTTP/1.1\r\nHost: {host}{headers}"), &spec)
+    };
+    // What a page on another site can send without asking: a text/plain or form POST.
+    assert_eq!(post("/experiments", "\r\nContent-Type: text/plain\r\nOrigin: http://evil.example"), 403);
+    assert_eq!(post("/experiments", "\r\nContent-Type: application/x-www-form-urlencoded"), 415);
+    assert_eq!(post("/experiments", "\r\nContent-Type: application/json\r\nSec-Fetch-Site: cross-site"), 403);
+    assert_eq!(post("/runs/1/cancel", "\r\nContent-Type: text/plain"), 415);
+    assert_eq!(post("/sweeps", "\r\nContent-Type: application/json\r\nOrigin: http://evil.example"), 403);
+    assert!(server.json("/runs")["runs"].as_array().unwrap().is_empty(), "nothing was queued");
+    // The dashboard's own requests: JSON from the same origin.
+    let same = format!("\r\nContent-Type: application/json\r\nOrigin: http://{host}\r\nSec-Fetch-Site: same-origin");
+    assert_eq!(post("/experiments", &same), 201);
+    // DNS rebinding: a foreign name in Host is refused, reads included; a configured one is not.
+    let get = |name: &str| raw_status(&server.base, &format!("GET /api/v1/health HTTP/1.1\r\nHost: {name}"), "");
+    assert_eq!(get("evil.example"), 403);
+    assert_eq!(get(&format!("evil.example:{}", host.rsplit(':').next().unwrap())), 403);
+    assert_eq!(get("lab.example"), 200);
+    assert_eq!(get(&host), 200);
+}
+
+#[test]
+fn service_takes_the_bearer_scheme_in_any_case_and_writes_from_anywhere_with_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| {
+        c.jobs.workers = 0;
+        c.token = Some("s3cret".into());
+    });
+    let host = server.base.strip_prefix("http://").unwrap().split('/').next().unwrap().to_string();
+    let post = |auth: &str| {
+        let head = format!(
+            "POST /api/v1/check HTTP/1.1\r\nHost: {host}\r\nContent-Type: application/json\r\n\
+             Origin: http://elsewhere.example\r\nAuthorization: {auth}"
+        );
+        raw_status(&server.base, &head, &tiny(2, 0.01).to_string())
+    };
+    assert_eq!(post("bearer s3cret"), 200);
+    assert_eq!(post("BEARER s3cret"), 200);
+    assert_eq!(post("Bearer wrong"), 401);
+    assert_eq!(post("Basic s3cret"), 401);
 }

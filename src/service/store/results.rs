@@ -1,0 +1,199 @@
+//! The typed result tables of ended runs: the rheometer table, pipe profiles, energy series.
+
+use serde::Serialize;
+use sqlx::Row;
+
+use super::{flag, Store};
+
+/// One row of the rheometer table.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Modulus {
+    pub run_id: i64,
+    /// Strain amplitude γ0 (–).
+    pub gamma0: f64,
+    /// Angular frequency ω (rad/s).
+    pub omega: f64,
+    /// Storage modulus G′ (Pa).
+    pub g_storage: Option<f64>,
+    /// Loss modulus G″ (Pa).
+    pub g_loss: Option<f64>,
+    pub tan_delta: Option<f64>,
+    /// Phase angle δ (degrees).
+    pub phase_angle_deg: Option<f64>,
+    /// |G*| (Pa).
+    pub g_complex_abs: Option<f64>,
+    /// |η*| (Pa s).
+    pub eta_complex_abs: Option<f64>,
+    /// Third-harmonic ratio I3/I1 (–).
+    pub i3_i1: Option<f64>,
+    /// Whether the run was clean (linear, stable, well resolved).
+    pub clean: bool,
+    /// Whether G′, G″ are corrected for fluid inertia (else apparent).
+    pub corrected: bool,
+}
+
+/// One bin of a pipe's velocity profile.
+#[derive(Clone, Debug, Serialize)]
+pub struct ProfileBin {
+    /// Radius (m).
+    pub r: f64,
+    /// Mean axial velocity (m/s).
+    pub u: Option<f64>,
+    /// Its standard deviation (m/s).
+    pub u_std: Option<f64>,
+    /// Particles in the bin.
+    pub n: i64,
+}
+
+/// One sample of a collapse's energy series (J).
+#[derive(Clone, Debug, Serialize)]
+pub struct EnergySample {
+    /// Time (s).
+    pub t: f64,
+    pub kinetic: Option<f64>,
+    pub gravitational: Option<f64>,
+    pub internal: Option<f64>,
+    pub elastic: Option<f64>,
+    pub total: Option<f64>,
+}
+
+/// The typed results of a finished run, written with it.
+#[derive(Default)]
+pub struct Results {
+    pub moduli: Vec<Modulus>,
+    pub profile: Vec<ProfileBin>,
+    pub energy: Vec<EnergySample>,
+}
+
+impl Store {
+    /// Rheometer-table rows of one run or of a whole sweep, in run order.
+    pub async fn moduli(&self, run: Option<i64>, sweep: Option<i64>) -> sqlx::Result<Vec<Modulus>> {
+        let rows = sqlx::query(
+            "SELECT m.run_id, m.gamma0, m.omega, m.g_storage, m.g_loss, m.tan_delta, m.phase_angle_deg, \
+             m.g_complex_abs, m.eta_complex_abs, m.i3_i1, CAST(m.clean AS INTEGER) AS clean, \
+             CAST(m.corrected AS INTEGER) AS corrected FROM moduli m JOIN runs r ON r.id = m.run_id \
+             WHERE (CAST($1 AS BIGINT) IS NULL OR m.run_id = $1) AND (CAST($2 AS BIGINT) IS NULL OR r.sweep_id = $2) \
+             ORDER BY m.run_id",
+        )
+        .bind(run)
+        .bind(sweep)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| Modulus {
+                run_id: r.get("run_id"),
+                gamma0: r.get("gamma0"),
+                omega: r.get("omega"),
+                g_storage: r.get("g_storage"),
+                g_loss: r.get("g_loss"),
+                tan_delta: r.get("tan_delta"),
+                phase_angle_deg: r.get("phase_angle_deg"),
+                g_complex_abs: r.get("g_complex_abs"),
+                eta_complex_abs: r.get("eta_complex_abs"),
+                i3_i1: r.get("i3_i1"),
+                clean: flag(r, "clean"),
+                corrected: flag(r, "corrected"),
+            })
+            .collect())
+    }
+
+    /// A pipe run's velocity profile.
+    pub async fn profile(&self, run: i64) -> sqlx::Result<Vec<ProfileBin>> {
+        let rows = sqlx::query("SELECT r, u, u_std, n FROM profile WHERE run_id = $1 ORDER BY r")
+            .bind(run)
+            .fetch_all(&self.pool)
+            .await?;
+        Ok(rows
+            .iter()
+            .map(|r| ProfileBin { r: r.get("r"), u: r.get("u"), u_std: r.get("u_std"), n: r.get("n") })
+            .collect())
+    }
+
+    /// A collapse run's energy series.
+    pub async fn energy(&self, run: i64) -> sqlx::Result<Vec<EnergySample>> {
+        let rows = sqlx::query(
+            "SELECT t, kinetic, gravitational, internal, elastic, total FROM energy WHERE run_id = $1 ORDER BY t",
+        )
+        .bind(run)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows
+            .iter()
+            .map(|r| EnergySample {
+                t: r.get("t"),
+                kinetic: r.get("kinetic"),
+                gravitational: r.get("gravitational"),
+                internal: r.get("internal"),
+                elastic: r.get("elastic"),
+                total: r.get("total"),
+            })
+            .collect())
+    }
+}
+
+/// Writes a run's typed results inside the transaction that ends it.
+pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, results: &Results) -> sqlx::Result<()> {
+        for m in &results.moduli {
+            sqlx::query(
+                "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, \
+                 g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) \
+                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12)",
+            )
+            .bind(id)
+            .bind(m.gamma0)
+            .bind(m.omega)
+            .bind(m.g_storage)
+            .bind(m.g_loss)
+            .bind(m.tan_delta)
+            .bind(m.phase_angle_deg)
+            .bind(m.g_complex_abs)
+            .bind(m.eta_complex_abs)
+            .bind(m.i3_i1)
+            .bind(m.clean)
+            .bind(m.corrected)
+            .execute(&mut **tx)
+            .await?;
+        }
+        for b in &results.profile {
+            sqlx::query("INSERT INTO profile (run_id, r, u, u_std, n) VALUES ($1, $2, $3, $4, $5)")
+                .bind(id)
+                .bind(b.r)
+                .bind(b.u)
+                .bind(b.u_std)
+                .bind(b.n)
+                .execute(&mut **tx)
+                .await?;
+        }
+        for e in &results.energy {
+            sqlx::query(
+                "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
+                 VALUES ($1, $2, $3, $4, $5, $6, $7)",
+            )
+            .bind(id)
+            .bind(e.t)
+            .bind(e.kinetic)
+            .bind(e.gravitational)
+            .bind(e.internal)
+            .bind(e.elastic)
+            .bind(e.total)
+            .execute(&mut **tx)
+            .await?;
+        }
+    Ok(())
+}
+
+/// Copies the typed results of run `from` to run `to` (a run answered from the store).
+pub(super) async fn copy(tx: &mut sqlx::Transaction<'_, sqlx::Any>, from: i64, to: i64) -> sqlx::Result<()> {
+    for copy in [
+            "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, g_complex_abs, \
+             eta_complex_abs, i3_i1, clean, corrected) SELECT $1, gamma0, omega, g_storage, g_loss, tan_delta, \
+             phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected FROM moduli WHERE run_id = $2",
+            "INSERT INTO profile (run_id, r, u, u_std, n) SELECT $1, r, u, u_std, n FROM profile WHERE run_id = $2",
+            "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
+             SELECT $1, t, kinetic, gravitational, internal, elastic, total FROM energy WHERE run_id = $2",
+        ] {
+        sqlx::query(copy).bind(to).bind(from).execute(&mut **tx).await?;
+    }
+    Ok(())
+}
