@@ -16,6 +16,11 @@ async function api(path, options = {}) {
   return body;
 }
 
+// The detail of a problem+json answer, or the answer's text.
+function problemText(text) {
+  try { return JSON.parse(text).detail || text; } catch (e) { return text; }
+}
+
 function el(tag, attrs = {}, ...children) {
   const node = document.createElement(tag);
   for (const [k, v] of Object.entries(attrs)) {
@@ -53,7 +58,10 @@ function param(name) { return new URLSearchParams(location.search).get(name); }
 // Loads an SVG figure into a box; points show their run on hover and open it on click.
 async function plot(box, path) {
   const response = await fetch(API + path);
-  box.innerHTML = response.ok ? await response.text() : '<p class="bad">' + (await response.text()) + '</p>';
+  const text = await response.text();
+  // The figure is SVG drawn by this server; an error's text is shown as text, never parsed.
+  if (response.ok) box.innerHTML = text;
+  else box.replaceChildren(el('p', { class: 'bad', text: problemText(text) }));
   box.classList.add('plot-box');
   const hover = document.getElementById('hover');
   for (const point of box.querySelectorAll('circle.point')) {

@@ -50,11 +50,13 @@ pub async fn submit(State(state): State<AppState>, Query(q): Query<Rerun>, body:
     let run = new_run(&state, &spec, q.rerun).await?;
     if let Some(id) = run.cached {
         let state = state.store.run(id).await?.map_or_else(|| "completed".into(), |r| r.state);
-        let body = json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": true, "preflighted": preflighted});
+        let body =
+            json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": true, "preflighted": preflighted});
         return Ok((StatusCode::OK, Json(body)).into_response());
     }
     let (id, state, new) = state.store.insert_run(&run, VERSION).await?;
-    let body = json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": false, "preflighted": preflighted});
+    let body =
+        json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": false, "preflighted": preflighted});
     let status = if new { StatusCode::CREATED } else { StatusCode::OK };
     Ok((status, Json(body)).into_response())
 }

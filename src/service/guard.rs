@@ -153,7 +153,8 @@ mod tests {
         let host = "127.0.0.1:8080";
         assert!(check_write(&headers(&[json]), host, None).is_ok());
         assert!(check_write(&headers(&[json, ("origin", "http://127.0.0.1:8080")]), host, None).is_ok());
-        let status = |h: &[(&'static str, &'static str)], token| check_write(&headers(h), host, token).unwrap_err().0.status;
+        let status =
+            |h: &[(&'static str, &'static str)], token| check_write(&headers(h), host, token).unwrap_err().0.status;
         assert_eq!(status(&[("content-type", "text/plain")], None), 415);
         assert_eq!(status(&[], None), 415);
         assert_eq!(status(&[json, ("origin", "http://evil.example")], None), 403);

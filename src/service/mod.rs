@@ -215,10 +215,10 @@ fn router(state: AppState) -> Router {
         .layer(middleware::from_fn_with_state(state.clone(), guard::guard))
         .layer(DefaultBodyLimit::disable())
         .layer(RequestBodyLimitLayer::new(BODY_LIMIT))
+        .layer(CatchPanicLayer::custom(problem::panicked))
         // Every error answer, the body limit's and the timeout's included, as problem+json.
         .layer(middleware::from_fn(problem::as_problems))
         .layer(middleware::from_fn(web::security_headers))
-        .layer(CatchPanicLayer::custom(problem::panicked))
         .layer(TraceLayer::new_for_http())
         .with_state(state)
 }

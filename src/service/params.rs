@@ -108,7 +108,8 @@ mod tests {
         let bad: HashMap<String, String> = [("max.pi1".to_string(), "lots".to_string())].into_iter().collect();
         let p = ranges(&bad).unwrap_err();
         assert_eq!(p.0.field.as_deref(), Some("max.pi1"));
-        let many = |n: usize| -> HashMap<String, String> { (0..n).map(|k| (format!("min.p{k}"), "1".into())).collect() };
+        let many =
+            |n: usize| -> HashMap<String, String> { (0..n).map(|k| (format!("min.p{k}"), "1".into())).collect() };
         assert_eq!(ranges(&many(MAX_RANGES)).unwrap().len(), MAX_RANGES);
         let p = ranges(&many(MAX_RANGES + 1)).unwrap_err();
         assert_eq!(p.0.status, 400);

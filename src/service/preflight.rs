@@ -73,9 +73,8 @@ const BYTES_PER_PARTICLE: f64 = 563.0;
 pub async fn preflight(state: &AppState, spec: Spec) -> Result<(Spec, Verdict), Problem> {
     let limits = state.config.preflight;
     limits.admit(spec.estimated_particles())?;
-    let (spec, verdict) = tokio::time::timeout(limits.timeout, build(state.preflights.clone(), spec))
-        .await
-        .map_err(|_| {
+    let (spec, verdict) =
+        tokio::time::timeout(limits.timeout, build(state.preflights.clone(), spec)).await.map_err(|_| {
             Problem::unavailable(
                 "preflight-timeout",
                 format!(

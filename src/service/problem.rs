@@ -163,8 +163,10 @@ impl IntoResponse for Problem {
 pub async fn as_problems(request: Request, next: Next) -> Response {
     let response = next.run(request).await;
     let status = response.status();
-    let is_problem =
-        response.headers().get(header::CONTENT_TYPE).is_some_and(|v| v.as_bytes().starts_with(b"application/problem+json"));
+    let is_problem = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(b"application/problem+json"));
     if status.as_u16() < 400 || is_problem {
         return response;
     }
@@ -231,5 +233,29 @@ impl<S: Send + Sync, T: DeserializeOwned> FromRequestParts<S> for Query<T> {
                 Err(Problem::bad_query(field, value, why))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    async fn body_of(response: Response) -> String {
+        let bytes = axum::body::to_bytes(response.into_body(), 1 << 16).await.unwrap();
+        String::from_utf8(bytes.to_vec()).unwrap()
+    }
+
+    #[tokio::test]
+    async fn a_500_names_an_id_and_never_its_cause() {
+        let body =
+            body_of(Problem::internal("error returned from database: (code: 1) no such table: runs").into_response())
+                .await;
+        assert!(!body.contains("no such table") && !body.contains("database"), "{body}");
+        let id = body.split("/errors/").nth(1).map(|rest| &rest[..16]).unwrap();
+        assert!(body.contains(&format!("internal error {id}")), "{body}");
+        let response = panicked(Box::new(String::from("index out of bounds: the len is 3 but the index is 7")));
+        assert_eq!(response.status(), StatusCode::INTERNAL_SERVER_ERROR);
+        let body = body_of(response).await;
+        assert!(!body.contains("index out of bounds") && body.contains("/errors/"), "{body}");
     }
 }

@@ -13,12 +13,12 @@ use serde_json::{json, Value};
 use super::body::parse;
 use super::experiments::{new_run, validate, Rerun};
 use super::preflight::preflight;
-use super::runs::page;
 use super::problem::{Problem, Query};
+use super::runs::page;
 use super::store::{RunRow, ENDED};
-use crate::spec::Spec;
 use super::{id, AppState};
 use crate::report::VERSION;
+use crate::spec::Spec;
 use crate::sweep;
 
 /// Total estimated particles of the sweep points pre-flighted within the request (building
@@ -27,8 +27,9 @@ use crate::sweep;
 const PREFLIGHT_BUDGET: f64 = 2e6;
 
 /// Expands and queues a sweep: 201 {id, runs: [ids], cached, preflighted}. Every point is
-/// validated; points are pre-flighted in order until [`PREFLIGHT_BUDGET`]; points whose spec
-/// already completed at this code version take that run's results (unless `?rerun=true`).
+/// validated; points within the pre-flight memory budget are pre-flighted in order until
+/// [`PREFLIGHT_BUDGET`]; points whose spec already completed at this code version take that
+/// run's results (unless `?rerun=true`).
 pub async fn submit(
     State(state): State<AppState>,
     Query(q): Query<Rerun>,
@@ -52,8 +53,9 @@ pub async fn submit(
         .collect::<Result<Vec<_>, _>>()?;
     let (mut runs, mut built, mut preflighted) = (Vec::with_capacity(specs.len()), 0.0, 0);
     for (k, spec) in specs.into_iter().enumerate() {
-        let spec = if built + spec.estimated_particles() <= PREFLIGHT_BUDGET {
-            built += spec.estimated_particles();
+        let particles = spec.estimated_particles();
+        let spec = if built + particles <= PREFLIGHT_BUDGET && state.config.preflight.fits(particles) {
+            built += particles;
             preflighted += 1;
             preflight(&state, spec).await.map_err(at_point(k))?.0
         } else {
@@ -194,7 +196,11 @@ fn axis(run: &RunRow, path: &str) -> Value {
 pub fn map_points(runs: &[RunRow], x: &str, y: &str, color: &str) -> Result<Vec<(i64, Value, Value, Value)>, Problem> {
     for (name, path) in [("x", x), ("y", y)] {
         if path.is_empty() {
-            return Err(Problem::bad_query(name, path, "a dotted spec path (e.g. fluid.eps_cs) or one of pi1, pi2, ga, mu"));
+            return Err(Problem::bad_query(
+                name,
+                path,
+                "a dotted spec path (e.g. fluid.eps_cs) or one of pi1, pi2, ga, mu",
+            ));
         }
         let known = GROUPS.contains(&path) || runs.iter().any(|r| at(&r.spec, path).is_some());
         if !known && !runs.is_empty() {

@@ -83,7 +83,10 @@ mod tests {
         let pages = FILES.iter().filter(|f| f.0.ends_with(".html")).count();
         // Each page has one inline script today; a page added without one changes nothing.
         assert!(policy.matches("'sha256-").count() >= pages, "{policy}");
-        assert_eq!(inline_scripts("<p><script>a()</script><script src=x></script><script>b()</script>"), ["a()", "b()"]);
+        assert_eq!(
+            inline_scripts("<p><script>a()</script><script src=x></script><script>b()</script>"),
+            ["a()", "b()"]
+        );
         let script_src = policy.split(';').find(|d| d.trim_start().starts_with("script-src")).unwrap();
         assert!(!script_src.contains("unsafe"), "{script_src}");
     }

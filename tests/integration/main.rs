@@ -6,6 +6,8 @@
 mod dashboard;
 mod engine;
 mod experiments;
+mod fuzz;
+mod hardening;
 mod parity;
 mod postgres;
 mod service;

@@ -21,7 +21,11 @@ pub(crate) struct Server {
 }
 
 fn agent() -> ureq::Agent {
-    ureq::Agent::config_builder().http_status_as_error(false).timeout_global(Some(Duration::from_secs(30))).build().into()
+    ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .timeout_global(Some(Duration::from_secs(30)))
+        .build()
+        .into()
 }
 
 impl Server {
@@ -329,7 +333,9 @@ fn service_rejects_bad_input_naming_the_field() {
         let (status, kind, _) = server.get(path);
         assert_eq!((status, kind.as_str()), (404, "application/problem+json"), "{path}");
     }
-    for (query, field) in [("limit=ten", "limit"), ("limit=0", "limit"), ("offset=-5", "offset"), ("min.pi1=lots", "min.pi1")] {
+    for (query, field) in
+        [("limit=ten", "limit"), ("limit=0", "limit"), ("offset=-5", "offset"), ("min.pi1=lots", "min.pi1")]
+    {
         let (status, kind, body) = server.get(&format!("/runs?{query}"));
         assert_eq!((status, kind.as_str()), (400, "application/problem+json"), "{query}: {body}");
         let problem: Value = serde_json::from_str(&body).unwrap();

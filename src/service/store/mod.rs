@@ -21,7 +21,7 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use anyhow::{bail, Context};
 use serde::Serialize;
 use sqlx::any::{AnyConnectOptions, AnyPoolOptions, AnyRow};
-use sqlx::{AnyConnection, AnyPool, ConnectOptions, Connection, Row};
+use sqlx::{AnyPool, ConnectOptions, Connection, Row};
 
 pub use catalogue::{NewRun, RunFilter, RunRow};
 pub use queue::{Cancel, Outcome};
@@ -198,13 +198,19 @@ impl Store {
         let options = AnyConnectOptions::from_str(&url).with_context(|| format!("--db {:?}", redact(db)))?;
         // One connection first, so that a file that is no database fails now with its cause
         // rather than after the pool's acquire timeout.
-        let mut probe = options.connect().await.with_context(|| format!("opening the database {:?}", redact(db)))?;
-        if backend == Backend::Sqlite {
-            check_sqlite(&mut probe).await.with_context(|| {
+        let probe = async {
+            let mut conn = options.connect().await?;
+            if backend == Backend::Sqlite {
+                sqlx::query("SELECT COUNT(*) FROM sqlite_master").execute(&mut conn).await?;
+            }
+            conn.close().await
+        };
+        probe.await.with_context(|| match backend {
+            Backend::Sqlite => {
                 format!("--db {:?} is not a usable SQLite database (corrupt, or another kind of file)", redact(db))
-            })?;
-        }
-        probe.close().await.ok();
+            }
+            Backend::Postgres => format!("opening the database {:?}", redact(db)),
+        })?;
         let pool = AnyPoolOptions::new()
             .max_connections(8)
             .acquire_timeout(POOL_WAIT)
@@ -276,12 +282,6 @@ impl Store {
 
 /// Longest a query waits for a free connection of the pool.
 const POOL_WAIT: Duration = Duration::from_secs(10);
-
-/// Reads a SQLite database's schema, which fails on a file that is not a database.
-async fn check_sqlite(conn: &mut AnyConnection) -> sqlx::Result<()> {
-    sqlx::query("SELECT COUNT(*) FROM sqlite_master").execute(&mut *conn).await?;
-    Ok(())
-}
 
 #[cfg(test)]
 mod tests {

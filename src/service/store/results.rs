@@ -134,65 +134,65 @@ impl Store {
 
 /// Writes a run's typed results inside the transaction that ends it.
 pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, results: &Results) -> sqlx::Result<()> {
-        for m in &results.moduli {
-            sqlx::query(
-                "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, \
+    for m in &results.moduli {
+        sqlx::query(
+            "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, \
                  g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) \
                  VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12)",
-            )
+        )
+        .bind(id)
+        .bind(m.gamma0)
+        .bind(m.omega)
+        .bind(m.g_storage)
+        .bind(m.g_loss)
+        .bind(m.tan_delta)
+        .bind(m.phase_angle_deg)
+        .bind(m.g_complex_abs)
+        .bind(m.eta_complex_abs)
+        .bind(m.i3_i1)
+        .bind(m.clean)
+        .bind(m.corrected)
+        .execute(&mut **tx)
+        .await?;
+    }
+    for b in &results.profile {
+        sqlx::query("INSERT INTO profile (run_id, r, u, u_std, n) VALUES ($1, $2, $3, $4, $5)")
             .bind(id)
-            .bind(m.gamma0)
-            .bind(m.omega)
-            .bind(m.g_storage)
-            .bind(m.g_loss)
-            .bind(m.tan_delta)
-            .bind(m.phase_angle_deg)
-            .bind(m.g_complex_abs)
-            .bind(m.eta_complex_abs)
-            .bind(m.i3_i1)
-            .bind(m.clean)
-            .bind(m.corrected)
+            .bind(b.r)
+            .bind(b.u)
+            .bind(b.u_std)
+            .bind(b.n)
             .execute(&mut **tx)
             .await?;
-        }
-        for b in &results.profile {
-            sqlx::query("INSERT INTO profile (run_id, r, u, u_std, n) VALUES ($1, $2, $3, $4, $5)")
-                .bind(id)
-                .bind(b.r)
-                .bind(b.u)
-                .bind(b.u_std)
-                .bind(b.n)
-                .execute(&mut **tx)
-                .await?;
-        }
-        for e in &results.energy {
-            sqlx::query(
-                "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
+    }
+    for e in &results.energy {
+        sqlx::query(
+            "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
                  VALUES ($1, $2, $3, $4, $5, $6, $7)",
-            )
-            .bind(id)
-            .bind(e.t)
-            .bind(e.kinetic)
-            .bind(e.gravitational)
-            .bind(e.internal)
-            .bind(e.elastic)
-            .bind(e.total)
-            .execute(&mut **tx)
-            .await?;
-        }
+        )
+        .bind(id)
+        .bind(e.t)
+        .bind(e.kinetic)
+        .bind(e.gravitational)
+        .bind(e.internal)
+        .bind(e.elastic)
+        .bind(e.total)
+        .execute(&mut **tx)
+        .await?;
+    }
     Ok(())
 }
 
 /// Copies the typed results of run `from` to run `to` (a run answered from the store).
 pub(super) async fn copy(tx: &mut sqlx::Transaction<'_, sqlx::Any>, from: i64, to: i64) -> sqlx::Result<()> {
     for copy in [
-            "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, g_complex_abs, \
+        "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, g_complex_abs, \
              eta_complex_abs, i3_i1, clean, corrected) SELECT $1, gamma0, omega, g_storage, g_loss, tan_delta, \
              phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected FROM moduli WHERE run_id = $2",
-            "INSERT INTO profile (run_id, r, u, u_std, n) SELECT $1, r, u, u_std, n FROM profile WHERE run_id = $2",
-            "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
+        "INSERT INTO profile (run_id, r, u, u_std, n) SELECT $1, r, u, u_std, n FROM profile WHERE run_id = $2",
+        "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
              SELECT $1, t, kinetic, gravitational, internal, elastic, total FROM energy WHERE run_id = $2",
-        ] {
+    ] {
         sqlx::query(copy).bind(to).bind(from).execute(&mut **tx).await?;
     }
     Ok(())

@@ -1,0 +1,198 @@
+//! Bounded fuzzing in the test suite: proptest-generated requests to every route of a real
+//! server (methods, paths, queries, bodies, content types), which must never answer 5xx nor
+//! go down, and proptest-generated sweeps for the sweep parser, which must never panic.
+
+use std::collections::BTreeMap;
+use std::sync::Mutex;
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config as Cases, TestRunner};
+use serde_json::{json, Value};
+
+use crate::service::{tiny, Server};
+
+/// Every route, `{id}` and `{name}` to be filled in.
+const ROUTES: [&str; 19] = [
+    "/health",
+    "/experiments",
+    "/check",
+    "/sweeps",
+    "/sweeps/{id}",
+    "/sweeps/{id}/cancel",
+    "/sweeps/{id}/moduli",
+    "/sweeps/{id}/phase-map",
+    "/sweeps/{id}/plots/{name}",
+    "/runs",
+    "/runs/{id}",
+    "/runs/{id}/cancel",
+    "/runs/{id}/moduli",
+    "/runs/{id}/profile",
+    "/runs/{id}/energy",
+    "/runs/{id}/plots",
+    "/runs/{id}/plots/{name}",
+    "/no/such/route",
+    "/../../etc/passwd",
+];
+
+/// Any JSON value, a few levels deep.
+fn json_value() -> impl Strategy<Value = Value> {
+    let leaf = prop_oneof![
+        Just(Value::Null),
+        any::<bool>().prop_map(Value::from),
+        any::<i64>().prop_map(Value::from),
+        any::<f64>().prop_map(|x| json!(x)),
+        "[a-z_.]{0,12}".prop_map(Value::from),
+    ];
+    leaf.prop_recursive(4, 32, 6, |inner| {
+        prop_oneof![
+            prop::collection::vec(inner.clone(), 0..6).prop_map(Value::Array),
+            prop::collection::btree_map(
+                prop_oneof!["[a-z_]{1,10}", Just("scene".to_string()), Just("fluid".into()), Just("axes".into())],
+                inner,
+                0..6
+            )
+            .prop_map(|m| Value::Object(m.into_iter().collect())),
+        ]
+    })
+}
+
+/// A spec with one field replaced by any value: near enough to valid to reach deep code.
+fn mutated_spec() -> impl Strategy<Value = Value> {
+    let fields = ["fluid.c", "fluid.rho0", "lattice.dl", "geometry.gap", "drive.periods", "scene", "run.t_end"];
+    (prop::sample::select(fields.to_vec()), json_value()).prop_map(|(field, value)| {
+        let mut spec = tiny(2, 0.01);
+        let (part, key) = field.split_once('.').unwrap_or((field, ""));
+        if key.is_empty() {
+            spec[part] = value;
+        } else {
+            spec[part][key] = value;
+        }
+        spec
+    })
+}
+
+/// One request: (method, path and query, content type, body).
+fn request() -> impl Strategy<Value = (&'static str, String, &'static str, String)> {
+    let method = prop::sample::select(vec!["GET", "POST", "PUT", "DELETE", "PATCH"]);
+    let id = prop::sample::select(vec!["1", "2", "0", "-1", "99999999999999999999", "abc", "%00", "1e3"]);
+    let name = prop::sample::select(vec!["stress", "moduli", "phase-map", "convergence", "profile", "x", "..%2f"]);
+    let key = prop::sample::select(vec![
+        "limit",
+        "offset",
+        "sweep",
+        "scene",
+        "state",
+        "format",
+        "x",
+        "y",
+        "color",
+        "against",
+        "rerun",
+        "min.pi1",
+        "max.fluid.c",
+        "min.",
+        "max",
+        "format",
+    ]);
+    let value = prop_oneof!["[-a-z0-9._]{0,10}", Just("%00".to_string()), Just("%ff%fe".into()), Just("1e309".into())];
+    let query = prop::collection::vec((key, value), 0..5);
+    let kind = prop::sample::select(vec![
+        "application/json",
+        "application/json; charset=utf-8",
+        "text/plain",
+        "application/x-www-form-urlencoded",
+        "",
+    ]);
+    let body = prop_oneof![
+        Just(String::new()),
+        json_value().prop_map(|v| v.to_string()),
+        mutated_spec().prop_map(|v| v.to_string()),
+        mutated_spec().prop_map(|v| json!({"base": v, "axes": {"drive.strain_amplitude": [0.01, 0.02]}}).to_string()),
+        "[ -~]{0,64}",
+    ];
+    (method, prop::sample::select(ROUTES.to_vec()), id, name, query, kind, body).prop_map(
+        |(method, route, id, name, query, kind, body)| {
+            let mut path = route.replace("{id}", id).replace("{name}", name);
+            let pairs: Vec<String> = query.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            if !pairs.is_empty() {
+                path = format!("{path}?{}", pairs.join("&"));
+            }
+            (method, path, kind, body)
+        },
+    )
+}
+
+#[test]
+fn fuzzed_requests_to_every_route_never_get_a_5xx_and_the_server_stays_up() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 0);
+    // Something to find: a sweep of two queued runs.
+    let (status, _) =
+        server.post_json("/sweeps", &json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.1]}}));
+    assert_eq!(status, 201);
+    let seen = Mutex::new(BTreeMap::<u16, usize>::new());
+    // 400 cases: about 10 s here, enough for every route with a few dozen variations each.
+    let mut runner = TestRunner::new(Cases { cases: 400, failure_persistence: None, ..Cases::default() });
+    runner
+        .run(&request(), |(method, path, kind, body)| {
+            let url = format!("{}{path}", server.base);
+            let mut builder = ureq::http::Request::builder().method(method).uri(&url);
+            if !kind.is_empty() {
+                builder = builder.header("Content-Type", kind);
+            }
+            // A GET or DELETE goes without a body, as clients send them.
+            let body = if matches!(method, "GET" | "DELETE") { String::new() } else { body };
+            let request = builder.body(body.clone()).unwrap();
+            let mut response =
+                server.agent.run(request).map_err(|e| TestCaseError::fail(format!("{method} {path}: {e}")))?;
+            let status = response.status().as_u16();
+            *seen.lock().unwrap().entry(status).or_default() += 1;
+            let text = response.body_mut().read_to_string().unwrap_or_default();
+            prop_assert!(status < 500, "{method} {path} ({kind}) {body:?}: {status} {text}");
+            Ok(())
+        })
+        .unwrap();
+    eprintln!("fuzzed requests by status: {:?}", seen.lock().unwrap());
+    assert_eq!(server.get("/health").0, 200);
+}
+
+/// An axis: a list of any values, or a spaced range with any ends and counts.
+fn axis() -> impl Strategy<Value = Value> {
+    prop_oneof![
+        prop::collection::vec(json_value(), 0..5).prop_map(Value::Array),
+        (any::<f64>(), any::<f64>(), 0usize..2000).prop_map(|(a, b, n)| json!({"from": a, "to": b, "points": n})),
+        (any::<f64>(), any::<f64>(), 0usize..2000)
+            .prop_map(|(a, b, n)| json!({"log_from": a, "log_to": b, "points": n})),
+        json_value(),
+    ]
+}
+
+/// An axis path: spec paths, their prefixes, and junk, up to 12 segments.
+fn axis_path() -> impl Strategy<Value = String> {
+    let segment = prop_oneof![
+        prop::sample::select(vec!["drive", "strain_amplitude", "fluid", "c", "viscosity", "mu", "scene", "geometry"])
+            .prop_map(String::from),
+        "[a-z]{0,4}",
+    ];
+    prop::collection::vec(segment, 1..12).prop_map(|s| s.join("."))
+}
+
+proptest! {
+    #![proptest_config(Cases { cases: 2000, failure_persistence: None, ..Cases::default() })]
+
+    #[test]
+    fn the_sweep_parser_never_panics_and_expands_to_the_product_of_its_axes(
+        base in prop_oneof![Just(tiny(2, 0.01)), mutated_spec(), json_value()],
+        axes in prop::collection::btree_map(axis_path(), axis(), 0..4),
+    ) {
+        let lists: Vec<usize> = axes.values().map(|a| a.as_array().map_or(0, Vec::len)).collect();
+        let all_lists = axes.values().all(Value::is_array);
+        let sweep = json!({"base": base, "axes": axes});
+        if let Ok(points) = rheolab::sweep::expand(sweep) {
+            prop_assert!(points.len() <= rheolab::sweep::MAX_POINTS);
+            if all_lists {
+                prop_assert_eq!(points.len(), lists.iter().product::<usize>());
+            }
+        }
+    }
+}
