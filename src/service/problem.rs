@@ -163,11 +163,11 @@ impl IntoResponse for Problem {
 pub async fn as_problems(request: Request, next: Next) -> Response {
     let response = next.run(request).await;
     let status = response.status();
-    let is_problem = response
-        .headers()
-        .get(header::CONTENT_TYPE)
-        .is_some_and(|v| v.as_bytes().starts_with(b"application/problem+json"));
-    if status.as_u16() < 400 || is_problem {
+    // A JSON answer (a problem, or `/health`'s 503) already says what it means.
+    let is_json = response.headers().get(header::CONTENT_TYPE).is_some_and(|v| {
+        v.as_bytes().starts_with(b"application/problem+json") || v.as_bytes().starts_with(b"application/json")
+    });
+    if status.as_u16() < 400 || is_json {
         return response;
     }
     let (mut parts, body) = response.into_parts();
@@ -187,7 +187,12 @@ pub async fn as_problems(request: Request, next: Next) -> Response {
             "timeout",
             format!("the request took longer than {} s", super::REQUEST_TIMEOUT.as_secs()),
         ),
-        s if s.is_server_error() => Problem::internal(format!("{s} answered as {:?}", text.unwrap_or_default())),
+        s if s.is_server_error() => {
+            let mut p = Problem::internal(format!("{s} answered as {:?}", text.unwrap_or_default()));
+            p.0.status = s.as_u16();
+            p.0.title = s.canonical_reason().unwrap_or("error").into();
+            p
+        }
         s => Problem::new(s, "bad-request", text.ok().filter(|t| !t.is_empty()).unwrap_or_else(|| s.to_string())),
     };
     parts.headers.remove(header::CONTENT_LENGTH);

@@ -15,11 +15,11 @@ fn fresh() -> (tempfile::TempDir, std::path::PathBuf) {
     (dir, db)
 }
 
-/// An oscillatory spec with a 22.2 m gap on 0.5 mm × 0.5 mm: about 1.4e6 particles (under
-/// the 2e6 run limit), the kind of pre-flight that took 77 s and 901 MB.
+/// An oscillatory spec with an 11.1 m gap: about 1.6e6 particles (under the 2e6 run limit),
+/// the pre-flight that took 77 s and 901 MB.
 fn huge_gap() -> Value {
     let mut spec = tiny(2, 0.01);
-    spec["geometry"] = json!({"gap": 22.2, "length_x": 5e-4, "length_z": 5e-4});
+    spec["geometry"]["gap"] = json!(11.1);
     spec
 }
 
@@ -241,8 +241,9 @@ fn contract_drifts_get_documented_4xx_problems() {
         let problem: Value = serde_json::from_str(&text).unwrap();
         assert_eq!(problem["field"], field, "{path}: {problem}");
     }
-    let (status, problem) = server.post_json("/experiments", &json!({}));
-    assert_eq!((status, &problem["field"]), (422, &json!("scene")), "{problem}");
+    let (status, kind, text) = server.post("/experiments", "{}", None);
+    assert_eq!((status, kind.as_str()), (422, "application/problem+json"), "{text}");
+    assert!(text.contains("scene"), "{text}");
 }
 
 #[test]

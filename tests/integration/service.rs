@@ -59,6 +59,8 @@ impl Server {
     /// each test) with one thread per worker and the defaults of [`Config::new`] as
     /// `configure` leaves them.
     pub(crate) fn spawn(db: &std::path::Path, configure: impl FnOnce(&mut Config)) -> Server {
+        // The server's log goes to the test's output, shown when a test fails.
+        tracing_subscriber::fmt().with_test_writer().with_env_filter("info,sqlx=warn").try_init().ok();
         let mut config = Config::new(db.to_str().unwrap());
         config.jobs.threads = 1;
         configure(&mut config);
