@@ -121,9 +121,13 @@ fn fifty_simultaneous_submissions_of_a_new_spec_make_one_run() {
     assert_eq!(server.json("/runs")["runs"].as_array().unwrap().len(), 1);
 }
 
-/// Open file descriptors of a process.
-fn fds(pid: u32) -> usize {
-    std::fs::read_dir(format!("/proc/{pid}/fd")).unwrap().count()
+/// Sockets a process holds open (its descriptors that are sockets).
+fn sockets(pid: u32) -> usize {
+    std::fs::read_dir(format!("/proc/{pid}/fd"))
+        .unwrap()
+        .filter_map(|fd| std::fs::read_link(fd.ok()?.path()).ok())
+        .filter(|target| target.to_string_lossy().starts_with("socket:"))
+        .count()
 }
 
 #[test]
@@ -132,7 +136,9 @@ fn half_sent_requests_are_capped_and_timed_out() {
     let (_dir, db) = fresh();
     let server = Server::start(&db, &["--workers", "0", "--max-connections", "20", "--header-timeout-s", "1"]);
     let pid = server.child.as_ref().unwrap().id();
-    let before = fds(pid);
+    // Serving (its signal handlers and store set up), before counting.
+    assert_eq!(server.get("/health").0, 200);
+    let before = sockets(pid);
     let host = server.base.strip_prefix("http://").unwrap().split('/').next().unwrap().to_string();
     let slow: Vec<std::net::TcpStream> = (0..100)
         .map(|_| {
@@ -142,9 +148,9 @@ fn half_sent_requests_are_capped_and_timed_out() {
         })
         .collect();
     std::thread::sleep(Duration::from_millis(500));
-    let held = fds(pid) - before;
-    // The cap is 20 connections; a few more descriptors for the database's files.
-    assert!(held <= 25, "{held} descriptors held by 100 half-sent requests");
+    let held = sockets(pid) - before;
+    // The cap is 20 connections: one socket each, the rest wait in the kernel's backlog.
+    assert!(held <= 20, "{held} sockets held by 100 half-sent requests");
     // Each round of 20 half-sent requests is dropped after the 1 s header timeout, so a whole
     // request queued behind the 100 is answered after about 5 s; 20 s allows a loaded machine.
     let started = Instant::now();
