@@ -111,7 +111,7 @@ for backend in $backends; do
     pgbin=$(ls -d /usr/lib/postgresql/*/bin | sort -V | tail -n 1)
     as_pg() { if [ "$(id -u)" = 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi; }
     mkdir -p "$dir/pg"
-    [ "$(id -u)" = 0 ] && chown postgres: "$dir/pg"
+    [ "$(id -u)" = 0 ] && chown postgres: "$dir" "$dir/pg"
     port=$((20000 + RANDOM % 20000))
     as_pg "$pgbin/initdb" -D "$dir/pg/data" -U postgres -A trust --no-sync >/dev/null
     as_pg "$pgbin/pg_ctl" -D "$dir/pg/data" -l "$dir/pg/log" -w \

@@ -73,7 +73,9 @@ fn mutated_spec() -> impl Strategy<Value = Value> {
 
 /// One request: (method, path and query, content type, body).
 fn request() -> impl Strategy<Value = (&'static str, String, &'static str, String)> {
-    let method = prop::sample::select(vec!["GET", "POST", "PUT", "DELETE", "PATCH"]);
+    // Mostly the methods the routes have, so that most requests get past the router.
+    let method =
+        prop_oneof![4 => Just("GET"), 4 => Just("POST"), 1 => Just("PUT"), 1 => Just("DELETE"), 1 => Just("PATCH")];
     let id = prop::sample::select(vec!["1", "2", "0", "-1", "99999999999999999999", "abc", "%00", "1e3"]);
     let name = prop::sample::select(vec!["stress", "moduli", "phase-map", "convergence", "profile", "x", "..%2f"]);
     let key = prop::sample::select(vec![
@@ -96,13 +98,14 @@ fn request() -> impl Strategy<Value = (&'static str, String, &'static str, Strin
     ]);
     let value = prop_oneof!["[-a-z0-9._]{0,10}", Just("%00".to_string()), Just("%ff%fe".into()), Just("1e309".into())];
     let query = prop::collection::vec((key, value), 0..5);
-    let kind = prop::sample::select(vec![
-        "application/json",
-        "application/json; charset=utf-8",
-        "text/plain",
-        "application/x-www-form-urlencoded",
-        "",
-    ]);
+    // Mostly JSON, so that most writes get past the guard to their handlers.
+    let kind = prop_oneof![
+        6 => Just("application/json"),
+        1 => Just("application/json; charset=utf-8"),
+        1 => Just("text/plain"),
+        1 => Just("application/x-www-form-urlencoded"),
+        1 => Just(""),
+    ];
     let body = prop_oneof![
         Just(String::new()),
         json_value().prop_map(|v| v.to_string()),
@@ -131,8 +134,8 @@ fn fuzzed_requests_to_every_route_never_get_a_5xx_and_the_server_stays_up() {
         server.post_json("/sweeps", &json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.1]}}));
     assert_eq!(status, 201);
     let seen = Mutex::new(BTreeMap::<u16, usize>::new());
-    // 400 cases: about 10 s here, enough for every route with a few dozen variations each.
-    let mut runner = TestRunner::new(Cases { cases: 400, failure_persistence: None, ..Cases::default() });
+    // 1,500 cases: a few seconds here, every route with dozens of variations each.
+    let mut runner = TestRunner::new(Cases { cases: 1500, failure_persistence: None, ..Cases::default() });
     runner
         .run(&request(), |(method, path, kind, body)| {
             let url = format!("{}{path}", server.base);
