@@ -13,10 +13,10 @@ use tokio::task::JoinHandle;
 
 use super::limits::Limits;
 use super::store::{Outcome, Store, Tables};
-use rheolab::report::{Report, Status};
-use rheolab::scene::run::{self, Control};
-use rheolab::spec::Spec;
-use rheolab::stability::Verdict;
+use crate::report::{Report, Status};
+use crate::scene::run::{self, Control};
+use crate::spec::Spec;
+use crate::stability::Verdict;
 
 /// How often a running run's heartbeat is written (progress, lease, cancel flag): the latency
 /// of a cancellation, and the granularity of a lease.
