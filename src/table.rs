@@ -19,6 +19,11 @@ pub struct Modulus {
     pub g_storage: Option<f64>,
     /// Loss modulus G″ (Pa).
     pub g_loss: Option<f64>,
+    /// Standard error of G′ (Pa): batch means over the fitted periods (through the inertia
+    /// correction where corrected); null with fewer than two periods.
+    pub g_storage_se: Option<f64>,
+    /// Standard error of G″ (Pa), as `g_storage_se`.
+    pub g_loss_se: Option<f64>,
     /// Loss tangent tan δ = G″/G′ (–).
     pub tan_delta: Option<f64>,
     /// Phase angle δ (degrees).
@@ -37,12 +42,14 @@ pub struct Modulus {
 
 impl Modulus {
     /// The CSV header: the fields in order, each with its unit.
-    pub const CSV_HEADER: [&'static str; 12] = [
+    pub const CSV_HEADER: [&'static str; 14] = [
         "run_id",
         "gamma0 (-)",
         "omega (rad/s)",
         "G' (Pa)",
         "G'' (Pa)",
+        "G' standard error (Pa)",
+        "G'' standard error (Pa)",
         "tan_delta (-)",
         "delta (deg)",
         "|G*| (Pa)",

@@ -1,5 +1,5 @@
 //! The paper's constants and the defaults derived from them, in one place: Table 1 (σ, rc_CS,
-//! rc_Soft by lattice, ε_Soft), eq. 17 (the dynamic viscosity of the artificial viscosity),
+//! rc_Soft by lattice), the default ε_Soft, eq. 17 (the dynamic viscosity of the artificial viscosity),
 //! the support radius h = 1.95 dL, the wall thickness and the neighbour-list skin.
 
 use super::LatticeKind;
@@ -7,7 +7,8 @@ use super::LatticeKind;
 /// The SPH support radius per lattice constant, h / dL (–): the paper's 1.95.
 pub const H_PER_DL: f64 = 1.95;
 
-/// ε_Soft / ε_CS (–) of Table 1.
+/// The default ε_Soft / ε_CS (–): 0.4, the value of the paper's text. It is not Table 1's:
+/// Table 1 gives 1.25–4.0 for FCC, and the collapse runs use 0.2 and 0.6 (`docs/model.md`).
 pub const EPS_SOFT_PER_EPS_CS: f64 = 0.4;
 
 /// The Verlet skin of the neighbour lists per support radius, skin / h (–).

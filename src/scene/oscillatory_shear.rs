@@ -441,6 +441,8 @@ impl Readout for Result {
             omega: self.angular_frequency,
             g_storage: m.map(|m| m.g_storage),
             g_loss: m.map(|m| m.g_loss),
+            g_storage_se: m.and_then(|m| m.g_storage_se),
+            g_loss_se: m.and_then(|m| m.g_loss_se),
             tan_delta: m.and_then(|m| finite(m.tan_delta)),
             phase_angle_deg: m.and_then(|m| finite(m.phase_angle_deg)),
             g_complex_abs: m.and_then(|m| finite(m.g_complex_abs)),

@@ -339,3 +339,43 @@ fn the_binary_serves_its_dashboard_from_any_working_directory() {
     let script = server.agent.get(format!("{site}/app.js")).call().unwrap().body_mut().read_to_string().unwrap();
     assert!(script.contains("async function api("), "{script}");
 }
+
+#[test]
+fn a_spec_whose_lengths_round_below_the_cutoff_is_a_422_naming_the_field_not_a_panic() {
+    let (_dir, db) = fresh();
+    let server = Server::spawn(&db, |c| c.jobs.workers = 0);
+    // dL = 5e-4 m, h = 1.95 dL: 1.1e-3 m passes "≥ 1.1 h" (1.07e-3 m) but rounds to two whole
+    // cells, 1.0e-3 m, shorter than cutoff + skin; the pre-flight panicked in the slab layout.
+    let plate = json!({
+        "scene": "oscillatory_shear",
+        "lattice": {"kind": "fcc", "dl": 5e-4},
+        "geometry": {"gap": 5e-3, "length_x": 1.1e-3, "length_z": 1.1e-3},
+        "drive": {"strain_amplitude": 0.05, "angular_frequency": 2.0}
+    });
+    let pipe = json!({
+        "scene": "pipe",
+        "lattice": {"kind": "fcc", "dl": 5e-4},
+        "geometry": {"radius": 3e-3, "length": 1.1 * 1.95 * 5e-4},
+        "drive": {"body_force": 0.01}
+    });
+    for (spec, field) in [(plate, "geometry.length_x"), (pipe, "geometry.length")] {
+        for route in ["/check", "/experiments"] {
+            let (status, kind, text) = server.post(route, &spec.to_string(), None);
+            assert_eq!((status, kind.as_str()), (422, "application/problem+json"), "{route}: {text}");
+            let problem: Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(problem["field"], field, "{route}: {problem}");
+        }
+    }
+}
+
+#[test]
+fn a_wrongly_typed_field_is_named_with_its_value() {
+    let (_dir, db) = fresh();
+    let server = Server::spawn(&db, |c| c.jobs.workers = 0);
+    let mut spec = tiny(2, 0.01);
+    spec["fluid"] = json!({"rho0": "1000"});
+    let (status, problem) = server.post_json("/check", &spec);
+    assert_eq!(status, 422, "{problem}");
+    assert_eq!(problem["field"], "fluid.rho0", "{problem}");
+    assert!(problem["value"].as_str().unwrap().contains("1000"), "{problem}");
+}

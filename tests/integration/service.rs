@@ -227,13 +227,15 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
         assert_eq!(row["gamma0"], gamma0);
         assert_eq!(row["omega"], 8.0);
         assert!(row["g_loss"].is_f64() && row["g_storage"].is_f64(), "{row}");
+        // One fitted period (two, the first discarded): no batches, so no standard error.
+        assert!(row["g_storage_se"].is_null() && row.get("g_loss_se").is_some(), "{row}");
     }
     let (status, kind, csv) = server.get(&format!("/sweeps/{sweep}/moduli?format=csv"));
     assert_eq!(status, 200);
     assert!(kind.starts_with("text/csv"), "{kind}");
     let mut lines = csv.lines();
     let header = lines.next().unwrap();
-    for unit in ["gamma0 (-)", "omega (rad/s)", "G' (Pa)", "G'' (Pa)", "|eta*| (Pa s)"] {
+    for unit in ["gamma0 (-)", "omega (rad/s)", "G' (Pa)", "G'' (Pa)", "G' standard error (Pa)", "|eta*| (Pa s)"] {
         assert!(header.contains(unit), "{header}");
     }
     assert_eq!(lines.count(), 3);

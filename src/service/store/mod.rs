@@ -85,7 +85,7 @@ fn sqlite_file(db: &str) -> Option<PathBuf> {
     (!path.is_empty() && path != ":memory:" && !db.contains("mode=memory")).then(|| PathBuf::from(path))
 }
 
-/// Takes the lock file `FILE.lock` of a SQLite database for this process: one server per
+/// Takes the lock file of a SQLite database (its path with `.lock` appended) for this process: one server per
 /// file, since a server at start puts every run left running back in the queue.
 fn lock_sole(file: &Path) -> anyhow::Result<std::fs::File> {
     let mut name = file.as_os_str().to_owned();

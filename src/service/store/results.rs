@@ -10,7 +10,7 @@ impl Store {
     /// Rheometer-table rows of one run or of a whole sweep, in run order.
     pub async fn moduli(&self, run: Option<i64>, sweep: Option<i64>) -> sqlx::Result<Vec<Modulus>> {
         let rows = sqlx::query(
-            "SELECT m.run_id, m.gamma0, m.omega, m.g_storage, m.g_loss, m.tan_delta, m.phase_angle_deg, \
+            "SELECT m.run_id, m.gamma0, m.omega, m.g_storage, m.g_loss, m.g_storage_se, m.g_loss_se, m.tan_delta, m.phase_angle_deg, \
              m.g_complex_abs, m.eta_complex_abs, m.i3_i1, CAST(m.clean AS INTEGER) AS clean, \
              CAST(m.corrected AS INTEGER) AS corrected FROM moduli m JOIN runs r ON r.id = m.run_id \
              WHERE (CAST($1 AS BIGINT) IS NULL OR m.run_id = $1) AND (CAST($2 AS BIGINT) IS NULL OR r.sweep_id = $2) \
@@ -28,6 +28,8 @@ impl Store {
                 omega: r.get("omega"),
                 g_storage: r.get("g_storage"),
                 g_loss: r.get("g_loss"),
+                g_storage_se: r.get("g_storage_se"),
+                g_loss_se: r.get("g_loss_se"),
                 tan_delta: r.get("tan_delta"),
                 phase_angle_deg: r.get("phase_angle_deg"),
                 g_complex_abs: r.get("g_complex_abs"),
@@ -77,15 +79,17 @@ impl Store {
 pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, results: &Tables) -> sqlx::Result<()> {
     for m in &results.moduli {
         sqlx::query(
-            "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, \
-                 g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) \
-                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12)",
+            "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, \
+                 phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) \
+                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14)",
         )
         .bind(id)
         .bind(m.gamma0)
         .bind(m.omega)
         .bind(m.g_storage)
         .bind(m.g_loss)
+        .bind(m.g_storage_se)
+        .bind(m.g_loss_se)
         .bind(m.tan_delta)
         .bind(m.phase_angle_deg)
         .bind(m.g_complex_abs)
@@ -127,9 +131,10 @@ pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, re
 /// Copies the typed results of run `from` to run `to` (a run answered from the store).
 pub(super) async fn copy(tx: &mut sqlx::Transaction<'_, sqlx::Any>, from: i64, to: i64) -> sqlx::Result<()> {
     for copy in [
-        "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, tan_delta, phase_angle_deg, g_complex_abs, \
-             eta_complex_abs, i3_i1, clean, corrected) SELECT $1, gamma0, omega, g_storage, g_loss, tan_delta, \
-             phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected FROM moduli WHERE run_id = $2",
+        "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, \
+             phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) SELECT $1, gamma0, omega, \
+             g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, phase_angle_deg, g_complex_abs, eta_complex_abs, \
+             i3_i1, clean, corrected FROM moduli WHERE run_id = $2",
         "INSERT INTO profile (run_id, r, u, u_std, n) SELECT $1, r, u, u_std, n FROM profile WHERE run_id = $2",
         "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
              SELECT $1, t, kinetic, gravitational, internal, elastic, total FROM energy WHERE run_id = $2",
