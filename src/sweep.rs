@@ -17,18 +17,30 @@ pub const MAX_POINTS: usize = 1000;
 /// body) from building a value nested so deep that cloning or dropping it overflows the stack.
 pub const MAX_AXIS_DEPTH: usize = 8;
 
-#[derive(Deserialize)]
+/// A sweep as submitted.
+#[derive(Deserialize, utoipa::ToSchema)]
+#[schema(as = SweepRequest)]
 #[serde(deny_unknown_fields)]
-struct RawSweep {
+pub struct RawSweep {
+    /// The spec every point starts from.
+    #[schema(value_type = Spec)]
     base: Value,
+    /// Each axis by the dotted spec path it sets (e.g. `drive.strain_amplitude`), in the
+    /// unit of that field.
+    #[schema(value_type = std::collections::BTreeMap<String, Axis>)]
     axes: serde_json::Map<String, Value>,
 }
 
-#[derive(Deserialize)]
+/// The values of an axis, in the unit of the field it sets.
+#[derive(Deserialize, utoipa::ToSchema)]
+#[schema(as = SweepAxis)]
 #[serde(untagged, deny_unknown_fields)]
-enum Axis {
+pub enum Axis {
+    /// The values themselves.
     List(Vec<Value>),
+    /// `points` values log-spaced from `log_from` to `log_to` (both > 0).
     Log { log_from: f64, log_to: f64, points: usize },
+    /// `points` values evenly spaced from `from` to `to`.
     Linear { from: f64, to: f64, points: usize },
 }
 

@@ -6,8 +6,8 @@ use axum::extract::State;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use super::body::parse;
 use super::preflight::preflight;
@@ -33,16 +33,40 @@ pub async fn new_run(state: &AppState, spec: &Spec, rerun: bool) -> Result<NewRu
     Ok(NewRun { spec: spec.to_value(), spec_hash, scene: spec.scene.name().into(), params: params::of(spec), cached })
 }
 
-#[derive(Deserialize)]
+/// `?rerun=true` runs a spec again even when it already completed at this code version.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct Rerun {
+    /// Run again instead of answering from the store; default false.
     #[serde(default)]
     pub rerun: bool,
+}
+
+/// The answer to a submitted spec.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct Submitted {
+    /// The run.
+    pub id: i64,
+    /// Its state now (`queued`, `running`, `completed` …).
+    pub state: String,
+    /// The canonical hash of its normalised spec.
+    pub spec_hash: String,
+    /// Whether the answer is an earlier completed run of the same spec.
+    pub cached: bool,
+    /// Whether the pre-flight ran within the request (else its worker makes it).
+    pub preflighted: bool,
 }
 
 /// Queues one spec: 201 {id, state, spec_hash, cached, preflighted}, or 200 with the earlier
 /// run's id when the same spec already completed at this code version (`"cached": true`,
 /// unless `?rerun=true`) or is queued or running now (`"cached": false`). A spec over the
 /// pre-flight budget is queued without its pre-flight, which its worker makes.
+#[utoipa::path(post, path = "/api/v1/experiments", tag = "runs", params(Rerun),
+    request_body(content = crate::spec::Spec, content_type = "application/json"),
+    responses(
+        (status = 201, description = "Queued", body = Submitted),
+        (status = 200, description = "The same spec's earlier run (completed, queued or running)", body = Submitted),
+    ))]
 pub async fn submit(State(state): State<AppState>, Query(q): Query<Rerun>, body: Bytes) -> Result<Response, Problem> {
     let spec = validate(&state, parse(&body)?)?;
     let preflighted = state.config.preflight.fits(spec.estimated_particles());
@@ -50,18 +74,19 @@ pub async fn submit(State(state): State<AppState>, Query(q): Query<Rerun>, body:
     let run = new_run(&state, &spec, q.rerun).await?;
     if let Some(id) = run.cached {
         let state = state.store.run(id).await?.map_or_else(|| "completed".into(), |r| r.state);
-        let body =
-            json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": true, "preflighted": preflighted});
+        let body = Submitted { id, state, spec_hash: run.spec_hash, cached: true, preflighted };
         return Ok((StatusCode::OK, Json(body)).into_response());
     }
     let (id, state, new) = state.store.insert_run(&run, VERSION).await?;
-    let body =
-        json!({"id": id, "state": state, "spec_hash": run.spec_hash, "cached": false, "preflighted": preflighted});
+    let body = Submitted { id, state, spec_hash: run.spec_hash, cached: false, preflighted };
     let status = if new { StatusCode::CREATED } else { StatusCode::OK };
     Ok((status, Json(body)).into_response())
 }
 
 /// The pre-flight verdict of a spec; runs nothing.
+#[utoipa::path(post, path = "/api/v1/check", tag = "runs",
+    request_body(content = crate::spec::Spec, content_type = "application/json"),
+    responses((status = 200, description = "The pre-flight verdict", body = Verdict)))]
 pub async fn check(State(state): State<AppState>, body: Bytes) -> Result<Json<Verdict>, Problem> {
     let (_, verdict) = preflight(&state, validate(&state, parse(&body)?)?).await?;
     Ok(Json(verdict))

@@ -1,4 +1,4 @@
-//! The REST service under `/api/v1` (see `api/openapi.yaml`) and its workers: the router and
+//! The REST service under `/api/v1` (its contract: [`openapi`], served at `/api/v1/openapi.json`) and its workers: the router and
 //! its layers, [`serve`], which opens the store, starts the workers and serves a bound
 //! listener until a shutdown future resolves, and [`worker`], the workers alone on a shared
 //! database.
@@ -35,6 +35,7 @@ mod guard;
 mod jobs;
 mod limits;
 mod listen;
+pub mod openapi;
 mod params;
 mod plots;
 mod preflight;
@@ -188,6 +189,7 @@ pub async fn shutdown_signal() {
 fn router(state: AppState) -> Router {
     let api = Router::new()
         .route("/health", get(runs::health))
+        .route("/openapi.json", get(openapi::document))
         .route("/experiments", post(experiments::submit))
         .route("/check", post(experiments::check))
         .route("/sweeps", post(sweeps::submit).get(sweeps::list))

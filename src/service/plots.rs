@@ -6,8 +6,7 @@ use axum::extract::{Path, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
 
 use super::problem::{Problem, Query};
 use super::sweeps::{map_points, runs_of};
@@ -28,13 +27,25 @@ async fn report_of(state: &AppState, text: &str) -> Result<Option<Report>, Probl
     Ok(run.report.and_then(|r| serde_json::from_value(r).ok()))
 }
 
+/// The names of a run's figures.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct PlotNames {
+    /// Each a `{name}` of `GET /runs/{id}/plots/{name}`.
+    pub plots: Vec<String>,
+}
+
 /// The names of a run's figures (none until it has a report).
-pub async fn run_names(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<Value>, Problem> {
-    let names = report_of(&state, &run).await?.map(|r| figures::run_figure_names(&r)).unwrap_or_default();
-    Ok(Json(json!({"plots": names})))
+#[utoipa::path(get, path = "/api/v1/runs/{id}/plots", tag = "plots", params(("id" = i64, Path, description = "The run's id")),
+    responses((status = 200, description = "The figures' names", body = PlotNames)))]
+pub async fn run_names(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<PlotNames>, Problem> {
+    let plots = report_of(&state, &run).await?.map(|r| figures::run_figure_names(&r)).unwrap_or_default();
+    Ok(Json(PlotNames { plots }))
 }
 
 /// One figure of a run.
+#[utoipa::path(get, path = "/api/v1/runs/{id}/plots/{name}", tag = "plots", params(("id" = i64, Path, description = "The run's id"),
+    ("name" = String, Path, description = "A name from `GET /runs/{id}/plots`")),
+    responses((status = 200, description = "The figure", content_type = "image/svg+xml", body = String)))]
 pub async fn run_plot(
     State(state): State<AppState>,
     Path((run, name)): Path<(String, String)>,
@@ -46,16 +57,25 @@ pub async fn run_plot(
     Ok(svg(figure))
 }
 
-#[derive(Deserialize)]
+/// The options of a sweep's figure.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct PlotQuery {
+    /// `moduli`: `gamma0` or `omega`; default the axis that varies.
     against: Option<String>,
+    /// `phase-map`: a dotted spec path or one of pi1, pi2, ga, mu.
     x: Option<String>,
+    /// `phase-map`: a dotted spec path or one of pi1, pi2, ga, mu.
     y: Option<String>,
+    /// `phase-map`: `status` (the default), `regime` or a result field.
     color: Option<String>,
 }
 
 /// A sweep's figure: `moduli` (`?against=gamma0|omega`, default the axis that varies),
 /// `phase-map` (`?x=&y=&color=`), `convergence`.
+#[utoipa::path(get, path = "/api/v1/sweeps/{id}/plots/{name}", tag = "plots", params(("id" = i64, Path, description = "The sweep's id"),
+    ("name" = String, Path, description = "`moduli`, `phase-map` or `convergence`"), PlotQuery),
+    responses((status = 200, description = "The figure", content_type = "image/svg+xml", body = String)))]
 pub async fn sweep_plot(
     State(state): State<AppState>,
     Path((sweep, name)): Path<(String, String)>,

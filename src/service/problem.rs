@@ -19,18 +19,26 @@ use crate::spec::SpecErrors;
 #[derive(Debug)]
 pub struct Problem(pub Box<Body>);
 
-/// The JSON of an error answer.
-#[derive(Debug, Serialize)]
+/// The JSON of an error answer (`application/problem+json`, RFC 9457).
+#[derive(Debug, Serialize, utoipa::ToSchema)]
+#[schema(as = Problem)]
 pub struct Body {
+    /// The kind of problem, `/problems/KIND` (e.g. `/problems/invalid-spec`).
     #[serde(rename = "type")]
     pub kind: String,
+    /// The HTTP status's reason phrase.
     pub title: String,
+    /// The HTTP status code.
     pub status: u16,
+    /// What went wrong, in words.
     pub detail: String,
+    /// The dotted spec field or query parameter at fault.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub field: Option<String>,
+    /// The value given.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub value: Option<String>,
+    /// What is allowed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub allowed: Option<String>,
     /// Every error of a spec, when there are several.

@@ -5,16 +5,37 @@ use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use serde::Deserialize;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
 
 use super::problem::{Problem, Query};
 use super::store::Modulus;
 use super::{csv, id, AppState};
+use crate::table::{EnergySample, ProfileBin};
 
-#[derive(Deserialize)]
+/// `?format=csv` answers a table as CSV (so does `Accept: text/csv`).
+#[derive(Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct Format {
+    /// `json` (the default) or `csv`.
     format: Option<String>,
+}
+
+/// The rheometer table as JSON.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct ModuliTable {
+    pub moduli: Vec<Modulus>,
+}
+
+/// A pipe run's velocity profile as JSON.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct ProfileTable {
+    pub profile: Vec<ProfileBin>,
+}
+
+/// A collapse run's energy series as JSON.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct EnergyTable {
+    pub energy: Vec<EnergySample>,
 }
 
 fn wants_csv(q: &Format, headers: &HeaderMap) -> bool {
@@ -27,7 +48,7 @@ fn table(rows: Vec<Modulus>, csv: bool) -> Result<Response, Problem> {
         let text = csv::moduli(&rows).map_err(Problem::internal)?;
         ([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], text).into_response()
     } else {
-        Json(json!({"moduli": rows})).into_response()
+        Json(ModuliTable { moduli: rows }).into_response()
     })
 }
 
@@ -38,6 +59,10 @@ async fn known_run(state: &AppState, text: &str) -> Result<i64, Problem> {
 }
 
 /// A run's rheometer-table row (empty until it ends, or for other scenes).
+#[utoipa::path(get, path = "/api/v1/runs/{id}/moduli", tag = "results", params(("id" = i64, Path, description = "The run's id"), Format), responses(
+    (status = 200, description = "The rows; the CSV has the same columns, units in its header",
+        content((ModuliTable = "application/json"), (String = "text/csv"))),
+))]
 pub async fn run_moduli(
     State(state): State<AppState>,
     Path(run): Path<String>,
@@ -49,6 +74,10 @@ pub async fn run_moduli(
 }
 
 /// A sweep's rheometer table, one row per ended oscillatory run.
+#[utoipa::path(get, path = "/api/v1/sweeps/{id}/moduli", tag = "results", params(("id" = i64, Path, description = "The sweep's id"), Format), responses(
+    (status = 200, description = "The rows; the CSV has the same columns, units in its header",
+        content((ModuliTable = "application/json"), (String = "text/csv"))),
+))]
 pub async fn sweep_moduli(
     State(state): State<AppState>,
     Path(sweep): Path<String>,
@@ -61,19 +90,17 @@ pub async fn sweep_moduli(
 }
 
 /// A pipe run's velocity profile {r (m), u, u_std (m/s), n}.
-pub async fn profile(
-    State(state): State<AppState>,
-    Path(run): Path<String>,
-) -> Result<Json<serde_json::Value>, Problem> {
+#[utoipa::path(get, path = "/api/v1/runs/{id}/profile", tag = "results", params(("id" = i64, Path, description = "The run's id")),
+    responses((status = 200, description = "The bins (none for other scenes)", body = ProfileTable)))]
+pub async fn profile(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<ProfileTable>, Problem> {
     let run = known_run(&state, &run).await?;
-    Ok(Json(json!({"profile": state.store.profile(run).await?})))
+    Ok(Json(ProfileTable { profile: state.store.profile(run).await? }))
 }
 
 /// A collapse run's energy series {t (s), kinetic, gravitational, internal, elastic, total (J)}.
-pub async fn energy(
-    State(state): State<AppState>,
-    Path(run): Path<String>,
-) -> Result<Json<serde_json::Value>, Problem> {
+#[utoipa::path(get, path = "/api/v1/runs/{id}/energy", tag = "results", params(("id" = i64, Path, description = "The run's id")),
+    responses((status = 200, description = "The samples (none for other scenes)", body = EnergyTable)))]
+pub async fn energy(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<EnergyTable>, Problem> {
     let run = known_run(&state, &run).await?;
-    Ok(Json(json!({"energy": state.store.energy(run).await?})))
+    Ok(Json(EnergyTable { energy: state.store.energy(run).await? }))
 }

@@ -11,8 +11,8 @@ use axum::http::StatusCode;
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::Json;
 use futures_util::stream::{self, Stream};
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
+use serde_json::json;
 
 use super::problem::{Problem, Query};
 use super::store::{Cancel, DbState, RunFilter, RunRow, ENDED};
@@ -37,46 +37,101 @@ pub fn page(limit: Option<i64>, offset: Option<i64>) -> Result<(i64, i64), Probl
     Ok((limit, offset))
 }
 
+/// What `/health` answers.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct Health {
+    /// `ok`, or `degraded` when the database is not `ok`.
+    pub status: &'static str,
+    /// Whether the database is `ok`.
+    pub db: bool,
+    /// The database's state.
+    pub database: DbState,
+    /// Runs queued (none when the database does not answer).
+    pub queue_depth: Option<i64>,
+    /// Workers of this process.
+    pub workers: usize,
+    /// Workers running a simulation now.
+    pub workers_busy: usize,
+    /// Threads of each worker's pool.
+    pub threads_per_worker: usize,
+    /// The code version.
+    pub version: &'static str,
+}
+
 /// The database's state (`ok`, `locked`: its write lock held elsewhere, `unreachable`), queue
 /// depth, workers busy; 503 unless the database is `ok`.
-pub async fn health(State(state): State<AppState>) -> (StatusCode, Json<Value>) {
+#[utoipa::path(get, path = "/api/v1/health", tag = "service", responses(
+    (status = 200, description = "The database is ok", body = Health),
+    (status = 503, description = "The database is locked or unreachable", body = Health),
+))]
+pub async fn health(State(state): State<AppState>) -> (StatusCode, Json<Health>) {
     let db = state.store.health().await;
     let queue_depth = state.store.queue_depth().await.ok();
     let ok = db == DbState::Ok;
-    let body = json!({
-        "status": if ok { "ok" } else { "degraded" },
-        "db": ok,
-        "database": db,
-        "queue_depth": queue_depth,
-        "workers": state.config.jobs.workers,
-        "workers_busy": state.busy.load(Ordering::Relaxed),
-        "threads_per_worker": state.config.jobs.threads,
-        "version": VERSION,
-    });
+    let body = Health {
+        status: if ok { "ok" } else { "degraded" },
+        db: ok,
+        database: db,
+        queue_depth,
+        workers: state.config.jobs.workers,
+        workers_busy: state.busy.load(Ordering::Relaxed),
+        threads_per_worker: state.config.jobs.threads,
+        version: VERSION,
+    };
     (if ok { StatusCode::OK } else { StatusCode::SERVICE_UNAVAILABLE }, Json(body))
 }
 
-#[derive(Deserialize)]
+/// The filters and page of `GET /runs` (besides the `min.PATH` / `max.PATH` ranges).
+#[derive(Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct ListQuery {
+    /// Only the runs of this sweep.
     sweep: Option<i64>,
+    /// Only runs of this scene.
     scene: Option<String>,
+    /// Only runs in this state.
     state: Option<String>,
+    /// Page length, 1 to 500; default 50.
     limit: Option<i64>,
+    /// Runs to skip, ≥ 0; default 0.
     offset: Option<i64>,
+}
+
+/// A page of runs, newest first.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct RunPage {
+    pub runs: Vec<RunRow>,
+    pub limit: i64,
+    pub offset: i64,
+}
+
+/// The answer to a cancel.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct RunCancel {
+    /// The run.
+    pub id: i64,
+    /// Its state now.
+    pub state: String,
+    /// Always true: the cancel was asked for.
+    pub cancel_requested: bool,
 }
 
 /// Runs, newest first, filtered by sweep, scene, state and parameter ranges (`min.PATH`,
 /// `max.PATH`: spec paths or groups, see `params`), paginated (`limit` ≤ 500).
+#[utoipa::path(get, path = "/api/v1/runs", tag = "runs", params(ListQuery,
+    ("min.PATH" = Option<f64>, Query, description = "Lowest value of a numeric spec path or group, e.g. `min.fluid.viscosity.mu` (its unit)"),
+    ("max.PATH" = Option<f64>, Query, description = "Highest value of a numeric spec path or group (its unit)"),
+), responses((status = 200, description = "A page of runs", body = RunPage)))]
 pub async fn list(
     State(state): State<AppState>,
     Query(q): Query<ListQuery>,
     Query(all): Query<HashMap<String, String>>,
-) -> Result<Json<Value>, Problem> {
+) -> Result<Json<RunPage>, Problem> {
     let (limit, offset) = page(q.limit, q.offset)?;
     let ranges = params::ranges(&all)?;
     let filter = RunFilter { sweep: q.sweep, scene: q.scene, state: q.state, ranges, limit, offset };
     let runs = state.store.runs(&filter).await?;
-    Ok(Json(json!({"runs": runs, "limit": limit, "offset": offset})))
+    Ok(Json(RunPage { runs, limit, offset }))
 }
 
 async fn find(state: &AppState, text: &str) -> Result<RunRow, Problem> {
@@ -84,16 +139,22 @@ async fn find(state: &AppState, text: &str) -> Result<RunRow, Problem> {
 }
 
 /// One run: state, progress, ETA, and its report once it ended.
+#[utoipa::path(get, path = "/api/v1/runs/{id}", tag = "runs", params(("id" = i64, Path, description = "The run's id")),
+    responses((status = 200, description = "The run", body = RunRow)))]
 pub async fn show(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<RunRow>, Problem> {
     Ok(Json(find(&state, &run).await?))
 }
 
 /// Cancels a run: at once if queued, within a second if running; an ended run stays as it
 /// is and the answer is 409.
-pub async fn cancel(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<Value>, Problem> {
+#[utoipa::path(post, path = "/api/v1/runs/{id}/cancel", tag = "runs", params(("id" = i64, Path, description = "The run's id")), responses(
+    (status = 200, description = "Cancel asked for", body = RunCancel),
+    (status = 409, description = "The run already ended", body = super::problem::Body, content_type = "application/problem+json"),
+))]
+pub async fn cancel(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<RunCancel>, Problem> {
     let run_id = id(&run)?;
     match state.store.request_cancel(run_id).await? {
-        Cancel::Requested(now) => Ok(Json(json!({"id": run_id, "state": now, "cancel_requested": true}))),
+        Cancel::Requested(now) => Ok(Json(RunCancel { id: run_id, state: now, cancel_requested: true })),
         Cancel::Ended(ended) => Err(Problem::new(
             StatusCode::CONFLICT,
             "run-ended",
@@ -105,6 +166,9 @@ pub async fn cancel(State(state): State<AppState>, Path(run): Path<String>) -> R
 
 /// Server-sent `progress` events {id, state, progress, eta_s} every half second until the run
 /// ends, then one `end` event.
+#[utoipa::path(get, path = "/api/v1/runs/{id}/events", tag = "runs", params(("id" = i64, Path, description = "The run's id")), responses(
+    (status = 200, description = "Server-sent events: `progress` {id, state, progress (0 to 1), eta_s (s)} every half second, then one `end`", content_type = "text/event-stream", body = String),
+))]
 pub async fn events(
     State(state): State<AppState>,
     Path(run): Path<String>,

@@ -7,8 +7,8 @@ use axum::body::Bytes;
 use axum::extract::{Path, State};
 use axum::http::StatusCode;
 use axum::Json;
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use super::body::parse;
 use super::experiments::{new_run, validate, Rerun};
@@ -26,15 +26,31 @@ use crate::sweep;
 /// they claim them, and a point over the limits then fails with the same message.
 const PREFLIGHT_BUDGET: f64 = 2e6;
 
+/// The answer to a submitted sweep.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct SweepCreated {
+    /// The sweep.
+    pub id: i64,
+    /// Its runs, one per point, in the order of the expansion.
+    pub runs: Vec<i64>,
+    /// Points that took an earlier run's results.
+    pub cached: usize,
+    /// Points pre-flighted within the request.
+    pub preflighted: usize,
+}
+
 /// Expands and queues a sweep: 201 {id, runs: [ids], cached, preflighted}. Every point is
 /// validated; points within the pre-flight memory budget are pre-flighted in order until
 /// [`PREFLIGHT_BUDGET`]; points whose spec already completed at this code version take that
 /// run's results (unless `?rerun=true`).
+#[utoipa::path(post, path = "/api/v1/sweeps", tag = "sweeps", params(Rerun),
+    request_body(content = crate::sweep::RawSweep, content_type = "application/json"),
+    responses((status = 201, description = "Queued", body = SweepCreated)))]
 pub async fn submit(
     State(state): State<AppState>,
     Query(q): Query<Rerun>,
     body: Bytes,
-) -> Result<(StatusCode, Json<Value>), Problem> {
+) -> Result<(StatusCode, Json<SweepCreated>), Problem> {
     let value = parse(&body)?;
     let axes = value.get("axes").cloned().unwrap_or(Value::Null);
     let points = sweep::expand(value.clone())?;
@@ -65,8 +81,7 @@ pub async fn submit(
     }
     let cached = runs.iter().filter(|r| r.cached.is_some()).count();
     let (sweep_id, ids) = state.store.insert_sweep(&base, &axes, &runs, VERSION).await?;
-    let body = json!({"id": sweep_id, "runs": ids, "cached": cached, "preflighted": preflighted});
-    Ok((StatusCode::CREATED, Json(body)))
+    Ok((StatusCode::CREATED, Json(SweepCreated { id: sweep_id, runs: ids, cached, preflighted })))
 }
 
 /// A problem of a part of the sweep request: its field prefixed with `part` (`base`,
@@ -89,9 +104,38 @@ pub async fn runs_of(state: &AppState, text: &str) -> Result<(i64, Vec<RunRow>),
     Ok((sweep_id, state.store.sweep_runs(sweep_id).await?))
 }
 
-/// A sweep's state (`completed` once every run ended), run count, counts by state and
-/// progress (0 to 1), from its (state, count, summed progress) rows.
-fn summary(counts: &[(String, i64, f64)]) -> Value {
+/// A sweep in a list.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct Summary {
+    /// The sweep.
+    pub id: i64,
+    /// When it was submitted (ms since the Unix epoch).
+    pub created_ms: i64,
+    /// `queued`, `running`, or `completed` once every run ended.
+    pub state: &'static str,
+    /// How many runs it has.
+    pub runs: i64,
+    /// Its runs by state.
+    pub counts: BTreeMap<String, i64>,
+    /// Fraction done (0 to 1).
+    pub progress: f64,
+}
+
+/// A sweep: its summary, base spec and axes.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct Sweep {
+    #[serde(flatten)]
+    pub summary: Summary,
+    /// The base spec, normalised.
+    #[schema(value_type = crate::spec::Spec)]
+    pub base: Value,
+    /// The axes as submitted.
+    pub axes: Value,
+}
+
+/// A sweep's summary: its state, run count, counts by state and progress, from its (state,
+/// count, summed progress) rows.
+fn summary(id: i64, created_ms: i64, counts: &[(String, i64, f64)]) -> Summary {
     let total: i64 = counts.iter().map(|c| c.1).sum();
     let ended: i64 = counts.iter().filter(|c| ENDED.contains(&c.0.as_str())).map(|c| c.1).sum();
     let done: f64 = counts.iter().map(|c| if ENDED.contains(&c.0.as_str()) { c.1 as f64 } else { c.2 }).sum();
@@ -103,37 +147,61 @@ fn summary(counts: &[(String, i64, f64)]) -> Value {
     } else {
         "queued"
     };
-    let by_state: BTreeMap<&str, i64> = counts.iter().map(|c| (c.0.as_str(), c.1)).collect();
-    json!({
-        "state": sweep_state,
-        "runs": total,
-        "counts": by_state,
-        "progress": if total == 0 { 1.0 } else { done / total as f64 },
-    })
+    Summary {
+        id,
+        created_ms,
+        state: sweep_state,
+        runs: total,
+        counts: counts.iter().map(|c| (c.0.clone(), c.1)).collect(),
+        progress: if total == 0 { 1.0 } else { done / total as f64 },
+    }
 }
 
 /// A sweep: its summary (see [`summary`]), base and axes.
-pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Value>, Problem> {
+#[utoipa::path(get, path = "/api/v1/sweeps/{id}", tag = "sweeps", params(("id" = i64, Path, description = "The sweep's id")),
+    responses((status = 200, description = "The sweep", body = Sweep)))]
+pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Sweep>, Problem> {
     let sweep_id = id(&sweep)?;
     let (base, axes, created_ms) =
         state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
-    let mut body = summary(&state.store.sweep_counts(sweep_id).await?);
-    body["id"] = sweep_id.into();
-    body["base"] = base;
-    body["axes"] = axes;
-    body["created_ms"] = created_ms.into();
-    Ok(Json(body))
+    let summary = summary(sweep_id, created_ms, &state.store.sweep_counts(sweep_id).await?);
+    Ok(Json(Sweep { summary, base, axes }))
 }
 
-#[derive(Deserialize)]
+/// A page of a list.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct Page {
+    /// Page length, 1 to 500; default 50.
     limit: Option<i64>,
+    /// Items to skip, ≥ 0; default 0.
     offset: Option<i64>,
+}
+
+/// The answer to a sweep's cancel.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct SweepCancel {
+    /// The sweep.
+    pub id: i64,
+    /// How many of its runs were asked to cancel.
+    pub cancel_requested: u64,
+}
+
+/// A page of sweeps, newest first.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct SweepPage {
+    pub sweeps: Vec<Summary>,
+    pub limit: i64,
+    pub offset: i64,
 }
 
 /// Cancels every queued or running run of a sweep (see `POST /runs/{id}/cancel`): {id,
 /// cancel_requested: how many runs were asked}; 409 if every run had ended.
-pub async fn cancel(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<Value>, Problem> {
+#[utoipa::path(post, path = "/api/v1/sweeps/{id}/cancel", tag = "sweeps", params(("id" = i64, Path, description = "The sweep's id")), responses(
+    (status = 200, description = "Cancel asked for", body = SweepCancel),
+    (status = 409, description = "Every run already ended", body = super::problem::Body, content_type = "application/problem+json"),
+))]
+pub async fn cancel(State(state): State<AppState>, Path(sweep): Path<String>) -> Result<Json<SweepCancel>, Problem> {
     let sweep_id = id(&sweep)?;
     state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
     let asked = state.store.cancel_sweep(sweep_id).await?;
@@ -144,32 +212,55 @@ pub async fn cancel(State(state): State<AppState>, Path(sweep): Path<String>) ->
             format!("every run of sweep {sweep_id} already ended; there is nothing to cancel"),
         ));
     }
-    Ok(Json(json!({"id": sweep_id, "cancel_requested": asked})))
+    Ok(Json(SweepCancel { id: sweep_id, cancel_requested: asked }))
 }
 
 /// The newest sweeps with their summaries, paginated (`limit` ≤ 500).
-pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Result<Json<Value>, Problem> {
+#[utoipa::path(get, path = "/api/v1/sweeps", tag = "sweeps", params(Page),
+    responses((status = 200, description = "A page of sweeps", body = SweepPage)))]
+pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Result<Json<SweepPage>, Problem> {
     let (limit, offset) = page(q.limit, q.offset)?;
-    let sweeps: Vec<Value> = state
+    let sweeps = state
         .store
         .sweeps(limit, offset)
         .await?
         .into_iter()
-        .map(|(id, created_ms, counts)| {
-            let mut s = summary(&counts);
-            s["id"] = id.into();
-            s["created_ms"] = created_ms.into();
-            s
-        })
+        .map(|(id, created_ms, counts)| summary(id, created_ms, &counts))
         .collect();
-    Ok(Json(json!({"sweeps": sweeps, "limit": limit, "offset": offset})))
+    Ok(Json(SweepPage { sweeps, limit, offset }))
 }
 
-#[derive(Deserialize)]
+/// The axes and colour of a phase map.
+#[derive(Deserialize, utoipa::IntoParams)]
+#[into_params(parameter_in = Query)]
 pub struct MapQuery {
+    /// A dotted spec path (e.g. `fluid.eps_cs`) or one of pi1, pi2, ga, mu.
     x: String,
+    /// A dotted spec path or one of pi1, pi2, ga, mu.
     y: String,
+    /// `status` (the default), `regime` or a result field.
     color: Option<String>,
+}
+
+/// A sweep's phase map.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct PhaseMap {
+    pub sweep_id: i64,
+    pub x: String,
+    pub y: String,
+    pub color: String,
+    pub points: Vec<MapPointBody>,
+}
+
+/// One run of a phase map: its x, y and colour (JSON values in the units of what they name;
+/// null where the run has none) and state.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct MapPointBody {
+    pub run_id: i64,
+    pub x: Value,
+    pub y: Value,
+    pub color: Value,
+    pub state: String,
 }
 
 /// The dimensionless groups a map axis may name.
@@ -230,17 +321,19 @@ pub fn map_points(runs: &[RunRow], x: &str, y: &str, color: &str) -> Result<Vec<
 
 /// Points {run_id, x, y, color, state} of a sweep (see [`map_points`]; color defaults to
 /// `status`).
+#[utoipa::path(get, path = "/api/v1/sweeps/{id}/phase-map", tag = "sweeps", params(("id" = i64, Path, description = "The sweep's id"), MapQuery),
+    responses((status = 200, description = "The points", body = PhaseMap)))]
 pub async fn phase_map(
     State(state): State<AppState>,
     Path(sweep): Path<String>,
     Query(q): Query<MapQuery>,
-) -> Result<Json<Value>, Problem> {
+) -> Result<Json<PhaseMap>, Problem> {
     let (sweep_id, runs) = runs_of(&state, &sweep).await?;
     let color = q.color.unwrap_or_else(|| "status".into());
-    let points: Vec<Value> = map_points(&runs, &q.x, &q.y, &color)?
+    let points = map_points(&runs, &q.x, &q.y, &color)?
         .into_iter()
         .zip(&runs)
-        .map(|((id, x, y, c), r)| json!({"run_id": id, "x": x, "y": y, "color": c, "state": r.state}))
+        .map(|((run_id, x, y, color), r)| MapPointBody { run_id, x, y, color, state: r.state.clone() })
         .collect();
-    Ok(Json(json!({"sweep_id": sweep_id, "x": q.x, "y": q.y, "color": color, "points": points})))
+    Ok(Json(PhaseMap { sweep_id, x: q.x, y: q.y, color, points }))
 }

@@ -6,7 +6,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 /// A spec error: which field, what it was, what is allowed.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct SpecError {
     /// Dotted path of the field, e.g. `fluid.viscosity.mu` (array items as `geometry.box[0]`).
     pub field: String,

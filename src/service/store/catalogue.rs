@@ -9,7 +9,7 @@ use super::{flag, now_ms, results, Store};
 use crate::service::params::Range;
 
 /// A run as the API shows it.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
 pub struct RunRow {
     pub id: i64,
     pub sweep_id: Option<i64>,
@@ -20,19 +20,29 @@ pub struct RunRow {
     pub progress: f64,
     /// Estimated time to the end (s).
     pub eta_s: Option<f64>,
+    /// When it was submitted (ms since the Unix epoch).
     pub created_ms: i64,
+    /// When a worker last started it (ms since the Unix epoch).
     pub started_ms: Option<i64>,
+    /// When it ended (ms since the Unix epoch).
     pub finished_ms: Option<i64>,
+    /// Wall time of the simulation (s).
     pub wall_time_s: Option<f64>,
+    /// The code version that runs it.
     pub version: String,
+    /// Why it failed, for a failed run.
     pub error: Option<String>,
+    /// Whether a cancel was asked for.
     pub cancel_requested: bool,
+    /// How many times a worker claimed it.
     pub attempts: i64,
     /// The run whose report and results this one took, when it was answered from the store.
     pub cached_from: Option<i64>,
-    /// The normalised spec.
+    /// The normalised spec, every default resolved.
+    #[schema(value_type = crate::spec::Spec)]
     pub spec: Value,
     /// The report, once the run ended with one.
+    #[schema(value_type = Option<crate::report::Report>)]
     pub report: Option<Value>,
 }
 

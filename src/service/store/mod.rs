@@ -124,7 +124,7 @@ pub fn is_busy(e: &sqlx::Error) -> bool {
 }
 
 /// What `/health` says of the database.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum DbState {
     /// It answers and takes writes.
