@@ -546,3 +546,23 @@ fn service_takes_the_bearer_scheme_in_any_case_and_writes_from_anywhere_with_it(
     assert_eq!(post("Bearer wrong"), 401);
     assert_eq!(post("Basic s3cret"), 401);
 }
+
+#[test]
+fn the_generated_contract_is_served_and_describes_the_fluid_with_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 0);
+    let doc = server.json("/openapi.json");
+    assert_eq!(doc["openapi"], "3.1.0", "{}", doc["openapi"]);
+    let fluid = &doc["components"]["schemas"]["Fluid"]["properties"];
+    for field in ["rho0", "c", "viscosity", "eps_cs", "eps_soft", "sigma", "rc_cs", "rc_soft"] {
+        assert!(fluid.get(field).is_some(), "Fluid lacks {field}: {fluid}");
+    }
+    assert!(fluid["rho0"]["description"].as_str().unwrap_or("").contains("kg/m³"), "{}", fluid["rho0"]);
+    // Every route of the router is in it, under the /api/v1 prefix.
+    let paths = doc["paths"].as_object().unwrap();
+    for path in
+        ["/api/v1/experiments", "/api/v1/sweeps/{id}/cancel", "/api/v1/runs/{id}/plots/{name}", "/api/v1/openapi.json"]
+    {
+        assert!(paths.contains_key(path), "{path} missing: {:?}", paths.keys().collect::<Vec<_>>());
+    }
+}
