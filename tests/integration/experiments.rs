@@ -1,14 +1,13 @@
 //! Specs, verdicts and experiments end to end: bad input gets a message naming the field, the
 //! value and the range; stiff and extreme cases get the verdict a user should get.
 
-use std::sync::atomic::AtomicBool;
-
 use proptest::prelude::*;
 use rheolab::analysis::regime::Regime;
 use rheolab::report::{Report, Status};
-use rheolab::scene::run::{self, Control};
+use rheolab::scene::run;
 use rheolab::scene::{self, oscillatory_shear};
 use rheolab::spec::Spec;
+use rheolab::validate::run_quietly;
 use serde_json::{json, Value};
 
 fn shear(eps_cs: f64, mu: f64, c: f64, gamma0: f64, omega: f64) -> Value {
@@ -46,11 +45,9 @@ fn errors(v: Value) -> String {
     Spec::from_value(v).expect_err("the spec is invalid").to_string()
 }
 
-fn execute(v: Value) -> Report {
-    let spec = Spec::from_value(v).expect("a valid spec");
-    let cancel = AtomicBool::new(false);
-    run::run(&spec, Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None })
-        .expect("it passes pre-flight")
+/// Runs a valid spec quietly to its report.
+pub(crate) fn execute(v: Value) -> Report {
+    run_quietly(&Spec::from_value(v).expect("a valid spec"))
 }
 
 #[test]

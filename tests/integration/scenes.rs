@@ -2,11 +2,10 @@
 //! as, every figure carries its data points, the moduli printed side by side agree with
 //! their tan δ, and a user's `run.dt` keeps the sampling on the real run.
 
-use std::sync::atomic::AtomicBool;
-
+use crate::experiments::execute;
 use rheolab::report::{Report, Status};
 use rheolab::scene;
-use rheolab::scene::run::{self, Control};
+use rheolab::scene::run;
 use rheolab::spec::Spec;
 use serde_json::{json, Value};
 
@@ -55,13 +54,6 @@ fn channel() -> Value {
         "drive": {"wall_velocity": 1e-3},
         "run": {"t_end": 0.02}
     })
-}
-
-fn execute(v: Value) -> Report {
-    let spec = Spec::from_value(v).expect("a valid spec");
-    let cancel = AtomicBool::new(false);
-    run::run(&spec, Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None })
-        .expect("it passes pre-flight")
 }
 
 /// The report as the store keeps it and a reader gets it back.
