@@ -79,6 +79,18 @@ fn harmonic_fit(t: &[f64], tau: &[f64], omega: f64) -> Option<(Vector3<f64>, f64
     Some((x, ss_res))
 }
 
+/// The wall-normal stress of an oscillation at ω over whole periods: its mean (Pa) and the
+/// amplitude of its 2ω harmonic (Pa). Normal stresses are even in the strain, so a material's
+/// response under γ = γ0 sin ωt has no part at ω to lowest order: a mean and a part at 2ω
+/// (N ∝ γ² = γ0² (1 − cos 2ωt)/2). `t` in s, `sigma` in Pa, `omega` in rad/s; None for fewer
+/// than three samples, unequal lengths or a singular fit.
+pub fn mean_and_second_harmonic(t: &[f64], sigma: &[f64], omega: f64) -> Option<(f64, f64)> {
+    if t.len() != sigma.len() || t.len() < 3 {
+        return None;
+    }
+    harmonic_fit(t, sigma, 2.0 * omega).map(|(x, _)| (x[2], x[0].hypot(x[1])))
+}
+
 /// Standard errors of the sin and cos coefficients (tau's unit) by batch means over the whole
 /// periods the samples span; None with fewer than two periods or a period of under three
 /// samples.
@@ -588,5 +600,20 @@ mod tests {
         let q = Complex64::i() * omega * gap * (rho / g).sqrt();
         // |√z| = √|z|: one rounding apart.
         assert!((gap_loading(g.norm(), rho, omega, gap) - q.norm()).abs() < 1e-14);
+    }
+    #[test]
+    fn a_normal_stress_at_twice_the_frequency_gives_its_mean_and_amplitude() {
+        let omega = 3.0;
+        let t: Vec<f64> = (0..600).map(|k| k as f64 * 4.0 * PI / omega / 600.0).collect();
+        // σ = 2 − 0.5 cos 2ωt + 0.3 sin 2ωt, with a part at ω that the fit must leave out.
+        let sigma: Vec<f64> = t
+            .iter()
+            .map(|&t| 2.0 - 0.5 * (2.0 * omega * t).cos() + 0.3 * (2.0 * omega * t).sin() + 0.1 * (omega * t).sin())
+            .collect();
+        let (mean, second) = mean_and_second_harmonic(&t, &sigma, omega).expect("a fit");
+        // On two whole periods the harmonics are orthogonal: round-off only.
+        assert!((mean - 2.0).abs() < 1e-9, "{mean}");
+        assert!((second - 0.5f64.hypot(0.3)).abs() < 1e-9, "{second}");
+        assert!(mean_and_second_harmonic(&t[..2], &sigma[..2], omega).is_none());
     }
 }

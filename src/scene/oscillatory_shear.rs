@@ -163,6 +163,7 @@ impl Scene for OscillatoryShear {
             walls: spec.run.walls,
             t: Vec::new(),
             stress: Vec::new(),
+            normal: Vec::new(),
             per_period: Vec::new(),
         };
         (system, Box::new(probe))
@@ -184,6 +185,8 @@ struct Rheometer {
     walls: WallModel,
     t: Vec<f64>,
     stress: Vec<f64>,
+    /// F_y / A on the fixed wall (Pa), per sample.
+    normal: Vec<f64>,
     /// G* (Pa) fitted to each whole period alone, from t = 0.
     per_period: Vec<Complex64>,
 }
@@ -209,11 +212,16 @@ impl Rheometer {
 
     /// The samples of whole periods `from` to `to` (exclusive), as (t, stress).
     fn periods(&self, from: usize, to: usize) -> (Vec<f64>, Vec<f64>) {
+        self.periods_of(&self.stress, from, to)
+    }
+
+    /// The samples of `signal` in whole periods `from` to `to` (exclusive), as (t, signal).
+    fn periods_of(&self, signal: &[f64], from: usize, to: usize) -> (Vec<f64>, Vec<f64>) {
         let period = self.period();
         let (lo, hi) = (from as f64 * period, to as f64 * period);
         (0..self.t.len())
             .filter(|&k| self.t[k] > lo && self.t[k] <= hi + 1e-12 * period)
-            .map(|k| (self.t[k], self.stress[k]))
+            .map(|k| (self.t[k], signal[k]))
             .unzip()
     }
 
@@ -248,7 +256,9 @@ impl Probe for Rheometer {
     fn sample(&mut self, system: &System) {
         let t = system.time();
         self.t.push(t);
-        self.stress.push(system.force_on(Kind::Wall)[0] / self.area);
+        let f = system.force_on(Kind::Wall);
+        self.stress.push(f[0] / self.area);
+        self.normal.push(f[1] / self.area);
         let k = self.per_period.len();
         if t >= (k + 1) as f64 * self.period() * (1.0 - 1e-12) {
             let (t, tau) = self.periods(k, k + 1);
@@ -283,6 +293,7 @@ impl Probe for Rheometer {
             corrected: None,
             i3_i1: None,
             laos: None,
+            normal_stress: None,
             gap_loading: None,
             fit_r2: None,
             stress_wall: "fixed bottom wall, +x".into(),
@@ -324,6 +335,9 @@ impl Probe for Rheometer {
                 None => Laos::of(&h, self.omega),
             })
         });
+        let (t_n, normal) = self.periods_of(&self.normal, from, whole);
+        result.normal_stress = oscillation::mean_and_second_harmonic(&t_n, &normal, self.omega)
+            .map(|(mean, second)| NormalStress { mean_change: mean - self.normal[0], second_harmonic: second });
         result.gap_loading = Some(oscillation::gap_loading(g_abs, self.rho, self.omega, self.gap));
         result.fit_r2 = Some(fit.fit_r2);
         result.periods_fitted = (whole - from) as u32;
@@ -410,6 +424,21 @@ impl Moduli {
     }
 }
 
+/// The normal stress an oscillation puts on the fixed wall: F_y / A of the fluid on it. With
+/// periodic x and z and a fixed gap this is the total normal stress σ_yy = −p + τ_yy on the
+/// wall, not the first normal stress difference N1 = σ_xx − σ_yy (the wall cannot see σ_xx,
+/// and p is set by the confined density): a proxy of the Poynting effect in the sense that a
+/// sample pushing its plates apart under shear shows a negative `mean_change` (the steady-shear
+/// result's `normal_stress` is the same measure under steady shear).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct NormalStress {
+    /// Mean of σ_yy over the fitted periods minus its value at rest, t = 0 (Pa).
+    pub mean_change: f64,
+    /// Amplitude of the 2ω harmonic of σ_yy over the fitted periods (Pa), where a normal stress
+    /// even in the strain oscillates.
+    pub second_harmonic: f64,
+}
+
 /// The result of an oscillatory shear run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[schema(as = OscillatoryShearResult)]
@@ -436,6 +465,10 @@ pub struct Result {
     /// (Boxed: it is the largest part of the scene results' enum.)
     #[serde(default)]
     pub laos: Option<Box<Laos>>,
+    /// The wall-normal stress over the fitted periods (the Poynting effect); null without a
+    /// fit.
+    #[serde(default)]
+    pub normal_stress: Option<NormalStress>,
     /// Gap loading |q| (–) of the corrected (else apparent) |G*|.
     pub gap_loading: Option<f64>,
     /// Coefficient of determination of the fit (–).
@@ -624,6 +657,10 @@ impl Readout for Result {
                 Fact::number("LAOS T", l.t, ""),
             ]);
         }
+        if let Some(n) = self.normal_stress {
+            out.push(Fact::number("normal stress change (mean)", n.mean_change, "Pa"));
+            out.push(Fact::number("normal stress, 2ω amplitude", n.second_harmonic, "Pa"));
+        }
         for (name, value) in [("I3/I1", self.i3_i1), ("gap loading |q|", self.gap_loading), ("fit R²", self.fit_r2)] {
             if let Some(v) = value {
                 out.push(Fact::number(name, v, ""));
@@ -659,6 +696,7 @@ mod tests {
             corrected: Some(corrected),
             i3_i1: Some(0.01),
             laos: None,
+            normal_stress: None,
             gap_loading: Some(0.5),
             fit_r2: Some(1.0),
             stress_wall: String::new(),

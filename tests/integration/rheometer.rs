@@ -98,7 +98,6 @@ fn newtonian_relaxation_ramp_stress_is_mu_times_the_rate_and_relaxes_to_zero() {
 }
 
 #[test]
-#[ignore = "not done: this elastic-only case (μ = 0) came apart at 0.906 s as measured (20.8 % of the fluid paired, Mach 0.26); a stable elastic case is still to be found"]
 fn elastic_relaxation_reports_its_plateau_beside_the_born_modulus() {
     let report = execute(elastic_relaxation());
     assert_eq!(report.status, Status::Completed, "{:?}", report.stability);
@@ -115,16 +114,18 @@ fn elastic_relaxation_reports_its_plateau_beside_the_born_modulus() {
     assert!(report.reference.is_none());
 }
 
-/// An elastic-only sample (μ = 0) of ε_CS = 1e-14 J on dL = 0.25 mm (G_el ≈ 18 mPa, shear
-/// waves at 4 mm/s cross the 1 mm gap in 0.24 s), strained 2 % over 0.5 s and held 0.5 s:
-/// shorter than the pairing time of μ = 0 at c = 0.1 m/s (2.8 s).
+/// An elastic sample (ε_CS = 1e-14 J on dL = 0.25 mm, G_el ≈ 18 mPa) damped by μ = 3e-3 Pa s,
+/// strained 2 % over 1 s and held 1.5 s. Over the hold the plates are at rest and the stress is
+/// elastic only. The damping is needed: μ = 0 pairs the SPH fluid (it came apart at 0.906 s),
+/// and μ = 1e-4 leaves the gap's shear wave (k = π/H, ω = √(G/ρ) k ≈ 13 rad/s) ringing at
+/// ±0.05 Pa through the hold; μ = 3e-3 is near its critical damping ν k² = 2ω.
 pub fn elastic_relaxation() -> Value {
     json!({
         "scene": "stress_relaxation",
-        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 0.0}, "eps_cs": 1e-14},
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 3e-3}, "eps_cs": 1e-14},
         "lattice": {"kind": "fcc", "dl": 2.5e-4},
         "geometry": {"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4},
-        "drive": {"strain": 0.02, "rise_time": 0.5, "hold": 0.5}
+        "drive": {"strain": 0.02, "rise_time": 1.0, "hold": 1.5}
     })
 }
 
