@@ -83,6 +83,46 @@ impl FlowPoint {
         ["run_id", "shear_rate (1/s)", "stress (Pa)", "viscosity (Pa s)", "normal_stress (Pa)", "steady"];
 }
 
+/// The lab's other tests of a flow curve's material ([`crate::spec::material`]), to read
+/// beside the curve.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct SameMaterial {
+    /// |η*|(ω) of the completed oscillatory runs of the material, by ω: the Cox–Merz rule puts
+    /// it on η(γ̇) at γ̇ = ω for many fluids (exactly for a Newtonian one).
+    pub cox_merz: Vec<ComplexViscosityPoint>,
+    /// The Bingham yield stress of the completed pipe runs of the material that have a Bingham
+    /// fit, by body force: beside the flow curve's Bingham and Herschel–Bulkley τy.
+    pub pipe_yield: Vec<PipeYieldPoint>,
+}
+
+/// An oscillatory run's complex viscosity.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct ComplexViscosityPoint {
+    /// The run.
+    pub run_id: i64,
+    /// Angular frequency ω (rad/s).
+    pub angular_frequency: f64,
+    /// Strain amplitude γ0 (–): Cox–Merz is a rule of the linear region.
+    pub strain_amplitude: f64,
+    /// |η*| = |G*|/ω (Pa s), of the moduli the rheometer table shows.
+    pub eta_complex_abs: f64,
+    /// Whether those are the inertia-corrected moduli.
+    pub corrected: bool,
+}
+
+/// A pipe run's Bingham yield stress.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+pub struct PipeYieldPoint {
+    /// The run.
+    pub run_id: i64,
+    /// Wall shear stress ρ f R / 2 (Pa) of its drive.
+    pub wall_shear_stress: f64,
+    /// Yield stress τy of its profile's Bingham fit (Pa).
+    pub yield_stress: f64,
+    /// Standard error of τy (Pa); null without residual freedom.
+    pub yield_stress_se: Option<f64>,
+}
+
 /// One bin of a pipe's velocity profile.
 #[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct ProfileBin {

@@ -9,7 +9,7 @@ use crate::analysis::flow_curve::Fits;
 use crate::analysis::measured::Measured;
 use crate::analysis::sweep;
 use crate::report::Report;
-use crate::table::{FlowPoint, Modulus};
+use crate::table::{FlowPoint, Modulus, SameMaterial};
 
 fn num(v: &Value, key: &str) -> Option<f64> {
     v.get(key).and_then(Value::as_f64)
@@ -230,8 +230,9 @@ pub fn convergence(runs: &[SweepRun<'_>]) -> Figure {
 
 /// A flow curve on log-log axes: σ(γ̇) on the left, η(γ̇) on the right, steady points
 /// filled and linked to their runs (unsteady ones apart), each fitted law drawn over the range
-/// of the points as σ and as η.
-pub fn flow_curve(points: &[FlowPoint], fits: &Fits) -> Figure {
+/// of the points as σ and as η; beside them the same material's |η*| at γ̇ = ω (Cox–Merz, on
+/// the η axis) and its pipe runs' Bingham τy (a level line on the σ axis).
+pub fn flow_curve(points: &[FlowPoint], fits: &Fits, beside: &SameMaterial) -> Figure {
     let mut f =
         Figure::new("flow-curve", "Flow curve", Axis::log("shear rate γ̇ (1/s)"), Axis::log("shear stress σ (Pa)"));
     f.y2 = Some(Axis::log("viscosity η (Pa s)"));
@@ -276,6 +277,34 @@ pub fn flow_curve(points: &[FlowPoint], fits: &Fits) -> Figure {
             eta.right = true;
             f.series.push(eta);
         }
+        for p in &beside.pipe_yield {
+            f.series.push(Series::xy(
+                &format!("pipe Bingham τy, run {}", p.run_id),
+                Style::Dashed,
+                [(lo, p.yield_stress), (hi, p.yield_stress)],
+            ));
+        }
+    }
+    if !beside.cox_merz.is_empty() {
+        let eta_star = beside
+            .cox_merz
+            .iter()
+            .map(|p| Point {
+                label: Some(format!(
+                    "run {}: ω = {} rad/s, γ0 = {}, |η*| = {} Pa s",
+                    p.run_id,
+                    number(p.angular_frequency),
+                    number(p.strain_amplitude),
+                    number(p.eta_complex_abs)
+                )),
+                href: Some(format!("/run.html?id={}", p.run_id)),
+                data: vec![("run".into(), p.run_id.to_string())],
+                ..Point::at(p.angular_frequency, p.eta_complex_abs)
+            })
+            .collect();
+        let mut eta_star = Series::new("|η*|(ω), Cox–Merz", Style::Markers, eta_star);
+        eta_star.right = true;
+        f.series.push(eta_star);
     }
     f
 }
@@ -354,6 +383,7 @@ fn text(v: &Value) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::table::{ComplexViscosityPoint, PipeYieldPoint};
 
     #[test]
     fn an_amplitude_sweep_marks_its_linear_limit() {
@@ -414,11 +444,28 @@ mod tests {
             })
             .collect();
         let fits = crate::analysis::flow_curve::fit(&[(0.1, 0.501), (1.0, 0.51), (10.0, 0.6)]);
-        let svg = flow_curve(&points, &fits).to_svg();
+        let beside = SameMaterial {
+            cox_merz: vec![ComplexViscosityPoint {
+                run_id: 7,
+                angular_frequency: 1.0,
+                strain_amplitude: 0.01,
+                eta_complex_abs: 0.6,
+                corrected: true,
+            }],
+            pipe_yield: vec![PipeYieldPoint {
+                run_id: 8,
+                wall_shear_stress: 1.0,
+                yield_stress: 0.5,
+                yield_stress_se: None,
+            }],
+        };
+        let svg = flow_curve(&points, &fits, &beside).to_svg();
         assert!(svg.contains("bingham fit σ") && svg.contains("bingham fit η"), "{svg}");
         assert!(svg.contains("σ, not steady") && svg.contains("(not steady)"));
         // Each run is linked from its σ and its η point.
         assert_eq!(svg.matches(r#"href="/run.html?id=3""#).count(), 2);
+        assert!(svg.contains("|η*|(ω), Cox–Merz") && svg.contains(r#"href="/run.html?id=7""#), "{svg}");
+        assert!(svg.contains("pipe Bingham τy, run 8"), "{svg}");
     }
 
     #[test]

@@ -133,7 +133,8 @@ pub async fn sweep_plot(
         }
         "flow-curve" => {
             let points = super::flow_curve::points(&runs);
-            figures::flow_curve(&points, &super::flow_curve::fits(&points))
+            let beside = super::flow_curve::same_material(&state, &runs).await?;
+            figures::flow_curve(&points, &super::flow_curve::fits(&points), &beside)
         }
         "convergence" => figures::convergence(&sweep_runs(&runs)),
         "laos" => figures::laos(&sweep_runs(&runs)),

@@ -547,6 +547,20 @@ fn artificial_ratio(lattice: &LatticeSpec, alpha: f64) -> Option<f64> {
     effective_viscosity::ratio(lattice.kind, lattice.h / lattice.dl, alpha)
 }
 
+/// The material of a normalised spec (JSON): its `fluid` and `lattice`, without the choices
+/// that belong to the test rather than the sample (`fluid.elastic_walls`, whether the network
+/// holds on to the plates; `fluid.density_sum_every`, a numerical option). Runs of different
+/// scenes share it when they test the same sample, as a lab's steady-shear, oscillatory and pipe
+/// tests of one gel do.
+pub fn material(spec: &Value) -> Value {
+    let mut fluid = spec.get("fluid").cloned().unwrap_or(Value::Null);
+    if let Some(f) = fluid.as_object_mut() {
+        f.remove("elastic_walls");
+        f.remove("density_sum_every");
+    }
+    json!({"fluid": fluid, "lattice": spec.get("lattice").cloned().unwrap_or(Value::Null)})
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -580,5 +594,20 @@ mod tests {
         .expect_err("a negative cutoff")
         .to_string();
         assert!(e.contains("fluid.rc_cs"), "{e}");
+    }
+
+    #[test]
+    fn runs_of_one_sample_in_different_tests_share_a_material_and_a_new_viscosity_is_another() {
+        let of = |scene: &str, mu: f64, elastic_walls: bool| {
+            material(&serde_json::json!({
+                "scene": scene,
+                "fluid": {"rho0": 1000.0, "eps_cs": 1e-14, "elastic_walls": elastic_walls, "density_sum_every": 0,
+                          "viscosity": {"model": "morris", "mu": mu}},
+                "lattice": {"kind": "fcc", "dl": 2.5e-4},
+                "geometry": {"gap": 1e-3}
+            }))
+        };
+        assert_eq!(of("steady_shear", 3e-3, true), of("pipe", 3e-3, false));
+        assert_ne!(of("steady_shear", 3e-3, true), of("steady_shear", 1e-3, true));
     }
 }

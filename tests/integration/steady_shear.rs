@@ -1,6 +1,6 @@
 //! Steady shear between plates: the Newtonian case's viscosity against μ and the exact
 //! start-up, bad drives refused by name, and a small sweep over `drive.shear_rate` served as a
-//! flow curve with its fits, as JSON, CSV and a figure.
+//! flow curve with its fits, as JSON, CSV and a figure, with Cox–Merz beside it.
 
 use std::time::Instant;
 
@@ -61,6 +61,21 @@ fn a_shear_rate_sweep_is_served_as_a_flow_curve_with_its_fits() {
     let (status, created) = server.post_json("/sweeps", &sweep);
     assert_eq!(status, 201, "{created}");
     let id = created["id"].as_i64().unwrap();
+    // Cox–Merz beside it: an oscillation of the same water (ω = 1 rad/s, |q| = 1, corrected),
+    // and one of a water twice as viscous, another material.
+    let oscillation = |mu: f64| {
+        let mut v = newtonian_case();
+        v["scene"] = json!("oscillatory_shear");
+        v["fluid"]["viscosity"]["mu"] = json!(mu);
+        v["drive"] = json!({"strain_amplitude": 0.05, "angular_frequency": 1.0, "periods": 3, "discard_periods": 1});
+        let (status, run) = server.post_json("/experiments", &v);
+        assert_eq!(status, 201, "{run}");
+        run["id"].as_i64().unwrap()
+    };
+    let (same, other) = (oscillation(1e-3), oscillation(2e-3));
+    for run in [same, other] {
+        server.wait(&format!("/runs/{run}"), 120.0, |v| v["state"] == "completed");
+    }
     let done = server.wait(&format!("/sweeps/{id}"), 120.0, |v| v["state"] == "completed");
     eprintln!("4-point flow curve end to end: {:.2} s", started.elapsed().as_secs_f64());
     assert_eq!(done["counts"]["completed"], 4, "{done}");
@@ -78,6 +93,13 @@ fn a_shear_rate_sweep_is_served_as_a_flow_curve_with_its_fits() {
     // Every point within the scene's 3 % of μ, so is the fitted μ.
     assert!((mu["value"].as_f64().unwrap() / 1e-3 - 1.0).abs() < 0.03, "{mu}");
     assert!(mu["se"].as_f64().unwrap() > 0.0 && mu["unit"] == "Pa s", "{mu}");
+    let cox_merz = curve["same_material"]["cox_merz"].as_array().unwrap();
+    assert_eq!(cox_merz.len(), 1, "only the same water's oscillation: {curve}");
+    assert_eq!(cox_merz[0]["run_id"], same);
+    // Cox–Merz is exact for a Newtonian fluid: |η*| = η = μ, within the 3 % of both tests.
+    let eta_star = cox_merz[0]["eta_complex_abs"].as_f64().unwrap();
+    assert!((eta_star / 1e-3 - 1.0).abs() < 0.03 && cox_merz[0]["corrected"] == true, "{cox_merz:?}");
+    assert_eq!(curve["same_material"]["pipe_yield"], json!([]));
     let carreau = &curve["fits"]["unfitted"][0];
     assert_eq!(carreau["model"], "carreau");
     assert!(carreau["reason"].as_str().unwrap().contains("needs at least 5 points"), "{carreau}");
@@ -96,6 +118,7 @@ fn a_shear_rate_sweep_is_served_as_a_flow_curve_with_its_fits() {
     let (status, kind, svg) = server.get(&format!("/sweeps/{id}/plots/flow-curve"));
     assert!(status == 200 && kind.starts_with("image/svg+xml"), "{status} {kind}");
     assert!(svg.contains("newtonian fit σ") && svg.contains("viscosity η (Pa s)"), "{svg}");
+    assert!(svg.contains("|η*|(ω), Cox–Merz") && svg.contains(&format!("/run.html?id={same}")), "{svg}");
     let (status, _, _) = server.get("/sweeps/999/flow-curve");
     assert_eq!(status, 404);
 }
