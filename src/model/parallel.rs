@@ -5,10 +5,27 @@
 use std::marker::PhantomData;
 use std::ops::Range;
 
+/// Particles below which a pass runs on the calling thread alone. A parallel pass waits for
+/// every thread of the pool to be scheduled, several times a step; a small system's pass is
+/// shorter than that wait on a busy machine. A 288-particle creep ran 2.1 s on one thread and
+/// 22 s on two, on two cores that were also building (load 7.5); the bench's 32,000 particles
+/// gain from every thread.
+pub const SERIAL_BELOW: usize = 2048;
+
+/// The threads a pass over `n` particles runs on: one below [`SERIAL_BELOW`], else the current
+/// rayon pool's.
+pub fn threads_for(n: usize) -> usize {
+    if n < SERIAL_BELOW {
+        1
+    } else {
+        rayon::current_num_threads()
+    }
+}
+
 /// Runs `body` on thread t's share [t·n/T, (t+1)·n/T) of 0..n, for every thread t of the
-/// current rayon pool (T threads).
+/// current rayon pool (T threads; one thread below [`SERIAL_BELOW`]).
 pub fn par_shares(n: usize, body: impl Fn(Range<usize>) + Sync) {
-    let threads = rayon::current_num_threads();
+    let threads = threads_for(n);
     if threads == 1 {
         body(0..n);
         return;

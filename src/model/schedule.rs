@@ -19,6 +19,8 @@ pub struct BlockSchedule {
     /// block (earlier colours within two blocks), in compressed-row form.
     after_offsets: Vec<u32>,
     after: Vec<u32>,
+    /// Particles in all the blocks.
+    particles: usize,
 }
 
 impl BlockSchedule {
@@ -50,7 +52,8 @@ impl BlockSchedule {
             after[from..].sort_unstable();
             after_offsets.push(after.len() as u32);
         }
-        Self { blocks, order, colour_starts, after_offsets, after }
+        let particles = blocks.iter().map(|b| b.len()).sum();
+        Self { blocks, order, colour_starts, after_offsets, after, particles }
     }
 
     /// Calls `body` on the index range of every block: colour by colour, blocks of one colour
@@ -58,8 +61,9 @@ impl BlockSchedule {
     /// cutoff + skin wide), so the particles of a block and their listed neighbours are touched
     /// by no other block of its colour.
     ///
-    /// Each thread of the current rayon pool has a share of every colour: a contiguous run of
-    /// blocks holding 1/T of its particles. Blocks are ordered z-major, so a thread keeps to
+    /// A schedule of fewer than [`SERIAL_BELOW`](super::parallel::SERIAL_BELOW) particles runs
+    /// on the calling thread. Otherwise each thread of the current rayon pool has a share of
+    /// every colour: a contiguous run of blocks holding 1/T of its particles. Blocks are ordered z-major, so a thread keeps to
     /// one slab of the box in every colour and the arrays it writes stay in its own cache. A
     /// thread done with its share takes blocks left in the others' (from their far end), so a
     /// thread the machine slows down simply does fewer. There is no barrier between colours: a
@@ -67,7 +71,7 @@ impl BlockSchedule {
     /// share particles with it) are done. Contributions still reach every particle in colour
     /// order, so the sums are bitwise those of one thread.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
-        let threads = rayon::current_num_threads();
+        let threads = super::parallel::threads_for(self.particles);
         if threads == 1 || self.blocks.len() < 2 {
             for &b in &self.order {
                 body(self.blocks[b].clone());

@@ -168,6 +168,10 @@ fn a_force_driven_plate_gains_the_momentum_of_the_applied_minus_the_fluid_force_
 fn a_creep_run_does_not_depend_on_the_thread_count() {
     let mut v = newtonian_creep();
     v["drive"] = json!({"stress": 1e-3, "duration": 0.05, "recovery": 0.02});
+    // 12 × 12 cells across: some 3,000 particles, above `parallel::SERIAL_BELOW`, so two
+    // threads share the passes.
+    v["geometry"]["length_x"] = json!(3e-3);
+    v["geometry"]["length_z"] = json!(3e-3);
     let spec = Spec::from_value(v).unwrap();
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
