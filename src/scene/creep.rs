@@ -136,6 +136,7 @@ impl Scene for Creep {
         let system = setup::system(particles, slabs.domain(gap), model, motion, plan);
         let lat = slabs.lattice;
         let elastic_modulus = system.model.elastic.map_or(0.0, |e| born::elastic_modulus(&lat, &e));
+        let yield_strain = system.model.elastic.and_then(|e| born::affine_yield(&lat, &e)).map(|(strain, _)| strain);
         let probe = Creepmeter {
             drive: d,
             gap,
@@ -143,6 +144,7 @@ impl Scene for Creep {
             rho: rho0,
             mu: spec.dynamic_viscosity(),
             elastic_modulus,
+            yield_strain,
             newtonian: spec.fluid.eps_cs == 0.0,
             walls: spec.run.walls,
             t: Vec::new(),
@@ -150,6 +152,30 @@ impl Scene for Creep {
             rate: Vec::new(),
         };
         (system, Box::new(probe))
+    }
+}
+
+/// Whether the sample yielded: by the strain `gain` over the last 30 % of the creep phase
+/// (–) when the run got to the release; in a run that stopped before it (a flowing lattice
+/// comes apart), by whether the largest strain `reached` (–) passed the lattice's affine yield
+/// strain `yield_strain` (–), past which the lattice's own stress falls and nothing bounds the
+/// creep. `None` when neither can say.
+fn yielded(gain: Option<f64>, released: bool, reached: f64, yield_strain: Option<f64>) -> Option<bool> {
+    match (gain, yield_strain) {
+        (Some(g), _) => Some(g >= YIELD_GAIN),
+        (None, Some(y)) if !released && reached >= y => Some(true),
+        _ => None,
+    }
+}
+
+/// [`yielded`]'s rule in words, with the lattice's affine yield strain γ_y (–) where it has one.
+fn yield_criterion(yield_strain: Option<f64>) -> String {
+    let gain = format!(
+        "yielded when the strain gained over the last 30 % of the creep phase is at least {YIELD_GAIN} of the strain at release"
+    );
+    match yield_strain {
+        Some(y) => format!("{gain}; in a run stopped before the release, when its strain passed the lattice's affine yield strain γ_y = {y:.3}"),
+        None => gain,
     }
 }
 
@@ -161,6 +187,8 @@ struct Creepmeter {
     rho: f64,
     mu: f64,
     elastic_modulus: f64,
+    /// The lattice's affine yield strain γ_y (–), `None` without elastic pairs.
+    yield_strain: Option<f64>,
     newtonian: bool,
     walls: WallModel,
     t: Vec<f64>,
@@ -214,7 +242,8 @@ impl Probe for Creepmeter {
             (Some(&k), Some(end)) if end != 0.0 => Some((end - self.strain[k]) / end),
             _ => None,
         };
-        let yielded = gain.map(|g| g >= YIELD_GAIN);
+        let reached = self.strain.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        let yielded = yielded(gain, released, reached, self.yield_strain);
         let final_strain = complete.then(|| *self.strain.last().unwrap_or(&f64::NAN));
         let recovered_strain = strain_at_release.zip(final_strain).filter(|_| d.recovery > 0.0).map(|(a, b)| a - b);
         let level = creep_rate.unwrap_or(0.0);
@@ -233,9 +262,7 @@ impl Probe for Creepmeter {
             strain_at_release,
             recovered_strain,
             yielded,
-            yield_criterion: format!(
-                "yielded when the strain gained over the last 30 % of the creep phase is at least {YIELD_GAIN} of the strain at release"
-            ),
+            yield_criterion: yield_criterion(self.yield_strain),
             strain_gain: gain,
             ringing_frequency,
             predicted_modulus: self.elastic_modulus,
@@ -412,6 +439,16 @@ impl Readout for Result {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_cut_off_past_the_affine_yield_strain_yielded_and_one_cut_off_before_it_cannot_say() {
+        assert_eq!(yielded(Some(0.3), true, 2.0, Some(0.5)), Some(true));
+        assert_eq!(yielded(Some(0.01), true, 0.2, Some(0.5)), Some(false));
+        assert_eq!(yielded(None, false, 0.7, Some(0.5)), Some(true));
+        assert_eq!(yielded(None, false, 0.3, Some(0.5)), None);
+        assert_eq!(yielded(None, false, 0.7, None), None);
+        assert!(yield_criterion(Some(0.495)).contains("γ_y = 0.495"));
+    }
 
     #[test]
     fn ringing_is_the_frequency_of_a_decaying_oscillation_and_absent_for_a_monotone_approach() {
