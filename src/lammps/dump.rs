@@ -6,8 +6,9 @@ use std::io::BufRead;
 use crate::model::System;
 
 /// The per-atom columns the export asks LAMMPS to dump, in order: positions (m, wrapped) and
-/// image counts, velocity (m/s), force (N), density (kg/m³), internal energy (J).
-pub const COLUMNS: &str = "id type x y z ix iy iz vx vy vz fx fy fz c_props[1] c_props[2]";
+/// image counts, velocity (m/s), force (N: `fix store/force`'s, taken before a driven wall's
+/// force is set, so rheolab's f), density (kg/m³), internal energy (J).
+pub const COLUMNS: &str = "id type x y z ix iy iz vx vy vz f_force[1] f_force[2] f_force[3] c_props[1] c_props[2]";
 
 /// One dumped step.
 #[derive(Clone, Debug, Default, PartialEq)]

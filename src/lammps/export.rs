@@ -3,8 +3,10 @@
 //! pair styles with the model's parameters, the walls fixed and driven, the body force, the
 //! plan's time step and step count, and the output rheolab's analysis reads back.
 //!
-//! Types: 1 fluid (`fix sph`), 2 fixed wall (`fix sph/stationary`), 3 driven wall (`fix
-//! move` on the exact path, then `fix sph` and `fix setforce 0 0 0`; see [`drive`]).
+//! Types: 1 fluid (`fix sph`), 2 fixed wall (`fix sph/stationary`), 3 driven wall: on a path,
+//! `fix move` on the exact path, then `fix sph` and `fix setforce 0 0 0` (see [`path`]); a
+//! force-driven plate, `fix sph` with `fix setforce` giving every plate atom the plate's
+//! acceleration (see [`plate`]).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -12,7 +14,7 @@ use std::path::Path;
 use anyhow::{bail, Context};
 
 use super::dump::COLUMNS;
-use crate::model::{paper, Kind, Motion, System, ViscosityModel, WallModel};
+use crate::model::{paper, Kind, Motion, Plate, System, ViscosityModel, WallModel};
 use crate::scene::run;
 use crate::spec::{Engine, Spec};
 
@@ -107,12 +109,6 @@ pub fn write(system: &System, steps: u64, dump_every: u64, header: &[String], di
     if dump_every == 0 {
         bail!("dump_every = 0: must be at least 1 step");
     }
-    if let Motion::ForceDriven(_) = system.motion {
-        bail!(
-            "a force-driven plate (scene creep) has no LAMMPS export: `fix move` prescribes a path, and the \
-             plate's path follows from the fluid's force on it (LAMMPS would need fix rigid with an added force)"
-        );
-    }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let masses = masses(system)?;
     std::fs::write(dir.join(DATA), data(system, &masses)).with_context(|| format!("writing {DATA}"))?;
@@ -197,15 +193,17 @@ fn data(system: &System, masses: &[f64; 3]) -> String {
     s
 }
 
-/// The driven walls' `fix move variable`: LAMMPS's `fix move` runs before `fix sph` in the
-/// step, and `fix sph` then adds dt v to x; so the displacement given is d(t) − dt d′(t) and
-/// the velocity d′(t), at t = tⁿ⁺¹: the wall is at x_ref + d(tⁿ⁺¹) with v = vest = d′(tⁿ⁺¹)
-/// at the force call, as in rheolab (none of the one-step leads and lags of
-/// `docs/lammps.md` §7.5). `fix setforce 0 0 0` keeps `fix sph` from accelerating it.
-fn drive(motion: &Motion, dt: f64) -> [(String, String); 3] {
+/// The fixes of driven walls on a path: (those before the force call, those after it).
+/// LAMMPS's `fix move` runs before `fix sph` in the step, and `fix sph` then adds dt v to x; so
+/// the displacement given is d(t) − dt d′(t) and the velocity d′(t), at t = tⁿ⁺¹: the wall is
+/// at x_ref + d(tⁿ⁺¹) with v = vest = d′(tⁿ⁺¹) at the force call, as in rheolab (none of the
+/// one-step leads and lags of `docs/lammps.md` §7.5). `fix setforce 0 0 0` keeps `fix sph`
+/// from accelerating it. A wall that stands still, or a plate (whose path is not prescribed),
+/// is given none.
+fn path(motion: &Motion, dt: f64) -> (String, String) {
     let t = format!("(step*{})", num(dt));
-    std::array::from_fn(|a| match *motion {
-        Motion::Still => ("0.0".to_string(), "0.0".to_string()),
+    let axis = |a: usize| match *motion {
+        Motion::Still | Motion::ForceDriven(_) => ("0.0".to_string(), "0.0".to_string()),
         Motion::Steady { velocity } => {
             let u = format!("({})", num(velocity[a]));
             (format!("{u}*{t}-{}*{u}", num(dt)), u)
@@ -222,8 +220,38 @@ fn drive(motion: &Motion, dt: f64) -> [(String, String); 3] {
             let v = format!("{d}*0.5*PI/{r}*sin(PI*{t}/{r})*{on}");
             (format!("{d}*(0.5*(1-cos(PI*{t}/{r}))*{on}+(1-{on}))-{}*({v})", num(dt)), v)
         }
-        Motion::ForceDriven(_) => unreachable!("refused by `write` before the input is written"),
-    })
+    };
+    let mut before = String::new();
+    for (a, name) in ["x", "y", "z"].iter().enumerate() {
+        let (d, v) = axis(a);
+        let _ = writeln!(before, "variable d{name} equal \"{d}\"\nvariable v{name} equal \"{v}\"");
+    }
+    before.push_str("fix drive driven move variable v_dx v_dy v_dz v_vx v_vy v_vz\nfix integ_driven driven sph\n");
+    (before, "fix hold driven setforce 0.0 0.0 0.0\n".into())
+}
+
+/// The fixes of a force-driven plate of `steps` steps of `dt` (s), whose atoms have mass
+/// `atom_mass` (kg): (those before the force call, those after it). rheolab integrates the
+/// plate's x by velocity Verlet from the applied force plus the fluid's reaction, over the
+/// plate's mass M ([`crate::model::Plate`]); here `fix sph` integrates every plate atom with
+/// the same scheme and `fix setforce` sets each atom's force, after the force call, to
+/// m (F_fluid + F_applied)/M, F_fluid the sum of the plate atoms' x forces (taken by `compute
+/// reduce` before the reset) and F_applied on at the steps rheolab applies it: every atom
+/// then takes the plate's acceleration, and they move as one rigid plate along x.
+fn plate(plate: &Plate, steps: u64, dt: f64, atom_mass: f64) -> (String, String) {
+    // The applied force acts on steps 0..=last (none when `last` is None).
+    let last = (0..=steps).take_while(|&k| plate.applied_on(k as f64 * dt, dt)).last();
+    let on = last.map_or("0".to_string(), |k| format!("(step<={k})"));
+    let mut before = String::from("compute plate_fx driven reduce sum fx\n");
+    let _ = writeln!(
+        before,
+        "variable plate_f equal \"{}*(c_plate_fx+{}*{on})/{}\"",
+        num(atom_mass),
+        num(plate.applied),
+        num(plate.mass)
+    );
+    before.push_str("fix integ_driven driven sph\n");
+    (before, "fix plate driven setforce v_plate_f 0.0 0.0\n".into())
 }
 
 fn input(system: &System, steps: u64, dump_every: u64, masses: &[f64; 3], header: &[String]) -> String {
@@ -277,23 +305,24 @@ fn input(system: &System, steps: u64, dump_every: u64, masses: &[f64; 3], header
     s.push_str("neigh_modify exclude type 2 2\nneigh_modify exclude type 2 3\nneigh_modify exclude type 3 3\n\n");
 
     s.push_str("fix integ_fluid fluid sph\nfix integ_wall wall sph/stationary\n");
-    if has(Kind::Driven) {
-        if system.motion == Motion::Still {
-            s.push_str("fix integ_driven driven sph/stationary\n");
-        } else {
-            let d = drive(&system.motion, system.dt);
-            for (a, axis) in ["x", "y", "z"].iter().enumerate() {
-                let _ = writeln!(s, "variable d{axis} equal \"{}\"\nvariable v{axis} equal \"{}\"", d[a].0, d[a].1);
-            }
-            s.push_str("fix drive driven move variable v_dx v_dy v_dz v_vx v_vy v_vz\n");
-            s.push_str("fix integ_driven driven sph\nfix hold driven setforce 0.0 0.0 0.0\n");
-        }
-    }
+    // The driven walls' fixes before the force call, and their force set after it.
+    let (before, after) = match &system.motion {
+        _ if !has(Kind::Driven) => (String::new(), String::new()),
+        Motion::Still => ("fix integ_driven driven sph/stationary\n".into(), String::new()),
+        Motion::ForceDriven(p) => plate(p, steps, system.dt, masses[2]),
+        motion => path(motion, system.dt),
+    };
+    s.push_str(&before);
+    // The post-force fixes act in the order defined: the body force, then the store of every
+    // atom's force (what the dump writes: rheolab's f, before a driven wall's force is set),
+    // then the driven walls' setforce.
     if m.body_force != [0.0; 3] {
         // The force per particle m g, as rheolab adds it (fix gravity would normalise g).
         let f = m.body_force.map(|g| num(masses[0] * g));
         let _ = writeln!(s, "fix body fluid addforce {} {} {}", f[0], f[1], f[2]);
     }
+    s.push_str("fix force all store/force\n");
+    s.push_str(&after);
     let _ = writeln!(s, "timestep {}\n", num(system.dt));
 
     s.push_str("compute props all property/atom rho esph\n");

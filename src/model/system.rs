@@ -157,9 +157,19 @@ impl System {
     /// Takes the particles as another engine left them after `step` steps (their x, image,
     /// v, f, ρ and E written into [`System::particles`] by the caller): sets the clock and
     /// rebuilds the lists where the particles have moved past the skin, with no force call,
-    /// so that what is sampled is the other engine's state.
+    /// so that what is sampled is the other engine's state. A force-driven plate takes the
+    /// displacement and velocity of its first driven particle (by id; the other engine moves
+    /// them rigidly) and the sum of their forces.
     pub fn restore(&mut self, step: u64) {
         self.step = step;
+        let t = self.time();
+        if let Motion::ForceDriven(plate) = &mut self.motion {
+            let p = &self.particles;
+            if let Some(i) = p.of_kind(Kind::Driven).min_by_key(|&i| p.id[i]) {
+                let x = self.domain.unwrap(p.x[i], p.image[i])[0] - p.x_ref[i][0];
+                plate.restore(x, p.v[i][0], force_on(p, Kind::Driven)[0], t, self.dt);
+            }
+        }
         if self.list.is_stale(&self.particles.x) {
             self.list.rebuild(&self.domain, &mut self.particles);
             if let Some(pairs) = &mut self.wall_pairs {

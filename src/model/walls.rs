@@ -91,11 +91,24 @@ impl Plate {
     /// The applied x force (N) at step time `t` (s) of a run stepping `dt` (s): on at the
     /// steps before `release`, a step time within half a step of it counting as after.
     pub fn applied_at(&self, t: f64, dt: f64) -> f64 {
-        if t < self.release - 0.5 * dt {
+        if self.applied_on(t, dt) {
             self.applied
         } else {
             0.0
         }
+    }
+
+    /// Whether the applied force acts at step time `t` (s) of a run stepping `dt` (s).
+    pub fn applied_on(&self, t: f64, dt: f64) -> bool {
+        t < self.release - 0.5 * dt
+    }
+
+    /// Takes the state another engine left at step time `t` (s) after a completed step:
+    /// displacement `x` (m), velocity `v` (m/s) and the fluid's x force `fluid_force` (N).
+    pub(crate) fn restore(&mut self, x: f64, v: f64, fluid_force: f64, t: f64, dt: f64) {
+        self.x = x;
+        self.v = v;
+        self.start(fluid_force, t, dt);
     }
 
     /// Records the fluid's x force `fluid_force` (N) of the force call at time `t` (s) without

@@ -1,7 +1,8 @@
 //! LAMMPS as a second engine: a small spec of every scene exported (`rheolab::lammps`), run
-//! by LAMMPS and read back agrees with rheolab's engine, state and analysed numbers; every
-//! case of `cases/` exports to an input LAMMPS runs; a worker with `--engine lammps`
-//! completes an oscillatory and a pipe run whose reports carry the native fields.
+//! by LAMMPS and read back agrees with rheolab's engine, state and analysed numbers (creep's
+//! force-driven plate included); every case of `cases/` exports to an input LAMMPS runs; a
+//! worker with `--engine lammps` completes an oscillatory, a pipe and a creep run whose
+//! reports carry the native fields.
 //!
 //! LAMMPS is found as `Lammps::installed` finds it (RHEOLAB_LAMMPS, else
 //! ~/.cache/rheolab-lammps/lmp); `tools/test.sh` installs it there when missing.
@@ -13,7 +14,7 @@ use std::sync::atomic::AtomicBool;
 use rheolab::lammps::dump::{self, Frames};
 use rheolab::lammps::engine::Lammps;
 use rheolab::lammps::export::{self, lammps_spec};
-use rheolab::model::System;
+use rheolab::model::{Motion, System};
 use rheolab::report::{Report, Status};
 use rheolab::scene::{self, run};
 use rheolab::spec::{Engine, Spec};
@@ -86,6 +87,25 @@ fn channel() -> Value {
     })
 }
 
+/// A creep of the small slab with elastic pairs (on the walls too, creep's default), its
+/// stress released at step 40 of 60: durations in steps of the plan's time step.
+fn creep() -> Value {
+    let mut v = json!({
+        "scene": "creep",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-2}, "eps_cs": 1e-15},
+        "lattice": {"kind": "fcc", "dl": 2.5e-4},
+        "geometry": {"gap": 1e-3, "length_x": 7.5e-4, "length_z": 7.5e-4},
+        "drive": {"stress": 1e-2, "duration": 1.0, "recovery": 0.0},
+        "run": {"walls": "lammps"}
+    });
+    let dt = run::check(&spec(&v)).unwrap().dt;
+    // Half a step past the 40th: the release falls between steps whatever the plan's dt
+    // shrinks to when it divides t_end into whole steps.
+    v["drive"]["duration"] = json!(40.5 * dt);
+    v["drive"]["recovery"] = json!(20.0 * dt);
+    v
+}
+
 /// max |a − b| / scale.
 fn rel(a: impl Iterator<Item = f64>, b: impl Iterator<Item = f64>, scale: f64) -> f64 {
     a.zip(b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale
@@ -107,8 +127,8 @@ fn state(s: &System) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 
 /// The spec's system after `steps` steps of rheolab and of LAMMPS (on the exported input,
 /// its last frame read back): the worst relative differences of x (per dL), v (per the
-/// largest speed) and ρ (per its largest change).
-fn state_parity(v: Value, steps: u64) -> [(&'static str, f64); 3] {
+/// largest speed) and ρ (per its largest change), and of a force-driven plate's x (per dL).
+fn state_parity(v: Value, steps: u64) -> Vec<(&'static str, f64)> {
     let (spec, _) = lammps_spec(&spec(&v));
     let (mut native, _, verdict) = run::prepare(&spec).unwrap();
     assert!(verdict.cost.steps >= steps);
@@ -135,19 +155,24 @@ fn state_parity(v: Value, steps: u64) -> [(&'static str, f64); 3] {
     // so that 4 ulps of the largest density stay within the bound.
     let ulp = max_abs(ra.iter().copied()) * f64::EPSILON;
     let d_rho = max_abs(ra.iter().zip(&rho0).map(|(a, b)| a - b)).max(4.0 * ulp / PARITY);
-    [
+    let mut parity = vec![
         ("x / dL", rel(xa.into_iter(), xb.into_iter(), spec.lattice.dl)),
         ("v", rel(va.into_iter(), vb.iter().copied(), max_abs(vb.iter().copied()))),
         ("rho - rho(0)", rel(ra.into_iter(), rb.into_iter(), d_rho)),
-    ]
+    ];
+    if let (Motion::ForceDriven(a), Motion::ForceDriven(b)) = (native.motion, replayed.motion) {
+        assert!(a.x != 0.0, "the plate has not moved");
+        parity.push(("plate x / dL", (a.x - b.x).abs() / spec.lattice.dl));
+    }
+    parity
 }
 
 /// The bound of parity.rs (relative): round-off over tens of steps stays below it, a change of
 /// one formula element by a relative 1e-6 exceeds it.
 const PARITY: f64 = 1e-12;
 
-fn assert_state_parity(name: &str, v: Value) {
-    for (what, d) in state_parity(v, 20) {
+fn assert_state_parity(name: &str, v: Value, steps: u64) {
+    for (what, d) in state_parity(v, steps) {
         eprintln!("{name}: {what}: {d:.2e}");
         assert!(d < PARITY, "{name}: {what} differs from LAMMPS by {d:.3e} (relative)");
     }
@@ -173,7 +198,7 @@ const ANALYSIS: f64 = 1e-9;
 
 #[test]
 fn oscillatory_shear_on_lammps_agrees_with_rheolab() {
-    assert_state_parity("oscillatory_shear", oscillatory());
+    assert_state_parity("oscillatory_shear", oscillatory(), 20);
     let (a, b) = both(oscillatory());
     let (scene::Result::OscillatoryShear(a), scene::Result::OscillatoryShear(b)) = (a.result, b.result) else {
         panic!("not oscillatory")
@@ -189,7 +214,7 @@ fn oscillatory_shear_on_lammps_agrees_with_rheolab() {
 
 #[test]
 fn pipe_on_lammps_agrees_with_rheolab() {
-    assert_state_parity("pipe", pipe());
+    assert_state_parity("pipe", pipe(), 20);
     let (a, b) = both(pipe());
     let (scene::Result::Pipe(a), scene::Result::Pipe(b)) = (a.result, b.result) else { panic!("not a pipe") };
     assert_eq!(a.profile.len(), b.profile.len());
@@ -201,7 +226,7 @@ fn pipe_on_lammps_agrees_with_rheolab() {
 
 #[test]
 fn collapse_on_lammps_agrees_with_rheolab() {
-    assert_state_parity("collapse", collapse());
+    assert_state_parity("collapse", collapse(), 20);
     let (a, b) = both(collapse());
     let (scene::Result::Collapse(a), scene::Result::Collapse(b)) = (a.result, b.result) else {
         panic!("not a collapse")
@@ -217,13 +242,36 @@ fn collapse_on_lammps_agrees_with_rheolab() {
 
 #[test]
 fn channel_on_lammps_agrees_with_rheolab() {
-    assert_state_parity("channel", channel());
+    assert_state_parity("channel", channel(), 20);
     let (a, b) = both(channel());
     let (scene::Result::Channel(a), scene::Result::Channel(b)) = (a.result, b.result) else { panic!("not a channel") };
     let scale = max_abs(a.profile.iter().map(|x| x.u));
     let d = rel(a.profile.iter().map(|x| x.u), b.profile.iter().map(|x| x.u), scale);
     eprintln!("channel: profile {d:.2e} of its largest velocity");
     assert!(d < ANALYSIS, "profile differs by {d:e}");
+}
+
+#[test]
+fn creep_on_lammps_agrees_with_rheolab() {
+    // 50 steps: the plate driven for 40, then released.
+    assert_state_parity("creep", creep(), 50);
+    let (a, b) = both(creep());
+    let (scene::Result::Creep(a), scene::Result::Creep(b)) = (a.result, b.result) else { panic!("not a creep") };
+    let dl = 2.5e-4;
+    // The strain series is the plate's x over the gap: its parity per dL, as the state's.
+    let d = rel(a.series.strain.iter().copied(), b.series.strain.iter().copied(), dl / a.gap);
+    eprintln!("creep: plate x over the run {d:.2e} of dL");
+    assert!(a.series.strain.len() > 50 && d < PARITY, "the plate's x differs by {d:e} dL");
+    let (ra, rb) = (a.creep_rate.expect("a creep rate"), b.creep_rate.expect("a creep rate"));
+    let (sa, sb) = (a.strain_at_release.unwrap(), b.strain_at_release.unwrap());
+    let (qa, qb) = (a.recovered_strain.unwrap(), b.recovered_strain.unwrap());
+    for (what, x, y, scale) in
+        [("creep rate", ra, rb, ra), ("strain at release", sa, sb, sa), ("recovered strain", qa, qb, sa)]
+    {
+        let d = (x - y).abs() / scale.abs();
+        eprintln!("creep: {what}: {x:e} and {y:e}, {d:.2e}");
+        assert!(d < ANALYSIS, "{what}: rheolab {x:e}, LAMMPS {y:e}");
+    }
 }
 
 #[test]
@@ -245,13 +293,6 @@ fn every_case_exports_to_an_input_lammps_runs() {
             .args(["--steps", "3"])
             .output()
             .unwrap();
-        if name == "creep" {
-            // The one scene without an export: its plate's path follows from the fluid's
-            // force on it, which `fix move` cannot prescribe. Refused by name, not garbled.
-            let e = String::from_utf8_lossy(&out.stderr);
-            assert!(!out.status.success() && e.contains("force-driven plate"), "{}: {e}", path.display());
-            continue;
-        }
         assert!(out.status.success(), "{}: {}", path.display(), String::from_utf8_lossy(&out.stderr));
         assert!(String::from_utf8_lossy(&out.stdout).contains("3 steps"), "{}", String::from_utf8_lossy(&out.stdout));
         run_lammps(dir.path());
@@ -263,7 +304,7 @@ fn every_case_exports_to_an_input_lammps_runs() {
         }
         assert_eq!(last, 3, "{}", path.display());
     }
-    for name in ["oscillatory_shear", "pipe", "collapse"] {
+    for name in ["oscillatory_shear", "pipe", "collapse", "creep"] {
         assert!(scenes.contains(name), "no case of {name} in cases/");
     }
 }
@@ -292,14 +333,14 @@ fn keys(v: &Value) -> Vec<String> {
 }
 
 #[test]
-fn a_worker_with_the_lammps_engine_completes_an_oscillatory_and_a_pipe_run() {
+fn a_worker_with_the_lammps_engine_completes_an_oscillatory_a_pipe_and_a_creep_run() {
     let dir = tempfile::tempdir().unwrap();
     let lmp = lmp();
     let server = Server::spawn(&dir.path().join("r.db"), |config| {
         config.jobs.engine = Engine::Lammps;
         config.jobs.lammps = Some(Lammps::new(&lmp, ""));
     });
-    for v in [oscillatory(), pipe()] {
+    for v in [oscillatory(), pipe(), creep()] {
         let (status, created) = server.post_json("/experiments", &v);
         assert_eq!(status, 201, "{created}");
         let ran = server.wait(&format!("/runs/{}", created["id"]), 120.0, ended);
