@@ -33,18 +33,32 @@ pub struct Frame {
 
 /// The frames of a dump, read one at a time.
 pub struct Frames<R> {
-    lines: std::io::Lines<R>,
+    reader: R,
     line: u64,
 }
 
 impl<R: BufRead> Frames<R> {
     pub fn new(reader: R) -> Self {
-        Frames { lines: reader.lines(), line: 0 }
+        Frames { reader, line: 0 }
+    }
+
+    /// The reader the frames come from.
+    pub fn reader(&self) -> &R {
+        &self.reader
     }
 
     fn next_line(&mut self) -> Result<Option<String>, String> {
         self.line += 1;
-        self.lines.next().transpose().map_err(|e| format!("reading the dump at line {}: {e}", self.line))
+        let mut line = String::new();
+        match self.reader.read_line(&mut line) {
+            Ok(0) => Ok(None),
+            Ok(_) => {
+                let end = line.trim_end_matches(['\n', '\r']).len();
+                line.truncate(end);
+                Ok(Some(line))
+            }
+            Err(e) => Err(format!("reading the dump at line {}: {e}", self.line)),
+        }
     }
 
     fn expect_line(&mut self, what: &str) -> Result<String, String> {

@@ -1,12 +1,13 @@
 //! Runs a spec on LAMMPS: the spec's system is built as rheolab builds it, exported
 //! ([`super::export`]), run by the LAMMPS executable (under an MPI launcher when given), and
-//! its dump read back frame by frame into the system, through the scene's own probe and the
-//! runner's monitors ([`run::run_on`]): the report has the native fields and names the engine.
+//! its dump read back frame by frame into the system as LAMMPS writes it, through the scene's
+//! own probe and the runner's monitors ([`run::run_on`]): the report has the native fields and
+//! names the engine, and the run's progress follows LAMMPS's steps.
 
 use std::fs::File;
-use std::io::BufReader;
-use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::io::{BufReader, Read};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
@@ -45,21 +46,65 @@ impl Lammps {
     /// Runs `spec` on LAMMPS (as [`lammps_spec`] converts it) and analyses its trajectory.
     pub fn run(&self, spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
         let (spec, note) = lammps_spec(spec);
-        let mut stepper = Stepping { lammps: self, dir: None, frames: None, note };
+        let mut stepper = Stepping { lammps: self, frames: None, dir: None, note };
         run::run_on(&spec, control, &mut stepper)
     }
 }
 
-/// One run's LAMMPS: its working directory (removed at the end) and its dump.
+/// One run's LAMMPS: its dump as it is written, and its working directory (removed at the
+/// end, after LAMMPS is stopped: the fields drop in this order).
 struct Stepping<'a> {
     lammps: &'a Lammps,
+    frames: Option<Frames<BufReader<Follow>>>,
     dir: Option<tempfile::TempDir>,
-    frames: Option<Frames<BufReader<File>>>,
     note: Option<&'static str>,
 }
 
-/// How often a running LAMMPS is checked for its end or a cancellation.
+/// How often a running LAMMPS is checked for more output, its end or a cancellation.
 const POLL: Duration = Duration::from_millis(50);
+
+/// The dump of a running LAMMPS: a read at its end waits for more while LAMMPS runs, and
+/// ends (0 bytes) once LAMMPS has exited and all it wrote was read. Dropped while LAMMPS runs
+/// (a run stopped early), it stops LAMMPS.
+struct Follow {
+    file: File,
+    child: Child,
+    /// How LAMMPS ended, once it has.
+    status: Option<ExitStatus>,
+}
+
+impl Read for Follow {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        loop {
+            let n = self.file.read(buf)?;
+            if n > 0 || self.status.is_some() {
+                return Ok(n);
+            }
+            // On its end, read once more: what it wrote before it exited.
+            match self.child.try_wait()? {
+                Some(status) => self.status = Some(status),
+                None => std::thread::sleep(POLL),
+            }
+        }
+    }
+}
+
+impl Drop for Follow {
+    fn drop(&mut self) {
+        if self.status.is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// Why LAMMPS failed: its exit status and the end of its log in `dir`.
+fn failure(status: ExitStatus, dir: &Path) -> String {
+    let log = std::fs::read_to_string(dir.join(export::LOG)).unwrap_or_default();
+    let tail: Vec<&str> = log.lines().rev().take(8).collect();
+    let tail: Vec<&str> = tail.into_iter().rev().collect();
+    format!("LAMMPS ended with {status}; the end of its log:\n{}", tail.join("\n"))
+}
 
 impl Stepper for Stepping<'_> {
     fn engine(&self) -> Engine {
@@ -91,26 +136,30 @@ impl Stepper for Stepping<'_> {
             .stderr(Stdio::null())
             .spawn()
             .map_err(|e| format!("starting {}: {e}", program.display()))?;
-        let status = loop {
-            if cancel.load(Ordering::Relaxed) {
+        // LAMMPS creates the dump at the setup of `run 0`; the frames are read as they come.
+        let file = loop {
+            let stop = |child: &mut Child| {
                 let _ = child.kill();
                 let _ = child.wait();
-                return Err("cancelled while LAMMPS ran".into());
+            };
+            if cancel.load(Ordering::Relaxed) {
+                stop(&mut child);
+                return Err("cancelled while LAMMPS started".into());
+            }
+            if let Ok(file) = File::open(dir.path().join(export::DUMP)) {
+                break file;
             }
             match child.try_wait() {
-                Ok(Some(status)) => break status,
+                Ok(Some(status)) if status.success() => return Err("LAMMPS ended without writing its dump".into()),
+                Ok(Some(status)) => return Err(failure(status, dir.path())),
                 Ok(None) => std::thread::sleep(POLL),
-                Err(e) => return Err(format!("waiting for LAMMPS: {e}")),
+                Err(e) => {
+                    stop(&mut child);
+                    return Err(format!("waiting for LAMMPS: {e}"));
+                }
             }
         };
-        if !status.success() {
-            let log = std::fs::read_to_string(dir.path().join(export::LOG)).unwrap_or_default();
-            let tail: Vec<&str> = log.lines().rev().take(8).collect();
-            let tail: Vec<&str> = tail.into_iter().rev().collect();
-            return Err(format!("LAMMPS ended with {status}; the end of its log:\n{}", tail.join("\n")));
-        }
-        let file = File::open(dir.path().join(export::DUMP)).map_err(|e| format!("opening the LAMMPS dump: {e}"))?;
-        self.frames = Some(Frames::new(BufReader::new(file)));
+        self.frames = Some(Frames::new(BufReader::new(Follow { file, child, status: None })));
         self.dir = Some(dir);
         Ok(())
     }
@@ -124,7 +173,12 @@ impl Stepper for Stepping<'_> {
                 Some(frame) if frame.step < next => continue,
                 Some(frame) if frame.step == next => return dump::load(&frame, system),
                 Some(frame) => return Err(format!("the dump jumps from step {} to {}", next - 1, frame.step)),
-                None => return Err(format!("the LAMMPS dump ends before step {next}")),
+                None => {
+                    return Err(match (frames.reader().get_ref().status, &self.dir) {
+                        (Some(status), Some(dir)) if !status.success() => failure(status, dir.path()),
+                        _ => format!("the LAMMPS dump ends before step {next}"),
+                    })
+                }
             }
         }
     }

@@ -2,7 +2,7 @@
 //! by LAMMPS and read back agrees with rheolab's engine, state and analysed numbers (creep's
 //! force-driven plate included); every case of `cases/` exports to an input LAMMPS runs; a
 //! worker with `--engine lammps` completes an oscillatory, a pipe and a creep run whose
-//! reports carry the native fields.
+//! reports carry the native fields, with progress while LAMMPS runs.
 //!
 //! LAMMPS is found as `Lammps::installed` finds it (RHEOLAB_LAMMPS, else
 //! ~/.cache/rheolab-lammps/lmp); `tools/test.sh` installs it there when missing.
@@ -10,6 +10,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
+use std::sync::Mutex;
 
 use rheolab::lammps::dump::{self, Frames};
 use rheolab::lammps::engine::Lammps;
@@ -353,4 +354,29 @@ fn a_worker_with_the_lammps_engine_completes_an_oscillatory_a_pipe_and_a_creep_r
         assert_eq!(keys(&report["result"]), keys(&native["result"]));
         assert_eq!(report["spec"]["run"]["engine"], "lammps");
     }
+}
+
+#[test]
+fn progress_is_reported_while_lammps_runs() {
+    // LAMMPS under a launcher that marks its end: the progress calls made before the mark
+    // were made while LAMMPS ran.
+    let dir = tempfile::tempdir().unwrap();
+    let mark = dir.path().join("lammps-ended");
+    let launcher = dir.path().join("run-then-mark");
+    std::fs::write(&launcher, format!("#!/bin/sh\n\"$@\"\nstatus=$?\ntouch '{}'\nexit $status\n", mark.display()))
+        .unwrap();
+    Command::new("chmod").arg("+x").arg(&launcher).status().unwrap();
+    let calls = Mutex::new(Vec::new());
+    let progress = |step: u64, steps: u64| calls.lock().unwrap().push((step, steps, mark.exists()));
+    let cancel = AtomicBool::new(false);
+    let control = run::Control { progress: &progress, cancel: &cancel, snapshot: None, admit: None };
+    let report = Lammps::new(lmp(), launcher.to_str().unwrap()).run(&spec(&oscillatory()), control).unwrap();
+    assert_eq!(report.status, Status::Completed, "{:?}", report.error);
+    assert!(mark.exists(), "the launcher ran LAMMPS");
+    let calls = calls.into_inner().unwrap();
+    let during = calls.iter().filter(|&&(step, steps, ended)| !ended && step < steps).count();
+    eprintln!("{} progress calls over {} steps, {during} while LAMMPS ran", calls.len(), report.steps);
+    assert!(during > 0, "no progress while LAMMPS ran: {calls:?}");
+    assert!(calls.windows(2).all(|w| w[0].0 < w[1].0), "progress went back: {calls:?}");
+    assert_eq!(calls.last().map(|c| (c.0, c.1)), Some((report.steps, report.steps)));
 }
