@@ -112,8 +112,8 @@ fn positive_seconds(text: &str) -> Result<f64, String> {
 /// The engine options of `rheolab worker`.
 #[derive(clap::Args)]
 struct EngineOptions {
-    /// The engine of every run taken: `rheolab`, or `lammps` (a spec's `run.engine = lammps`
-    /// runs on LAMMPS either way).
+    /// The engine of every run taken: `rheolab` (never takes a run whose spec asks for
+    /// `run.engine = lammps`), or `lammps` (takes those first, then any other).
     #[arg(long, value_enum, default_value = "rheolab")]
     engine: EngineName,
     /// The LAMMPS executable; default: RHEOLAB_LAMMPS, else ~/.cache/rheolab-lammps/lmp.

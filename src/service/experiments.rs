@@ -30,7 +30,14 @@ pub fn validate(state: &AppState, value: Value) -> Result<Spec, Problem> {
 pub async fn new_run(state: &AppState, spec: &Spec, rerun: bool) -> Result<NewRun, Problem> {
     let spec_hash = spec.canonical_hash();
     let cached = if rerun { None } else { state.store.find_cached(&spec_hash, VERSION).await?.map(|r| r.id) };
-    Ok(NewRun { spec: spec.to_value(), spec_hash, scene: spec.scene.name().into(), params: params::of(spec), cached })
+    Ok(NewRun {
+        spec: spec.to_value(),
+        spec_hash,
+        scene: spec.scene.name().into(),
+        engine: spec.run.engine,
+        params: params::of(spec),
+        cached,
+    })
 }
 
 /// `?rerun=true` runs a spec again even when it already completed at this code version.

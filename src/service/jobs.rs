@@ -39,23 +39,24 @@ pub struct Options {
     /// Largest run taken: a run over it (a sweep point not pre-flighted at submission) fails
     /// with the reason before it starts.
     pub limits: Limits,
-    /// The engine of every run taken (`rheolab worker --engine`); a run whose spec asks for
-    /// `run.engine = lammps` runs on LAMMPS whatever this says.
+    /// The engine of every run taken (`rheolab worker --engine`). A worker on rheolab's engine
+    /// never claims a run whose spec asks for `run.engine = lammps` (it waits for a LAMMPS
+    /// worker); a LAMMPS worker claims those first, then the others, and runs all on LAMMPS.
     pub engine: Engine,
     /// The LAMMPS to run on (`--lammps`, `--mpi`); `None`: [`Lammps::installed`], one process.
     pub lammps: Option<Lammps>,
 }
 
 impl Options {
-    /// The LAMMPS a run of `spec` goes to, `None` for rheolab's engine; an error when it asks
-    /// for LAMMPS and there is none.
-    fn lammps_for(&self, spec: &Spec) -> Result<Option<Lammps>, String> {
-        if self.engine != Engine::Lammps && spec.run.engine != Engine::Lammps {
+    /// The LAMMPS this worker's runs go to, `None` for rheolab's engine; an error when it runs
+    /// LAMMPS and there is none.
+    fn lammps(&self) -> Result<Option<Lammps>, String> {
+        if self.engine != Engine::Lammps {
             return Ok(None);
         }
         self.lammps.clone().or_else(|| Lammps::installed().map(|lmp| Lammps::new(lmp, ""))).map(Some).ok_or_else(|| {
-            "run.engine = \"lammps\": this worker has no LAMMPS (start it with --engine lammps --lammps PATH, \
-             or install ~/.cache/rheolab-lammps/lmp with tools/lammps-venv.sh)"
+            "engine lammps: this worker has no LAMMPS (start it with --lammps PATH, or install \
+             ~/.cache/rheolab-lammps/lmp with tools/lammps-venv.sh)"
                 .to_string()
         })
     }
@@ -141,7 +142,7 @@ impl Worker {
 
     async fn work(self: Arc<Self>) {
         while !self.stopping() {
-            match self.store.claim(&self.owner, self.options.lease).await {
+            match self.store.claim(&self.owner, self.options.lease, self.options.engine).await {
                 Ok(Some(claimed)) => {
                     self.busy.fetch_add(1, Ordering::Relaxed);
                     let id = claimed.id;
@@ -152,7 +153,9 @@ impl Worker {
                     self.busy.fetch_sub(1, Ordering::Relaxed);
                 }
                 // A claim can miss a run another claimer was taking: ask again before leaving.
-                Ok(None) if self.options.until_empty && matches!(self.store.claimable().await, Ok(0)) => {
+                Ok(None)
+                    if self.options.until_empty && matches!(self.store.claimable(self.options.engine).await, Ok(0)) =>
+                {
                     tracing::info!(owner = %self.owner, "nothing left to claim");
                     return;
                 }
@@ -183,7 +186,7 @@ impl Worker {
             Ok(s) => s,
             Err(e) => return self.finish(id, failed(&e.to_string())).await,
         };
-        let lammps = match self.options.lammps_for(&spec) {
+        let lammps = match self.options.lammps() {
             Ok(l) => l,
             Err(e) => return self.finish(id, failed(&e)).await,
         };

@@ -163,8 +163,8 @@ pub struct RunSpec {
     /// default by scene: `no_slip`, except `lammps` for the collapse (the paper's box).
     #[schema(value_type = String, example = "no_slip")]
     pub walls: WallModel,
-    /// The engine asked for, `rheolab` (default) or `lammps` (a worker with a LAMMPS
-    /// executable runs it there; LAMMPS has no no-slip walls, so it runs `walls = lammps`).
+    /// The engine asked for, `rheolab` (default) or `lammps` (only a worker started with
+    /// `--engine lammps` claims it; LAMMPS has no no-slip walls, so it runs `walls = lammps`).
     /// Not part of the hash: both engines compute the same model, to round-off.
     #[schema(value_type = String, example = "rheolab")]
     pub engine: Engine,

@@ -2,7 +2,8 @@
 //! by LAMMPS and read back agrees with rheolab's engine, state and analysed numbers (creep's
 //! force-driven plate included); every case of `cases/` exports to an input LAMMPS runs; a
 //! worker with `--engine lammps` completes an oscillatory, a pipe and a creep run whose
-//! reports carry the native fields, with progress while LAMMPS runs.
+//! reports carry the native fields, with progress while LAMMPS runs; runs are routed to the
+//! engine their spec asks for.
 //!
 //! LAMMPS is found as `Lammps::installed` finds it (RHEOLAB_LAMMPS, else
 //! ~/.cache/rheolab-lammps/lmp); `tools/test.sh` installs it there when missing.
@@ -379,4 +380,63 @@ fn progress_is_reported_while_lammps_runs() {
     assert!(during > 0, "no progress while LAMMPS ran: {calls:?}");
     assert!(calls.windows(2).all(|w| w[0].0 < w[1].0), "progress went back: {calls:?}");
     assert_eq!(calls.last().map(|c| (c.0, c.1)), Some((report.steps, report.steps)));
+}
+
+/// `rheolab worker --until-empty` on `db` with `extra` arguments, to its end; the ids of the
+/// runs it claimed (its log's `claimed run=N` lines).
+fn drain(db: &str, extra: &[&str]) -> Vec<i64> {
+    let out = Command::new(env!("CARGO_BIN_EXE_rheolab"))
+        .args(["worker", "--db", db, "--threads", "1", "--until-empty"])
+        .args(extra)
+        .env("NO_COLOR", "1")
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "worker {extra:?}: {log}");
+    log.lines()
+        .filter(|l| l.contains("claimed"))
+        .filter_map(|l| l.split(" run=").nth(1)?.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok())
+        .collect()
+}
+
+/// Routing by `run.engine` on the database `db` of `server` (a front end without workers): a
+/// worker on rheolab's engine takes the native run and leaves the one asking for LAMMPS
+/// queued, and its `--until-empty` ends with that run still queued; a LAMMPS worker then takes
+/// the LAMMPS run before a native one queued earlier.
+pub(crate) fn routing(server: &Server, db: &str) {
+    let post = |v: &Value| {
+        let (status, created) = server.post_json("/experiments", v);
+        assert_eq!(status, 201, "{created}");
+        created["id"].as_i64().unwrap()
+    };
+    // Distinct strains: the engine is not part of a spec's hash, and a live spec is queued once.
+    let with = |strain: f64, engine: &str| {
+        let mut v = oscillatory();
+        v["drive"]["strain_amplitude"] = json!(strain);
+        v["run"]["engine"] = json!(engine);
+        v
+    };
+    let native = post(&with(0.05, "rheolab"));
+    let on_lammps = post(&with(0.06, "lammps"));
+    assert_eq!(drain(db, &[]), vec![native], "the native worker's claims");
+    let run = |id: i64| server.json(&format!("/runs/{id}"));
+    assert_eq!(run(native)["state"], "completed", "{}", run(native));
+    assert_eq!(run(native)["report"]["engine"], "rheolab");
+    assert_eq!(run(on_lammps)["state"], "queued", "{}", run(on_lammps));
+    let later_native = post(&with(0.07, "rheolab"));
+    let lmp = lmp();
+    let claimed = drain(db, &["--engine", "lammps", "--lammps", lmp.to_str().unwrap()]);
+    assert_eq!(claimed, vec![on_lammps, later_native], "the LAMMPS worker's claims, in order");
+    for id in [on_lammps, later_native] {
+        let r = run(id);
+        assert_eq!((r["state"].as_str(), r["report"]["engine"].as_str()), (Some("completed"), Some("lammps")), "{r}");
+    }
+}
+
+#[test]
+fn a_native_worker_leaves_a_lammps_run_to_a_lammps_worker() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("r.db");
+    let server = Server::spawn(&db, |config| config.jobs.workers = 0);
+    routing(&server, db.to_str().unwrap());
 }

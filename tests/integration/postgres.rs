@@ -284,6 +284,14 @@ fn postgres_cancel_reaches_a_worker_process_and_a_stopped_worker_gives_its_run_b
 }
 
 #[test]
+fn postgres_routes_runs_to_the_engine_their_spec_asks_for() {
+    let pg = Postgres::start();
+    let db = pg.database("engines");
+    let server = Server::start(&db, &["--workers", "0"]);
+    crate::lammps_engine::routing(&server, &db);
+}
+
+#[test]
 fn a_database_url_of_an_unknown_kind_is_refused_by_name() {
     let out = Command::new(env!("CARGO_BIN_EXE_rheolab"))
         .args(["worker", "--db", "mysql://lab@db/rheolab", "--until-empty"])

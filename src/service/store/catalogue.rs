@@ -7,6 +7,7 @@ use sqlx::Row;
 
 use super::{flag, now_ms, results, Store};
 use crate::service::params::Range;
+use crate::spec::Engine;
 
 /// A run as the API shows it.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
@@ -69,13 +70,15 @@ pub struct RunFilter {
     pub offset: i64,
 }
 
-/// A run to queue: its normalised spec, canonical hash, scene name and parameters; with
-/// `cached`, a finished run of the same spec whose report and results it takes instead of
-/// running.
+/// A run to queue: its normalised spec, canonical hash, scene name, the engine it asks for
+/// and its parameters; with `cached`, a finished run of the same spec whose report and
+/// results it takes instead of running.
 pub struct NewRun {
     pub spec: Value,
     pub spec_hash: String,
     pub scene: String,
+    /// `run.engine`: which workers may claim it ([`Store::claim`]).
+    pub engine: Engine,
     pub params: Vec<(String, f64)>,
     pub cached: Option<i64>,
 }
@@ -294,8 +297,8 @@ async fn insert(
     let row = match run.cached {
         None => {
             sqlx::query(
-                "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, created_ms, version) \
-                 VALUES ($1, $2, $3, $4, 'queued', $5, $6) ON CONFLICT (spec_hash, version) \
+                "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, created_ms, version, engine) \
+                 VALUES ($1, $2, $3, $4, 'queued', $5, $6, $7) ON CONFLICT (spec_hash, version) \
                  WHERE sweep_id IS NULL AND state IN ('queued', 'running') DO NOTHING RETURNING id",
             )
             .bind(sweep)
@@ -304,20 +307,22 @@ async fn insert(
             .bind(&run.scene)
             .bind(now)
             .bind(version)
+            .bind(run.engine.name())
             .fetch_optional(&mut **tx)
             .await?
         }
         Some(from) => {
             sqlx::query(
                 "INSERT INTO runs (sweep_id, spec, spec_hash, scene, state, progress, created_ms, started_ms, \
-                 finished_ms, wall_time_s, report, verdict, version, error, attempts, cached_from) \
+                 finished_ms, wall_time_s, report, verdict, version, error, attempts, cached_from, engine) \
                  SELECT $1, $2, spec_hash, scene, state, progress, $3, started_ms, finished_ms, wall_time_s, report, \
-                 verdict, version, error, 0, id FROM runs WHERE id = $4 RETURNING id",
+                 verdict, version, error, 0, id, $5 FROM runs WHERE id = $4 RETURNING id",
             )
             .bind(sweep)
             .bind(run.spec.to_string())
             .bind(now)
             .bind(from)
+            .bind(run.engine.name())
             .fetch_optional(&mut **tx)
             .await?
         }

@@ -6,6 +6,7 @@ use serde_json::Value;
 use sqlx::{Connection, Row};
 
 use super::{flag, now_ms, results, Backend, Store, Tables};
+use crate::spec::Engine;
 
 /// A run claimed by a worker.
 pub struct Claimed {
@@ -50,19 +51,40 @@ macro_rules! cancel_sql {
     };
 }
 
-/// The claim of the oldest queued run, or of a running run whose lease lapsed, with a lock
-/// clause for the subquery.
+/// The runs a claimer could take now, `$1` the lease clock (ms): queued, or running on a
+/// lapsed lease; with `$2` = 0 (a worker on rheolab's engine) not those whose spec asks for
+/// LAMMPS, with `$2` = 1 (a LAMMPS worker) every one.
+macro_rules! claimable_sql {
+    ($now:literal, $lammps:literal) => {
+        concat!(
+            "(state = 'queued' OR (state = 'running' AND lease_expires_ms < ",
+            $now,
+            ")) AND (engine <> 'lammps' OR CAST(",
+            $lammps,
+            " AS BIGINT) = 1)"
+        )
+    };
+}
+
+/// The claim of the first claimable run, with a lock clause for the subquery: those that ask
+/// for LAMMPS first (only a LAMMPS worker sees them), then by age.
 macro_rules! claim_sql {
     ($lock:literal) => {
         concat!(
             "UPDATE runs SET state = 'running', started_ms = $1, attempts = attempts + 1, progress = 0, eta_s = NULL, \
              lease_owner = $2, lease_expires_ms = $3 \
-             WHERE id = (SELECT id FROM runs WHERE state = 'queued' OR (state = 'running' AND lease_expires_ms < $4) \
-             ORDER BY id LIMIT 1",
+             WHERE id = (SELECT id FROM runs WHERE ",
+            claimable_sql!("$4", "$5"),
+            " ORDER BY CASE WHEN engine = 'lammps' THEN 0 ELSE 1 END, id LIMIT 1",
             $lock,
             ") RETURNING id, spec, attempts, CAST(cancel_requested AS INTEGER) AS cancel_requested"
         )
     };
+}
+
+/// 1 for a worker on LAMMPS, 0 for one on rheolab's engine (the claim's `$lammps`).
+fn on_lammps(engine: Engine) -> i64 {
+    i64::from(engine == Engine::Lammps)
 }
 
 impl Store {
@@ -81,11 +103,14 @@ impl Store {
         Ok(done.rows_affected())
     }
 
-    /// Claims, for the worker `owner`, the oldest queued run or a running run whose lease
-    /// lapsed, holding it for `lease`. SQLite has one writer: `BEGIN IMMEDIATE` takes the
-    /// write lock first, so claimers queue up instead of failing to upgrade a read lock.
-    /// PostgreSQL locks the chosen row and skips rows other claimers hold.
-    pub async fn claim(&self, owner: &str, lease: Duration) -> sqlx::Result<Option<Claimed>> {
+    /// Claims, for the worker `owner` running `engine`, the oldest queued run or a running run
+    /// whose lease lapsed, holding it for `lease`. Routing by `run.engine`: a worker on
+    /// rheolab's engine never takes a run that asks for LAMMPS (it waits for a LAMMPS
+    /// worker); a LAMMPS worker takes those first, then any other (it runs them on LAMMPS).
+    /// SQLite has one writer: `BEGIN IMMEDIATE` takes the write lock first, so claimers queue
+    /// up instead of failing to upgrade a read lock. PostgreSQL locks the chosen row and
+    /// skips rows other claimers hold.
+    pub async fn claim(&self, owner: &str, lease: Duration, engine: Engine) -> sqlx::Result<Option<Claimed>> {
         let (begin, sql) = match self.backend {
             Backend::Sqlite => ("BEGIN IMMEDIATE", claim_sql!("")),
             Backend::Postgres => ("BEGIN", claim_sql!(" FOR UPDATE SKIP LOCKED")),
@@ -98,6 +123,7 @@ impl Store {
             .bind(owner)
             .bind(now + lease.as_millis() as i64)
             .bind(now)
+            .bind(on_lammps(engine))
             .fetch_optional(&mut *tx)
             .await?;
         tx.commit().await?;
@@ -221,14 +247,14 @@ impl Store {
         Ok(done.rows_affected())
     }
 
-    /// Runs a worker could claim now: queued, or running on a lapsed lease.
-    pub async fn claimable(&self) -> sqlx::Result<i64> {
-        let row = sqlx::query(
-            "SELECT COUNT(*) AS n FROM runs WHERE state = 'queued' OR (state = 'running' AND lease_expires_ms < $1)",
-        )
-        .bind(self.lease_now())
-        .fetch_one(&self.pool)
-        .await?;
+    /// Runs a worker running `engine` could claim now: queued, or running on a lapsed lease,
+    /// and routed to it (as [`Store::claim`]).
+    pub async fn claimable(&self, engine: Engine) -> sqlx::Result<i64> {
+        let row = sqlx::query(concat!("SELECT COUNT(*) AS n FROM runs WHERE ", claimable_sql!("$1", "$2")))
+            .bind(self.lease_now())
+            .bind(on_lammps(engine))
+            .fetch_one(&self.pool)
+            .await?;
         Ok(row.get("n"))
     }
 
