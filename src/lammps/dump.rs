@@ -43,8 +43,8 @@ impl<R: BufRead> Frames<R> {
     }
 
     /// The reader the frames come from.
-    pub fn reader(&self) -> &R {
-        &self.reader
+    pub fn reader_mut(&mut self) -> &mut R {
+        &mut self.reader
     }
 
     fn next_line(&mut self) -> Result<Option<String>, String> {

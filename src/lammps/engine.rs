@@ -46,7 +46,7 @@ impl Lammps {
     /// Runs `spec` on LAMMPS (as [`lammps_spec`] converts it) and analyses its trajectory.
     pub fn run(&self, spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
         let (spec, note) = lammps_spec(spec);
-        let mut stepper = Stepping { lammps: self, frames: None, dir: None, note };
+        let mut stepper = Stepping { lammps: self, steps: 0, frames: None, dir: None, note };
         run::run_on(&spec, control, &mut stepper)
     }
 }
@@ -55,6 +55,8 @@ impl Lammps {
 /// end, after LAMMPS is stopped: the fields drop in this order).
 struct Stepping<'a> {
     lammps: &'a Lammps,
+    /// The run's step count: after the last frame, LAMMPS's end is awaited.
+    steps: u64,
     frames: Option<Frames<BufReader<Follow>>>,
     dir: Option<tempfile::TempDir>,
     note: Option<&'static str>,
@@ -85,6 +87,23 @@ impl Read for Follow {
                 Some(status) => self.status = Some(status),
                 None => std::thread::sleep(POLL),
             }
+        }
+    }
+}
+
+impl Follow {
+    /// Waits for LAMMPS's end, once its last frame is read; an error when it failed (with
+    /// the end of its log in `dir`).
+    fn wait(&mut self, dir: &Path) -> Result<(), String> {
+        let status = match self.status {
+            Some(status) => status,
+            None => self.child.wait().map_err(|e| format!("waiting for LAMMPS: {e}"))?,
+        };
+        self.status = Some(status);
+        if status.success() {
+            Ok(())
+        } else {
+            Err(failure(status, dir))
         }
     }
 }
@@ -159,6 +178,7 @@ impl Stepper for Stepping<'_> {
                 }
             }
         };
+        self.steps = steps;
         self.frames = Some(Frames::new(BufReader::new(Follow { file, child, status: None })));
         self.dir = Some(dir);
         Ok(())
@@ -171,10 +191,17 @@ impl Stepper for Stepping<'_> {
         loop {
             match frames.next_frame()? {
                 Some(frame) if frame.step < next => continue,
-                Some(frame) if frame.step == next => return dump::load(&frame, system),
+                Some(frame) if frame.step == next => {
+                    dump::load(&frame, system)?;
+                    // The last frame: LAMMPS ends (its log and output complete) before the run does.
+                    return match &self.dir {
+                        Some(dir) if next == self.steps => frames.reader_mut().get_mut().wait(dir.path()),
+                        _ => Ok(()),
+                    };
+                }
                 Some(frame) => return Err(format!("the dump jumps from step {} to {}", next - 1, frame.step)),
                 None => {
-                    return Err(match (frames.reader().get_ref().status, &self.dir) {
+                    return Err(match (frames.reader_mut().get_ref().status, &self.dir) {
                         (Some(status), Some(dir)) if !status.success() => failure(status, dir.path()),
                         _ => format!("the LAMMPS dump ends before step {next}"),
                     })
