@@ -6,8 +6,9 @@ use std::io::BufRead;
 use crate::model::System;
 
 /// The per-atom columns the export asks LAMMPS to dump, in order: positions (m, wrapped) and
-/// image counts, velocity (m/s), force (N), density (kg/m³), internal energy (J).
-pub const COLUMNS: &str = "id type x y z ix iy iz vx vy vz fx fy fz c_props[1] c_props[2]";
+/// image counts, velocity (m/s), force (N: `fix store/force`'s, taken before a driven wall's
+/// force is set, so rheolab's f), density (kg/m³), internal energy (J).
+pub const COLUMNS: &str = "id type x y z ix iy iz vx vy vz f_force[1] f_force[2] f_force[3] c_props[1] c_props[2]";
 
 /// One dumped step.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -32,18 +33,32 @@ pub struct Frame {
 
 /// The frames of a dump, read one at a time.
 pub struct Frames<R> {
-    lines: std::io::Lines<R>,
+    reader: R,
     line: u64,
 }
 
 impl<R: BufRead> Frames<R> {
     pub fn new(reader: R) -> Self {
-        Frames { lines: reader.lines(), line: 0 }
+        Frames { reader, line: 0 }
+    }
+
+    /// The reader the frames come from.
+    pub fn reader_mut(&mut self) -> &mut R {
+        &mut self.reader
     }
 
     fn next_line(&mut self) -> Result<Option<String>, String> {
         self.line += 1;
-        self.lines.next().transpose().map_err(|e| format!("reading the dump at line {}: {e}", self.line))
+        let mut line = String::new();
+        match self.reader.read_line(&mut line) {
+            Ok(0) => Ok(None),
+            Ok(_) => {
+                let end = line.trim_end_matches(['\n', '\r']).len();
+                line.truncate(end);
+                Ok(Some(line))
+            }
+            Err(e) => Err(format!("reading the dump at line {}: {e}", self.line)),
+        }
     }
 
     fn expect_line(&mut self, what: &str) -> Result<String, String> {
