@@ -3,6 +3,7 @@
 pub mod analytic;
 pub mod bingham;
 pub mod born;
+pub mod calibrate;
 pub mod effective_viscosity;
 pub mod energy;
 pub mod fit;
