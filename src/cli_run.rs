@@ -175,8 +175,9 @@ pub fn check(path: &Path, json: bool) -> Result<()> {
 }
 
 pub fn sweep(path: &Path, json: bool) -> Result<()> {
-    let points =
-        sweep::expand(read_json(path)?).map_err(|e| anyhow::anyhow!("invalid sweep {}:\n{e}", path.display()))?;
+    let value = read_json(path)?;
+    let tolerance = value.get("lve_tolerance").and_then(serde_json::Value::as_f64).unwrap_or(reduce::LINEAR_TOLERANCE);
+    let points = sweep::expand(value).map_err(|e| anyhow::anyhow!("invalid sweep {}:\n{e}", path.display()))?;
     let mut reports = Vec::new();
     for (k, point) in points.iter().enumerate() {
         reports.push(execute(&point.spec, &format!("point {}/{}", k + 1, points.len()), None)?);
@@ -201,13 +202,13 @@ pub fn sweep(path: &Path, json: bool) -> Result<()> {
         }
         return Ok(());
     }
-    rheometer_table(&reports);
+    rheometer_table(&reports, tolerance);
     Ok(())
 }
 
 /// The rheometer table of an oscillatory sweep (the rows the store keeps), with the linear
-/// limit and crossover.
-fn rheometer_table(reports: &[Report]) {
+/// limit (G′ off its plateau by `tolerance`, a fraction) and crossover.
+fn rheometer_table(reports: &[Report], tolerance: f64) {
     println!("moduli corrected for fluid inertia (finite-gap relation at the fixed wall); * marks apparent values where no unique correction exists");
     println!(
         "{:>5} {:>10} {:>10} {:>11} {:>11} {:>10} {:>10} {:>11} {:>11} {:>10}  status",
@@ -255,9 +256,14 @@ fn rheometer_table(reports: &[Report]) {
         let g1: Vec<f64> = rows.iter().map(|r| r.2).collect();
         let g2: Vec<f64> = rows.iter().map(|r| r.3).collect();
         if amplitude {
-            match reduce::linear_limit(&x, &g1, reduce::LINEAR_TOLERANCE) {
-                Some(l) => println!("linear-viscoelastic limit (G' off its plateau by 5 %): gamma0 = {}", sig(l, "")),
-                None => println!("linear-viscoelastic limit: G' stays within 5 % of its plateau over the sweep"),
+            let percent = 100.0 * tolerance;
+            match reduce::linear_limit(&x, &g1, tolerance) {
+                Some(l) => {
+                    println!("linear-viscoelastic limit (G' off its plateau by {percent} %): gamma0 = {}", sig(l, ""))
+                }
+                None => {
+                    println!("linear-viscoelastic limit: G' stays within {percent} % of its plateau over the sweep")
+                }
             }
         }
         let (name, unit) = if amplitude { ("gamma0", "") } else { ("w", "rad/s") };

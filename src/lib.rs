@@ -12,6 +12,7 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod calibrate;
 pub mod lammps;
 pub mod model;
 pub mod paper;

@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rheolab::bench::{self, Code};
 use rheolab::{paper, service, validate};
 
+mod cli_calibrate;
 mod cli_fit;
 mod cli_run;
 
@@ -244,6 +245,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Find the modulus (or ε_CS) and viscosity (optionally ε_Soft/ε_CS) of an oscillatory
+    /// base spec whose simulated G′, G″ match a measured table (a frequency or amplitude sweep,
+    /// CSV as `fit` reads it): Nelder–Mead in the log parameters from the Kelvin–Voigt start.
+    Calibrate {
+        measured: std::path::PathBuf,
+        /// The oscillatory_shear spec whose material parameters are searched.
+        #[arg(long)]
+        base: std::path::PathBuf,
+        /// Most simulations (runs) to spend: evaluations × measured points.
+        #[arg(long, default_value_t = rheolab::calibrate::DEFAULT_BUDGET)]
+        budget: usize,
+        /// Also calibrate ε_Soft/ε_CS (the base must give fluid.eps_cs).
+        #[arg(long)]
+        soft: bool,
+        #[arg(long)]
+        json: bool,
+        /// Write calibration.svg (measured and simulated G′, G″) here.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    },
     /// The paper's figures on reduced cases (`cases/paper/reduced/`): per figure the paper's
     /// claim, what rheolab measured, and whether the claim holds (`docs/paper.md`).
     Paper {
@@ -291,6 +312,9 @@ fn main() -> Result<()> {
         Command::Sweep { sweep, json } => cli_run::sweep(&sweep, json),
         Command::Plot { report, out } => cli_run::plot(&report, &out),
         Command::Fit { table, model, spectrum, json } => cli_fit::run(&table, &model, spectrum, json),
+        Command::Calibrate { measured, base, budget, soft, json, out } => {
+            cli_calibrate::run(&measured, &base, budget, soft, json, out.as_deref())
+        }
         Command::Export { format: ExportFormat::Lammps, spec, out, dump_every, steps } => {
             cli_run::export_lammps(&spec, &out, dump_every, steps)
         }

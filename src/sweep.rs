@@ -35,6 +35,11 @@ pub struct RawSweep {
     /// A free-text note, up to [`MAX_NOTE`] characters; optional.
     #[serde(default)]
     note: Option<String>,
+    /// How far G′ may leave its plateau inside the linear-viscoelastic region (–, a fraction:
+    /// 0.05 is 5 %), for the amplitude-sweep analysis (the linear limit); between 0 and 1
+    /// exclusive; default 0.05. Stored with the sweep.
+    #[serde(default)]
+    lve_tolerance: Option<f64>,
 }
 
 /// The longest sweep name (characters).
@@ -122,6 +127,11 @@ pub fn expand(sweep: Value) -> Result<Vec<Point>, SpecErrors> {
         let length = text.as_deref().map_or(0, |t| t.chars().count());
         if length > max {
             return Err(error(field, format!("({length} characters)"), format!("at most {max} characters")));
+        }
+    }
+    if let Some(t) = raw.lve_tolerance {
+        if !(t > 0.0 && t < 1.0) {
+            return Err(error("lve_tolerance", t, "a fraction between 0 and 1 exclusive (0.05 is 5 %)"));
         }
     }
     let mut axes = Vec::new();

@@ -96,6 +96,7 @@ function header() {
     el('a', { class: 'brand', href: '/' }, 'rheolab'),
     el('a', { href: '/' }, 'Runs and sweeps'),
     el('a', { href: '/new.html' }, 'New sweep'),
+    el('a', { href: '/calibrate.html' }, 'Calibrations'),
     el('a', { href: '/paper.html' }, 'The paper')));
   document.body.append(el('div', { id: 'hover' }));
 }

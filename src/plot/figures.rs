@@ -41,6 +41,9 @@ pub struct Overlay<'a> {
     /// A measured dataset, its name and points, drawn as markers (a point lacking the
     /// figure's abscissa is left out).
     pub dataset: Option<(&'a str, &'a [Measured])>,
+    /// How far G′ may leave its plateau inside the linear region (–, a fraction), for the
+    /// linear-limit mark of an amplitude sweep; `None`: [`sweep::LINEAR_TOLERANCE`].
+    pub lve_tolerance: Option<f64>,
 }
 
 /// Points on each fitted curve.
@@ -96,7 +99,8 @@ pub fn moduli(rows: &[Modulus], against: &str, overlay: Overlay<'_>) -> Figure {
         let g1: Vec<f64> = clean.iter().filter_map(|r| r.g_storage).collect();
         let g2: Vec<f64> = clean.iter().filter_map(|r| r.g_loss).collect();
         if !by_omega && x.len() >= 3 {
-            if let Some(limit) = sweep::linear_limit(&x, &g1, sweep::LINEAR_TOLERANCE) {
+            if let Some(limit) = sweep::linear_limit(&x, &g1, overlay.lve_tolerance.unwrap_or(sweep::LINEAR_TOLERANCE))
+            {
                 f.marks.push(Mark::X(limit, format!("linear limit γ0 = {}{suffix}", number(limit))));
             }
         }

@@ -30,6 +30,7 @@ use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
 mod body;
+mod calibrations;
 mod csv;
 mod datasets;
 mod experiments;
@@ -134,6 +135,7 @@ pub async fn serve(
     let store = Store::open(&config.db, true).await?;
     if store.backend() == Backend::Sqlite {
         store.requeue_running().await?;
+        store.fail_running_calibrations().await?;
     }
     let busy = Arc::new(AtomicUsize::new(0));
     let workers = jobs::start(store.clone(), config.jobs.clone(), busy.clone())?;
@@ -214,6 +216,8 @@ fn router(state: AppState) -> Router {
         .route("/sweeps/{id}/fit", get(fits::sweep_fit))
         .route("/datasets", post(datasets::create.layer(csv_write())).get(datasets::list))
         .route("/datasets/{id}", get(datasets::show))
+        .route("/calibrations", post(calibrations::submit.layer(write())).get(calibrations::list))
+        .route("/calibrations/{id}", get(calibrations::show))
         .route("/runs", get(runs::list))
         .route("/runs/{id}", get(runs::show))
         .route("/runs/{id}/cancel", post(runs::cancel.layer(write())))

@@ -7,7 +7,7 @@ use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, OneOfBuilder,
 use utoipa::openapi::{ContentBuilder, OpenApi as Document, Ref, RefOr, ResponseBuilder};
 use utoipa::{Modify, OpenApi, PartialSchema, ToSchema};
 
-use super::{datasets, experiments, fits, flow_curve, paper, plots, problem, results, runs, sweeps};
+use super::{calibrations, datasets, experiments, fits, flow_curve, paper, plots, problem, results, runs, sweeps};
 use crate::scene::{channel, collapse, creep, oscillatory_shear, pipe, slab, steady_shear, stress_relaxation};
 use crate::spec::{Fluid, LatticeSpec, RunSpec, Spec};
 
@@ -30,6 +30,9 @@ use crate::spec::{Fluid, LatticeSpec, RunSpec, Spec};
         datasets::create,
         datasets::list,
         datasets::show,
+        calibrations::submit,
+        calibrations::list,
+        calibrations::show,
         runs::list,
         runs::show,
         runs::cancel,

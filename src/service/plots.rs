@@ -119,7 +119,8 @@ pub async fn sweep_plot(
                 None => None,
             };
             let dataset = dataset.as_ref().map(|(_, name, _, points)| (name.as_str(), points.as_slice()));
-            figures::moduli(&rows, &by, figures::Overlay { fit: fit.as_ref(), dataset })
+            let lve_tolerance = state.store.sweep(sweep_id).await?.and_then(|s| s.3.lve_tolerance);
+            figures::moduli(&rows, &by, figures::Overlay { fit: fit.as_ref(), dataset, lve_tolerance })
         }
         "phase-map" => {
             let x = q.x.ok_or_else(|| Problem::bad_query("x", "", MAP_AXES))?;

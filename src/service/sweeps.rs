@@ -51,7 +51,12 @@ pub async fn submit(
     Query(q): Query<Rerun>,
     body: Bytes,
 ) -> Result<(StatusCode, Json<SweepCreated>), Problem> {
-    let value = parse(&body)?;
+    Ok((StatusCode::CREATED, Json(queue(&state, parse(&body)?, q.rerun).await?)))
+}
+
+/// Expands, validates, pre-flights (within [`PREFLIGHT_BUDGET`]) and queues the sweep `value`,
+/// as [`submit`] does: the calibrations' evaluations are queued through it too.
+pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result<SweepCreated, Problem> {
     let axes = value.get("axes").cloned().unwrap_or(Value::Null);
     let points = sweep::expand(value.clone())?;
     // The base is stored as its normalised spec, so it must be one on its own.
@@ -65,7 +70,7 @@ pub async fn submit(
     let specs = points
         .into_iter()
         .enumerate()
-        .map(|(k, point)| validate(&state, point.spec.to_value()).map_err(at_point(k)))
+        .map(|(k, point)| validate(state, point.spec.to_value()).map_err(at_point(k)))
         .collect::<Result<Vec<_>, _>>()?;
     let (mut runs, mut built, mut preflighted) = (Vec::with_capacity(specs.len()), 0.0, 0);
     for (k, spec) in specs.into_iter().enumerate() {
@@ -73,18 +78,19 @@ pub async fn submit(
         let spec = if built + particles <= PREFLIGHT_BUDGET && state.config.preflight.fits(particles) {
             built += particles;
             preflighted += 1;
-            preflight(&state, spec).await.map_err(at_point(k))?.0
+            preflight(state, spec).await.map_err(at_point(k))?.0
         } else {
             spec
         };
-        runs.push(new_run(&state, &spec, q.rerun).await?);
+        runs.push(new_run(state, &spec, rerun).await?);
     }
     let cached = runs.iter().filter(|r| r.cached.is_some()).count();
     // `sweep::expand` has checked the name and the note.
     let text = |key: &str| value.get(key).and_then(Value::as_str).map(str::to_owned);
-    let label = SweepLabel { name: text("name"), note: text("note") };
+    let lve_tolerance = value.get("lve_tolerance").and_then(Value::as_f64);
+    let label = SweepLabel { name: text("name"), note: text("note"), lve_tolerance };
     let (sweep_id, ids) = state.store.insert_sweep(&base, &axes, &label, &runs, VERSION).await?;
-    Ok((StatusCode::CREATED, Json(SweepCreated { id: sweep_id, runs: ids, cached, preflighted })))
+    Ok(SweepCreated { id: sweep_id, runs: ids, cached, preflighted })
 }
 
 /// A problem of a part of the sweep request: its field prefixed with `part` (`base`,
@@ -118,6 +124,9 @@ pub struct Summary {
     pub name: Option<String>,
     /// Its free-text note, as submitted; null without one.
     pub note: Option<String>,
+    /// How far G′ may leave its plateau inside the linear region (–, a fraction) in its
+    /// amplitude-sweep analysis (the moduli figure's linear limit): as submitted, else 0.05.
+    pub lve_tolerance: f64,
     /// `queued`, `running`, or `completed` once every run ended.
     pub state: &'static str,
     /// How many runs it has.
@@ -159,6 +168,7 @@ fn summary(id: i64, created_ms: i64, label: SweepLabel, counts: &[(String, i64, 
         created_ms,
         name: label.name,
         note: label.note,
+        lve_tolerance: label.lve_tolerance.unwrap_or(crate::analysis::sweep::LINEAR_TOLERANCE),
         state: sweep_state,
         runs: total,
         counts: counts.iter().map(|c| (c.0.clone(), c.1)).collect(),

@@ -13,12 +13,13 @@ use sha2::{Digest, Sha256};
 use super::problem::Problem;
 
 /// The dashboard's files: (URL path, content type, contents).
-const FILES: [(&str, &str, &str); 7] = [
+const FILES: [(&str, &str, &str); 8] = [
     ("/index.html", "text/html; charset=utf-8", include_str!("../../web/index.html")),
     ("/run.html", "text/html; charset=utf-8", include_str!("../../web/run.html")),
     ("/sweep.html", "text/html; charset=utf-8", include_str!("../../web/sweep.html")),
     ("/new.html", "text/html; charset=utf-8", include_str!("../../web/new.html")),
     ("/paper.html", "text/html; charset=utf-8", include_str!("../../web/paper.html")),
+    ("/calibrate.html", "text/html; charset=utf-8", include_str!("../../web/calibrate.html")),
     ("/app.js", "text/javascript; charset=utf-8", include_str!("../../web/app.js")),
     ("/app.css", "text/css; charset=utf-8", include_str!("../../web/app.css")),
 ];

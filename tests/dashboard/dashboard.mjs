@@ -111,6 +111,16 @@ try {
   await page.selectOption('#test', 'frequency');
   const frequencyRamp = await page.locator('#ramp').textContent();
   check(frequencyRamp.includes('3 points of drive.angular_frequency: 2, 6.325, 20'), `the ω ramp expands (${frequencyRamp})`);
+  // Flow curve, creep and relaxation: each a ramp of its own drive parameter, in its units.
+  for (const [test, scene, expands, fixed] of [['flow', 'steady_shear', '3 points of drive.shear_rate: 0.5, 1.581, 5', false],
+    ['creep', 'creep', '2 points of drive.stress: 0.001, 0.01', true], ['relaxation', 'stress_relaxation', '2 points of drive.strain: 0.01, 0.1', true]]) {
+    await page.selectOption('#test', test);
+    const text = await page.locator('#ramp').textContent();
+    check(text.includes(expands), `the ${test} ramp expands (${text})`);
+    const spec = JSON.parse(await page.locator('#base').inputValue());
+    check(spec.scene === scene, `the ${test} test runs the ${scene} scene (${spec.scene})`);
+    check((await page.locator('#fixed-label').isVisible()) === fixed, `the ${test} test ${fixed ? 'has' : 'has no'} fixed parameter`);
+  }
   // ... and an amplitude sweep's, given in %, to γ0: 1 to 100 % at one point a decade.
   await page.selectOption('#test', 'amplitude');
   await page.fill('#ramp-per-decade', '1');
@@ -132,6 +142,7 @@ try {
   check(/e-1[5-6] J \(derived from G\)/.test(epsCs), `ε_CS is derived from G and shown (${epsCs})`);
   seen.pages.form = { limiting: await page.locator('#verdict dd[data-key="limiting term"]').textContent(), ramp, epsCs };
   await shot('form');
+  await page.fill('#lve', '10');
   await page.fill('#name', 'amplitude sweep from the form');
   await page.fill('#note', 'made by the browser test');
   await page.click('#submit');
@@ -143,7 +154,26 @@ try {
   await page.waitForSelector(`#sweeps tr[data-sweep="${created}"] .state.completed`);
   const named = await page.locator(`#sweeps tr[data-sweep="${created}"] .sweep-name`).textContent();
   check(named === 'amplitude sweep from the form', `the sweep's name is in the list (${named})`);
+  const noted = await page.locator(`#sweeps tr[data-sweep="${created}"] .sweep-note`).textContent();
+  check(noted === 'made by the browser test', `the sweep's note is in the list (${noted})`);
   seen.pages.form.sweep = created;
+  const stored = await (await page.request.get(`${site}/api/v1/sweeps/${created}`)).json();
+  check(stored.lve_tolerance === 0.1, `the LVE tolerance of the form (10 %) is stored with the sweep (${stored.lve_tolerance})`);
+  // A calibration from the page: the newest dataset and the page's base spec, followed to its end.
+  await page.goto(`${site}/calibrate.html`);
+  await page.waitForSelector('#dataset option');
+  await page.fill('#budget', '10');
+  await page.fill('#cal-name', 'calibration from the page');
+  await page.click('#start');
+  await page.waitForURL(/calibrate\.html\?id=\d+/);
+  const calibration = new URL(page.url()).searchParams.get('id');
+  await page.waitForSelector('#status dd[data-key="state"] .state.completed', { timeout: 180000 });
+  const values = await page.locator('#parameters td.value').allTextContents();
+  check(values.length === 2 && values.every((v) => Number(v) > 0), `the calibrated modulus and viscosity are shown (${values})`);
+  await page.waitForSelector('#figure svg[data-plot="moduli"] circle.point');
+  await page.waitForSelector(`#calibrations tr[data-calibration="${calibration}"] .state.completed`);
+  seen.pages.calibration = { id: calibration, values, runs: await page.locator('#status dd[data-key="runs"]').textContent() };
+  await shot('calibration');
   // The paper page: every figure row of docs/paper.md with its case's buttons.
   await page.goto(`${site}/paper.html`);
   await page.waitForSelector('#fig-23 button[data-case="fig23_newtonian_pipe"][data-size="reduced"]');

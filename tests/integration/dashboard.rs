@@ -38,6 +38,10 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     for run in [pipe, collapse] {
         server.wait(&format!("/runs/{run}"), 60.0, ended);
     }
+    // A measured table for the calibration page: two points near the small cell's moduli.
+    let table = json!({"name": "two points", "csv": "omega (rad/s),G' (Pa),G'' (Pa)\n8,1.0,0.6\n16,1.1,0.9\n"});
+    let (status, dataset) = server.post_json("/datasets", &table);
+    assert_eq!(status, 201, "{dataset}");
     let site = server.base.trim_end_matches("/api/v1").to_string();
     let out = root.join("target/dashboard-screenshots");
     let output = Command::new("node")
@@ -52,7 +56,7 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     eprintln!("dashboard: {seen}\nscreenshots in {}", out.display());
     assert_eq!(seen["foreign"], json!([]), "no request left localhost");
     assert_eq!(seen["pages"]["sweep"]["rows"], 3);
-    for page in ["list", "sweep", "run-oscillatory", "run-pipe", "run-collapse", "form"] {
+    for page in ["list", "sweep", "run-oscillatory", "run-pipe", "run-collapse", "form", "calibration"] {
         assert!(out.join(format!("{page}.png")).is_file(), "screenshot {page}");
     }
 }

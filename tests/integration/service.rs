@@ -403,12 +403,18 @@ fn service_answers_every_operation_of_its_contract() {
     server.wait(&format!("/sweeps/{sweep_id}"), 30.0, |v| v["state"] == "completed");
     let dataset = json!({"name": "d", "csv": "omega (rad/s),G' (Pa),G'' (Pa)\n1,2,3\n"});
     let dataset_id = server.post_json("/datasets", &dataset).1["id"].as_i64().unwrap();
+    let two = json!({"name": "two", "csv": "omega (rad/s),G' (Pa),G'' (Pa)\n8,2e-3,1e-2\n16,2e-3,2e-2\n"});
+    let two = server.post_json("/datasets", &two).1["id"].as_i64().unwrap();
+    let (status, calibration) =
+        server.post_json("/calibrations", &json!({"dataset": two, "base": tiny(2, 0.01), "budget": 10}));
+    assert_eq!(status, 201, "{calibration}");
 
     for (path, item) in doc["paths"].as_object().unwrap() {
         let path = path.strip_prefix("/api/v1").unwrap_or_else(|| panic!("{path} is not under /api/v1"));
         let id = match path {
             p if p.starts_with("/sweeps/") => sweep_id,
             p if p.starts_with("/datasets/") => dataset_id,
+            p if p.starts_with("/calibrations/") => calibration["id"].as_i64().unwrap(),
             _ => run_id,
         };
         let figure = if path.starts_with("/sweeps/") { "moduli" } else { "stress" };

@@ -55,6 +55,8 @@ pub type SweepRow = (i64, i64, SweepLabel, Vec<(String, i64, f64)>);
 pub struct SweepLabel {
     pub name: Option<String>,
     pub note: Option<String>,
+    /// The LVE tolerance of its amplitude-sweep analysis (–, a fraction); `None`: the default.
+    pub lve_tolerance: Option<f64>,
 }
 
 /// Filters of the run list.
@@ -153,13 +155,15 @@ impl Store {
     ) -> sqlx::Result<(i64, Vec<i64>)> {
         let mut tx = self.pool.begin().await?;
         let row = sqlx::query(
-            "INSERT INTO sweeps (base, axes, created_ms, name, note) VALUES ($1, $2, $3, $4, $5) RETURNING id",
+            "INSERT INTO sweeps (base, axes, created_ms, name, note, lve_tolerance) VALUES ($1, $2, $3, $4, $5, $6) \
+             RETURNING id",
         )
         .bind(base.to_string())
         .bind(axes.to_string())
         .bind(now_ms())
         .bind(label.name.as_deref())
         .bind(label.note.as_deref())
+        .bind(label.lve_tolerance)
         .fetch_one(&mut *tx)
         .await?;
         let sweep: i64 = row.get("id");
@@ -231,13 +235,13 @@ impl Store {
 
     /// A sweep's base, axes, creation time (ms since the Unix epoch) and label.
     pub async fn sweep(&self, id: i64) -> sqlx::Result<Option<(Value, Value, i64, SweepLabel)>> {
-        let row = sqlx::query("SELECT base, axes, created_ms, name, note FROM sweeps WHERE id = $1")
+        let row = sqlx::query("SELECT base, axes, created_ms, name, note, lve_tolerance FROM sweeps WHERE id = $1")
             .bind(id)
             .fetch_optional(&self.pool)
             .await?;
         Ok(row.map(|r| {
             let parse = |s: String| serde_json::from_str(&s).unwrap_or(Value::Null);
-            let label = SweepLabel { name: r.get("name"), note: r.get("note") };
+            let label = SweepLabel { name: r.get("name"), note: r.get("note"), lve_tolerance: r.get("lve_tolerance") };
             (parse(r.get("base")), parse(r.get("axes")), r.get("created_ms"), label)
         }))
     }
@@ -245,11 +249,12 @@ impl Store {
     /// The newest sweeps, newest first.
     pub async fn sweeps(&self, limit: i64, offset: i64) -> sqlx::Result<Vec<SweepRow>> {
         let rows = sqlx::query(
-            "SELECT s.id AS id, s.created_ms AS created_ms, s.name AS name, s.note AS note, r.state AS state, \
+            "SELECT s.id AS id, s.created_ms AS created_ms, s.name AS name, s.note AS note, \
+             s.lve_tolerance AS lve_tolerance, r.state AS state, \
              COUNT(r.id) AS n, SUM(r.progress) AS p \
              FROM sweeps s LEFT JOIN runs r ON r.sweep_id = s.id \
              WHERE s.id IN (SELECT id FROM sweeps ORDER BY id DESC LIMIT $1 OFFSET $2) \
-             GROUP BY s.id, s.created_ms, s.name, s.note, r.state ORDER BY s.id DESC",
+             GROUP BY s.id, s.created_ms, s.name, s.note, s.lve_tolerance, r.state ORDER BY s.id DESC",
         )
         .bind(limit)
         .bind(offset)
@@ -259,7 +264,8 @@ impl Store {
         for r in &rows {
             let id: i64 = r.get("id");
             if out.last().is_none_or(|s| s.0 != id) {
-                let label = SweepLabel { name: r.get("name"), note: r.get("note") };
+                let label =
+                    SweepLabel { name: r.get("name"), note: r.get("note"), lve_tolerance: r.get("lve_tolerance") };
                 out.push((id, r.get("created_ms"), label, Vec::new()));
             }
             if let Some(state) = r.get::<Option<String>, _>("state") {

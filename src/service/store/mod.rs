@@ -9,6 +9,7 @@
 //! every progress write, and may end the run only while it still holds it. A run whose lease
 //! lapsed (its worker died) is claimed again by any worker, attempts + 1.
 
+mod calibrations;
 mod catalogue;
 mod datasets;
 mod queue;
@@ -24,6 +25,7 @@ use serde::Serialize;
 use sqlx::any::{AnyConnectOptions, AnyPoolOptions, AnyRow};
 use sqlx::{AnyPool, ConnectOptions, Connection, Row};
 
+pub use calibrations::CalibrationRow;
 pub use catalogue::{NewRun, RunFilter, RunRow, SweepLabel};
 pub use queue::{Cancel, Outcome};
 pub use results::{Modulus, Tables};
