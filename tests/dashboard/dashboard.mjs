@@ -161,7 +161,7 @@ try {
   check(stored.lve_tolerance === 0.1, `the LVE tolerance of the form (10 %) is stored with the sweep (${stored.lve_tolerance})`);
   // A calibration from the page: the newest dataset and the page's base spec, followed to its end.
   await page.goto(`${site}/calibrate.html`);
-  await page.waitForSelector('#dataset option');
+  await page.waitForSelector('#dataset option', { state: 'attached' });
   await page.fill('#budget', '10');
   await page.fill('#cal-name', 'calibration from the page');
   await page.click('#start');
