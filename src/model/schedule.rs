@@ -63,13 +63,14 @@ impl BlockSchedule {
     ///
     /// A schedule of fewer than [`SERIAL_BELOW`](super::parallel::SERIAL_BELOW) particles runs
     /// on the calling thread. Otherwise each thread of the current rayon pool has a share of
-    /// every colour: a contiguous run of blocks holding 1/T of its particles. Blocks are ordered z-major, so a thread keeps to
-    /// one slab of the box in every colour and the arrays it writes stay in its own cache. A
-    /// thread done with its share takes blocks left in the others' (from their far end), so a
-    /// thread the machine slows down simply does fewer. There is no barrier between colours: a
-    /// block starts once the blocks of earlier colours within two blocks of it (those that
-    /// share particles with it) are done. Contributions still reach every particle in colour
-    /// order, so the sums are bitwise those of one thread.
+    /// every colour: a contiguous run of blocks holding 1/T of its particles. Blocks are
+    /// ordered z-major, so a thread keeps to one slab of the box in every colour and the
+    /// arrays it writes stay in its own cache. A thread done with its share takes blocks left
+    /// in the others' (from their far end), so a thread the machine slows down simply does
+    /// fewer. There is no barrier between colours: a block starts once the blocks of earlier
+    /// colours within two blocks of it (those that share particles with it) are done.
+    /// Contributions still reach every particle in colour order, so the sums are bitwise those
+    /// of one thread.
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
         let threads = super::parallel::threads_for(self.particles);
         if threads == 1 || self.blocks.len() < 2 {
