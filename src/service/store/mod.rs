@@ -23,7 +23,8 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use anyhow::{bail, Context};
 use serde::Serialize;
 use sqlx::any::{AnyConnectOptions, AnyPoolOptions, AnyRow};
-use sqlx::{AnyPool, ConnectOptions, Connection, Row};
+use sqlx::migrate::{Migration, MigrationType, Migrator};
+use sqlx::{AnyPool, ConnectOptions, Connection, Row, SqlSafeStr};
 
 pub use calibrations::CalibrationRow;
 pub use catalogue::{NewRun, RunFilter, RunRow, SweepLabel};
@@ -170,6 +171,25 @@ pub struct Store {
     _sole: Option<Arc<std::fs::File>>,
 }
 
+/// The migrations of `migrations/`, embedded by `build.rs`.
+mod migrations {
+    include!(concat!(env!("OUT_DIR"), "/migrations.rs"));
+}
+
+/// The migrator of one backend's `(version, description, sql)` migrations.
+fn migrator(migrations: &'static [(i64, &'static str, &'static str)]) -> Migrator {
+    Migrator::with_migrations(
+        migrations
+            .iter()
+            .map(|&(version, description, sql)| {
+                // sqlx's own rule for a migration that must run outside a transaction.
+                let no_tx = sql.starts_with("-- no-transaction");
+                Migration::new(version, description.into(), MigrationType::Simple, sql.into_sql_str(), no_tx)
+            })
+            .collect(),
+    )
+}
+
 /// A boolean read through `CAST(x AS INTEGER)`.
 fn flag(row: &AnyRow, column: &str) -> bool {
     row.get::<i64, _>(column) != 0
@@ -233,9 +253,9 @@ impl Store {
         // Several processes may start on a fresh database at once: the migrator locks it.
         let mut clock_offset_ms = 0;
         match backend {
-            Backend::Sqlite => sqlx::migrate!("./migrations/sqlite").run(&pool).await?,
+            Backend::Sqlite => migrator(migrations::SQLITE).run(&pool).await?,
             Backend::Postgres => {
-                sqlx::migrate!("./migrations/postgres").run(&pool).await?;
+                migrator(migrations::POSTGRES).run(&pool).await?;
                 let before = now_ms();
                 let row = sqlx::query("SELECT CAST(EXTRACT(EPOCH FROM clock_timestamp()) * 1000 AS BIGINT) AS ms")
                     .fetch_one(&pool)
