@@ -11,6 +11,7 @@ use std::process::Command;
 use std::sync::Barrier;
 use std::time::Instant;
 
+use anyhow::Context;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
@@ -191,7 +192,8 @@ pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing
         .args(["-in", "bench.in", "-log", "none", "-var", "elastic", elastic])
         .args(["-var", "warmup", &WARMUP.to_string(), "-var", "steps", &STEPS.to_string()])
         .env("OMP_NUM_THREADS", "1")
-        .output()?;
+        .output()
+        .with_context(|| format!("starting {:?} (mpirun comes with Debian's mpich)", cmd.get_program()))?;
     std::fs::remove_dir_all(&dir).ok();
     let text = String::from_utf8_lossy(&out.stdout);
     anyhow::ensure!(out.status.success(), "LAMMPS failed: {}", String::from_utf8_lossy(&out.stderr));

@@ -5,6 +5,7 @@
 //! the quartic-in-r² kernel.
 
 use std::f64::consts::PI;
+use std::ops::{Mul, Sub};
 
 /// 315/(4π): the 3D Lucy gradient constant as LAMMPS writes it.
 const LUCY_GRAD_3D: f64 = 25.066_903_536_973_515;
@@ -46,8 +47,14 @@ impl Kernel {
     /// LAMMPS (`pair_sph_taitwater*.cpp`) multiplies −K3·w·w by the powers of 1/h pair by
     /// pair; here they are one precomputed factor, two multiplications instead of six on the
     /// pair loop's critical path, at a cost of a few ulp against LAMMPS.
+    ///
+    /// Generic over the number type, so that the pair pass evaluates it on SIMD lanes.
     #[inline(always)]
-    pub fn lucy_wfd(&self, r: f64) -> f64 {
+    pub fn lucy_wfd<T>(&self, r: T) -> T
+    where
+        T: Copy + Mul<Output = T>,
+        f64: Sub<T, Output = T> + Mul<T, Output = T>,
+    {
         let w = self.h - r;
         self.wfd_scale * w * w
     }

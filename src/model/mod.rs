@@ -12,6 +12,7 @@ pub mod energy;
 pub mod eos;
 pub mod integrator;
 pub mod kernel;
+pub mod lanes;
 pub mod lattice;
 pub mod neighbours;
 pub mod no_slip;

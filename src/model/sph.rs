@@ -2,12 +2,17 @@
 //! internal-energy rate (`docs/lammps.md` §3–5), plus the elastic pair forces when the
 //! model has them, in one loop over the half neighbour lists.
 
+use std::ops::Range;
+
+use pulp::{Arch, Simd, WithSimd};
+
 use super::elastic::PairPotential;
 use super::eos::Tait;
 use super::kernel::Kernel;
+use super::lanes::{Lanes, MAX_LANES};
 use super::neighbours::NeighbourList;
 use super::parallel::{par_shares, Scatter};
-use super::particles::Particles;
+use super::particles::{Kind, Particles};
 use super::viscosity::{SphPair, Viscosity};
 
 /// What the pair loop reads of a particle, packed in one cache line.
@@ -55,52 +60,123 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
         }
     });
     let hot: &[Hot] = hot;
+    let pass = Pass { kernel, viscosity, potential, hot, mass, kind, list, f, drho, de };
+    let arch = Arch::new();
+    list.par_blocks(|block| arch.dispatch(Block { pass: &pass, block }));
+}
 
-    let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
-    list.par_blocks(|block| {
-        for i in block {
+/// What the pair loop reads and writes, shared by the blocks.
+struct Pass<'a, V, P> {
+    kernel: &'a Kernel,
+    viscosity: &'a V,
+    potential: P,
+    hot: &'a [Hot],
+    mass: &'a [f64],
+    kind: &'a [Kind],
+    list: &'a NeighbourList,
+    f: Scatter<'a, [f64; 3]>,
+    drho: Scatter<'a, f64>,
+    de: Scatter<'a, f64>,
+}
+
+/// One block of the pair loop, run on the widest SIMD lanes `pulp::Arch` finds.
+///
+/// For each particle i its neighbours are taken a vector of lanes at a time: gathered (x_ij,
+/// v_ij and j's density, pressure factor and mass, one neighbour per lane), the SPH pair law
+/// evaluated on the lanes, and the results added to i and j one lane after the other, in list
+/// order. The elastic force, nonzero for the few pairs within its cutoff (the nearest shell of
+/// the lattice), is added in that last loop. So every sum takes its terms in the order of
+/// the scalar loop, and the forces are bitwise those of one pair at a time, on any width.
+struct Block<'a, V, P> {
+    pass: &'a Pass<'a, V, P>,
+    block: Range<usize>,
+}
+
+impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let Pass { kernel, viscosity, potential, hot, mass, kind, list, f, drho, de } = self.pass;
+        let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
+        // Lanes past a short last chunk hold an earlier chunk's (finite) values: their
+        // results are never read.
+        let mut dx = [[0.0; MAX_LANES]; 3];
+        let mut dv = [[0.0; MAX_LANES]; 3];
+        let (mut pfac, mut rho, mut mj) = ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES]);
+        let mut out = [[0.0; MAX_LANES]; 8];
+        for i in self.block {
             let a = &hot[i];
             let (mi, kind_i) = (mass[i], kind[i]);
             let mut acc = [0.0; 3];
             let mut rate = 0.0;
             let mut heat = 0.0;
-            for &entry in list.neighbours(i) {
-                let (j, shift) = list.decode(entry);
-                // SAFETY: list entries are < list.particles(), asserted equal to the lengths.
-                let (b, mj) = unsafe { (hot.get_unchecked(j), *mass.get_unchecked(j)) };
-                let dx = [a.x[0] - b.x[0] - shift[0], a.x[1] - b.x[1] - shift[1], a.x[2] - b.x[2] - shift[2]];
-                let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                if !(rsq < hsq || P::ACTIVE && rsq < csq) {
-                    continue;
+            for chunk in list.neighbours(i).chunks(S::F64_LANES) {
+                for (l, &entry) in chunk.iter().enumerate() {
+                    let (j, shift) = list.decode(entry);
+                    // SAFETY: list entries are < list.particles(), asserted equal to the lengths.
+                    let (b, m) = unsafe { (hot.get_unchecked(j), *mass.get_unchecked(j)) };
+                    for c in 0..3 {
+                        dx[c][l] = a.x[c] - b.x[c] - shift[c];
+                        dv[c][l] = a.vest[c] - b.vest[c];
+                    }
+                    (pfac[l], rho[l], mj[l]) = (b.pfac, b.rho, m);
                 }
+                let x = dx.map(|d| Lanes::load(simd, &d));
+                let v = dv.map(|d| Lanes::load(simd, &d));
+                let m = Lanes::load(simd, &mj);
+                let rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
                 let r = rsq.sqrt();
-                let (mut force, mut heating, mut s, mut wfd) = ([0.0; 3], 0.0, 0.0, 0.0);
-                if rsq < hsq {
-                    wfd = kernel.lucy_wfd(r);
-                    let dv = [a.vest[0] - b.vest[0], a.vest[1] - b.vest[1], a.vest[2] - b.vest[2]];
-                    s = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                    let pair =
-                        SphPair { dx, dv, rsq, s, wfd, mm: mi * mj, pfac: a.pfac + b.pfac, rho_i: a.rho, rho_j: b.rho };
-                    (force, heating) = viscosity.pair(&pair);
+                // Zero beyond h: those lanes add nothing but their elastic force.
+                let wfd = kernel.lucy_wfd(r).where_below(rsq, hsq);
+                let s = (v[0] * x[0] + v[1] * x[1] + v[2] * x[2]).where_below(rsq, hsq);
+                let pair = SphPair {
+                    dx: x,
+                    dv: v,
+                    rsq,
+                    s,
+                    wfd,
+                    mm: mi * m,
+                    pfac: a.pfac + Lanes::load(simd, &pfac),
+                    rho_i: Lanes::splat(simd, a.rho),
+                    rho_j: Lanes::load(simd, &rho),
+                };
+                let (force, heating) = viscosity.pair(&pair);
+                let [fx, fy, fz, q, rate_i, rate_j, rsq_out, r_out] = &mut out;
+                for (lanes, to) in force.into_iter().zip([fx, fy, fz]) {
+                    lanes.where_below(rsq, hsq).store(to);
                 }
-                // SAFETY: as above, j < list.particles().
-                if P::ACTIVE && rsq < csq && potential.acts_between(kind_i, unsafe { *kind.get_unchecked(j) }) {
-                    let fpair = potential.fpair(rsq, r);
-                    force = [force[0] + fpair * dx[0], force[1] + fpair * dx[1], force[2] + fpair * dx[2]];
-                }
-                acc[0] += force[0];
-                acc[1] += force[1];
-                acc[2] += force[2];
-                rate += mj * s * wfd;
-                heat += heating;
-                // SAFETY: j is a listed neighbour of i, inside this block's write set.
-                unsafe {
-                    let fj = f.at(j);
-                    fj[0] -= force[0];
-                    fj[1] -= force[1];
-                    fj[2] -= force[2];
-                    *drho.at(j) += mi * s * wfd;
-                    *de.at(j) += heating;
+                heating.where_below(rsq, hsq).store(q);
+                (m * s * wfd).store(rate_i);
+                (mi * s * wfd).store(rate_j);
+                rsq.store(rsq_out);
+                r.store(r_out);
+                for (l, &entry) in chunk.iter().enumerate() {
+                    let (rsq, r) = (out[6][l], out[7][l]);
+                    if !(rsq < hsq || P::ACTIVE && rsq < csq) {
+                        continue;
+                    }
+                    let j = list.decode(entry).0;
+                    let mut force = [out[0][l], out[1][l], out[2][l]];
+                    // SAFETY: as above, j < list.particles().
+                    if P::ACTIVE && rsq < csq && potential.acts_between(kind_i, unsafe { *kind.get_unchecked(j) }) {
+                        let fpair = potential.fpair(rsq, r);
+                        force = [force[0] + fpair * dx[0][l], force[1] + fpair * dx[1][l], force[2] + fpair * dx[2][l]];
+                    }
+                    acc[0] += force[0];
+                    acc[1] += force[1];
+                    acc[2] += force[2];
+                    rate += out[4][l];
+                    heat += out[3][l];
+                    // SAFETY: j is a listed neighbour of i, inside this block's write set.
+                    unsafe {
+                        let fj = f.at(j);
+                        fj[0] -= force[0];
+                        fj[1] -= force[1];
+                        fj[2] -= force[2];
+                        *drho.at(j) += out[5][l];
+                        *de.at(j) += out[3][l];
+                    }
                 }
             }
             // SAFETY: i belongs to this block.
@@ -113,5 +189,5 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
                 *de.at(i) += heat;
             }
         }
-    });
+    }
 }

@@ -7,35 +7,39 @@
 //!
 //! Both include the symmetric pressure term −m_i m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W, so one call
 //! gives the whole SPH pair force. The pair loop is generic over this trait, so the choice
-//! costs nothing in the inner loop.
+//! costs nothing in the inner loop; it runs on SIMD lanes ([`Lanes`]), a pair per lane.
 
-/// Everything a viscosity needs to know about one pair (i, j), seen from i.
+use pulp::Simd;
+
+use super::lanes::Lanes;
+
+/// Everything a viscosity needs to know about pairs (i, j), seen from i, one pair per lane.
 #[derive(Clone, Copy, Debug)]
-pub struct SphPair {
+pub struct SphPair<S: Simd> {
     /// x_i − x_j (m).
-    pub dx: [f64; 3],
+    pub dx: [Lanes<S>; 3],
     /// vest_i − vest_j (m/s).
-    pub dv: [f64; 3],
+    pub dv: [Lanes<S>; 3],
     /// |x_i − x_j|² (m²).
-    pub rsq: f64,
+    pub rsq: Lanes<S>,
     /// dv · dx (m²/s).
-    pub s: f64,
+    pub s: Lanes<S>,
     /// (1/r) dW/dr of the Lucy kernel (1/m⁵).
-    pub wfd: f64,
+    pub wfd: Lanes<S>,
     /// m_i m_j (kg²).
-    pub mm: f64,
+    pub mm: Lanes<S>,
     /// p_i/ρ_i² + p_j/ρ_j² (Pa m⁶/kg²).
-    pub pfac: f64,
+    pub pfac: Lanes<S>,
     /// ρ_i, ρ_j (kg/m³).
-    pub rho_i: f64,
-    pub rho_j: f64,
+    pub rho_i: Lanes<S>,
+    pub rho_j: Lanes<S>,
 }
 
 /// A viscous SPH pair law.
 pub trait Viscosity: Sync + Send {
     /// The pressure + viscous force on i from j (N) and the energy rate it gives i (W),
-    /// ΔE = −½ (work rate of the pair force), which j receives too.
-    fn pair(&self, p: &SphPair) -> ([f64; 3], f64);
+    /// ΔE = −½ (work rate of the pair force), which j receives too; lane by lane.
+    fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>);
 }
 
 /// Morris laminar viscosity, dynamic viscosity `mu` (Pa s).
@@ -46,7 +50,7 @@ pub struct Morris {
 
 impl Viscosity for Morris {
     #[inline(always)]
-    fn pair(&self, p: &SphPair) -> ([f64; 3], f64) {
+    fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>) {
         let fvisc = 2.0 * self.mu / (p.rho_i * p.rho_j) * (p.mm * p.wfd);
         let fpair = -p.mm * p.pfac * p.wfd;
         let f = std::array::from_fn(|a| fpair * p.dx[a] + fvisc * p.dv[a]);
@@ -66,13 +70,9 @@ pub struct Artificial {
 
 impl Viscosity for Artificial {
     #[inline(always)]
-    fn pair(&self, p: &SphPair) -> ([f64; 3], f64) {
-        let pi_ij = if p.s < 0.0 {
-            let mu = self.h * p.s / (p.rsq + 0.01 * self.h * self.h);
-            -self.alpha * (self.c0 + self.c0) * mu / (p.rho_i + p.rho_j)
-        } else {
-            0.0
-        };
+    fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>) {
+        let mu = self.h * p.s / (p.rsq + 0.01 * self.h * self.h);
+        let pi_ij = (-self.alpha * (self.c0 + self.c0) * mu / (p.rho_i + p.rho_j)).where_below(p.s, 0.0);
         let fpair = -p.mm * (p.pfac + pi_ij) * p.wfd;
         (p.dx.map(|d| fpair * d), -0.5 * fpair * p.s)
     }

@@ -1,0 +1,134 @@
+//! SIMD lanes of f64 with arithmetic operators, over the `pulp` crate's run-time dispatch: the
+//! pair pass writes its formulas once, on [`Lanes`], and `pulp::Arch` runs them on the widest
+//! vectors the CPU has (AVX-512: 8 lanes, AVX2 + FMA: 4, NEON: 2, otherwise 1).
+//!
+//! Every operation is the IEEE one of each lane (no fused multiply–add, no reassociation), so a
+//! lane computes bitwise what the same formula computes on one f64.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use pulp::Simd;
+
+/// The most lanes of any instruction set pulp dispatches to (AVX-512's 8 × f64).
+pub const MAX_LANES: usize = 8;
+
+/// One vector of `S::F64_LANES` f64 values.
+#[derive(Clone, Copy, Debug)]
+pub struct Lanes<S: Simd> {
+    simd: S,
+    v: S::f64s,
+}
+
+impl<S: Simd> Lanes<S> {
+    /// Every lane `x`.
+    #[inline(always)]
+    pub fn splat(simd: S, x: f64) -> Self {
+        Self { simd, v: simd.splat_f64s(x) }
+    }
+
+    /// The first `S::F64_LANES` values of `values`.
+    #[inline(always)]
+    pub fn load(simd: S, values: &[f64; MAX_LANES]) -> Self {
+        Self { simd, v: S::as_simd_f64s(&values[..S::F64_LANES]).0[0] }
+    }
+
+    /// Writes the lanes to the first `S::F64_LANES` values of `out`.
+    #[inline(always)]
+    pub fn store(self, out: &mut [f64; MAX_LANES]) {
+        S::as_mut_simd_f64s(&mut out[..S::F64_LANES]).0[0] = self.v;
+    }
+
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        Self { simd: self.simd, v: self.simd.sqrt_f64s(self.v) }
+    }
+
+    /// Lane by lane: `self` where `self < bound`, else 0.
+    #[inline(always)]
+    pub fn where_below(self, value: Self, bound: f64) -> Self {
+        let (zero, bound) = (self.simd.splat_f64s(0.0), self.simd.splat_f64s(bound));
+        Self { simd: self.simd, v: self.simd.select_f64s(self.simd.less_than_f64s(value.v, bound), self.v, zero) }
+    }
+}
+
+macro_rules! binary {
+    ($trait:ident, $method:ident, $op:ident) => {
+        impl<S: Simd> $trait for Lanes<S> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, b: Self) -> Self {
+                Self { simd: self.simd, v: self.simd.$op(self.v, b.v) }
+            }
+        }
+
+        impl<S: Simd> $trait<f64> for Lanes<S> {
+            type Output = Self;
+            #[inline(always)]
+            fn $method(self, b: f64) -> Self {
+                Self { simd: self.simd, v: self.simd.$op(self.v, self.simd.splat_f64s(b)) }
+            }
+        }
+
+        impl<S: Simd> $trait<Lanes<S>> for f64 {
+            type Output = Lanes<S>;
+            #[inline(always)]
+            fn $method(self, b: Lanes<S>) -> Lanes<S> {
+                Lanes { simd: b.simd, v: b.simd.$op(b.simd.splat_f64s(self), b.v) }
+            }
+        }
+    };
+}
+
+binary!(Add, add, add_f64s);
+binary!(Sub, sub, sub_f64s);
+binary!(Mul, mul, mul_f64s);
+binary!(Div, div, div_f64s);
+
+impl<S: Simd> Neg for Lanes<S> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self { simd: self.simd, v: self.simd.neg_f64s(self.v) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pulp::{Arch, WithSimd};
+
+    /// A formula with every operator, on lanes and on one f64 at a time.
+    fn formula<T>(a: T, b: T) -> T
+    where
+        T: Copy + Add<Output = T> + Sub<Output = T> + Mul<Output = T> + Div<Output = T> + Neg<Output = T>,
+        T: Mul<f64, Output = T>,
+        f64: Sub<T, Output = T>,
+    {
+        -(a * b - a / b + b) * 0.3 + (1.5 - a)
+    }
+
+    struct Check([f64; MAX_LANES], [f64; MAX_LANES]);
+
+    impl WithSimd for Check {
+        type Output = (usize, [f64; MAX_LANES]);
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+            let (a, b) = (Lanes::load(simd, &self.0), Lanes::load(simd, &self.1));
+            let mut out = [0.0; MAX_LANES];
+            formula(a, b).sqrt().where_below(a, 0.5).store(&mut out);
+            (S::F64_LANES, out)
+        }
+    }
+
+    #[test]
+    fn lanes_compute_bitwise_what_one_f64_does() {
+        let a = [0.1, 0.7, 0.3, 0.45, 0.2, 0.9, 0.05, 0.33];
+        let b = [1.3, 0.2, 2.5, 0.71, 1e-3, 3.0, 0.6, 0.125];
+        let (lanes, out) = Arch::new().dispatch(Check(a, b));
+        assert!((1..=MAX_LANES).contains(&lanes));
+        for l in 0..lanes {
+            let scalar = if a[l] < 0.5 { formula(a[l], b[l]).sqrt() } else { 0.0 };
+            assert_eq!(out[l].to_bits(), scalar.to_bits(), "lane {l}");
+        }
+    }
+}
