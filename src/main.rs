@@ -462,6 +462,24 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
             r.neighbours_per_particle
         );
     }
+    println!(
+        "\n{:<12} {:<8} {:>7} {:>11} {:>10} {:>17} {:>11} {:>15}",
+        "case", "code", "threads", "ns/pair", "SIMD lanes", "lanes/useful pair", "% of peak", "bytes/particle"
+    );
+    let or_dash = |v: Option<String>| v.unwrap_or_else(|| "–".into());
+    for r in &rows {
+        println!(
+            "{:<12} {:<8} {:>7} {:>11.2} {:>10} {:>17} {:>11} {:>15}",
+            r.case,
+            r.code,
+            r.threads,
+            r.ns_per_pair,
+            or_dash(r.simd_lanes.map(|l| l.to_string())),
+            or_dash(r.lanes_per_useful_pair.map(|w| format!("{w:.2}"))),
+            or_dash(r.peak_flop_fraction.map(|f| format!("{:.1}", 100.0 * f))),
+            or_dash(r.bytes_per_particle.map(|b| format!("{b:.0}")))
+        );
+    }
     // Ratios of the medians, and beside them the spread of the same ratio taken round by
     // round, where the two timings were a few seconds apart.
     let find = |case, code, t| configs.iter().position(|&c| c == (case, t, code));

@@ -15,7 +15,7 @@ use anyhow::Context;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
-    paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
+    lanes, paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
     WallModel,
 };
 
@@ -84,9 +84,25 @@ pub struct Measurement {
     /// Listed pairs per particle: each pair once, within h + skin, as LAMMPS's "Ave
     /// neighs/atom".
     pub neighbours_per_particle: f64,
+    /// Wall time per listed pair and step, times the threads (ns): the cost of a pair on one
+    /// core, everything of the step included.
+    pub ns_per_pair: f64,
+    /// rheolab: the f64 SIMD lanes of its pair pass.
+    pub simd_lanes: Option<usize>,
+    /// rheolab: pair-law evaluations (lanes) per listed pair within h, the waste of taking
+    /// the lists a vector at a time and of listing pairs out to h + skin.
+    pub lanes_per_useful_pair: Option<f64>,
+    /// rheolab: an estimate of the fraction of the cores' peak flop rate the pairs within h
+    /// reach ([`FLOPS_PER_PAIR`] each, against [`PEAK_FLOPS_PER_CYCLE`] at the clock
+    /// /proc/cpuinfo states); none where it states none.
+    pub peak_flop_fraction: Option<f64>,
+    /// rheolab: heap bytes per particle (particles, lists, scratch).
+    pub bytes_per_particle: Option<f64>,
 }
 
 const CELLS: usize = 20;
+/// Particles of the case: an FCC lattice has 4 per cell.
+const PARTICLES: usize = 4 * CELLS * CELLS * CELLS;
 const DL: f64 = 2.5e-4;
 const WARMUP: u64 = 50;
 const STEPS: u64 = 200;
@@ -127,6 +143,59 @@ pub struct Timing {
     pub particles: usize,
     /// As in [`Measurement::neighbours_per_particle`] (LAMMPS: its "Ave neighs/atom").
     pub neighbours: f64,
+    /// rheolab's pair work and memory at the end of the run (of one copy, for side-by-side
+    /// runs); none for LAMMPS.
+    pub work: Option<PairWork>,
+}
+
+/// What one step of a rheolab run computes of its pairs, and the memory it holds.
+#[derive(Clone, Copy, Debug)]
+pub struct PairWork {
+    /// SIMD lanes of the pair law per step: each particle's list taken `lanes` at a time.
+    pub evaluated: usize,
+    /// Listed pairs within the SPH cutoff h (the elastic cutoff is shorter).
+    pub useful: usize,
+    /// The f64 lanes of the vectors the pair pass ran on.
+    pub lanes: usize,
+    /// Heap bytes of the system ([`System::heap_bytes`]).
+    pub bytes: usize,
+}
+
+impl PairWork {
+    fn of(system: &System) -> Self {
+        let (list, x, lanes) = (system.list(), &system.particles.x, lanes::width());
+        let hsq = (paper::H_PER_DL * DL).powi(2);
+        let (mut evaluated, mut useful) = (0, 0);
+        for i in 0..list.particles() {
+            let entries = list.neighbours(i);
+            evaluated += entries.len().div_ceil(lanes) * lanes;
+            useful += entries
+                .iter()
+                .filter(|&&entry| {
+                    let (j, s) = list.decode(entry);
+                    let d: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - s[a]);
+                    d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < hsq
+                })
+                .count();
+        }
+        Self { evaluated, useful, lanes, bytes: system.heap_bytes() }
+    }
+}
+
+/// Floating-point operations of one SPH pair within h (Morris), as the pair pass evaluates
+/// it: x_ij and v_ij (9), r² and r (6), ∇W (3), v_ij·x_ij (5), the pair law (24), the two
+/// density rates (4) and the sums into i and j (10); a division or a square root counts one.
+const FLOPS_PER_PAIR: f64 = 64.0;
+
+/// Double-precision operations per cycle a core can start: two 256-bit FMA pipes, each 4
+/// lanes × 2 operations (current x86-64 cores, whose AVX-512 runs on the same pipes).
+const PEAK_FLOPS_PER_CYCLE: f64 = 16.0;
+
+/// The clock of the first core (Hz) as /proc/cpuinfo states it, where it does.
+fn clock_hz() -> Option<f64> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let mhz = info.lines().find_map(|l| l.strip_prefix("cpu MHz")?.split(':').nth(1)?.trim().parse::<f64>().ok())?;
+    Some(mhz * 1e6)
 }
 
 /// Times rheolab once on `threads` threads: 200 steps after 50.
@@ -150,6 +219,7 @@ pub fn time_rheolab_side_by_side(case: Case, copies: usize) -> Timing {
         seconds: runs.iter().map(|t| t.seconds).fold(0.0, f64::max),
         particles: runs.iter().map(|t| t.particles).sum(),
         neighbours: runs[0].neighbours,
+        work: runs[0].work,
     }
 }
 
@@ -169,7 +239,7 @@ fn timed_run(case: Case, threads: usize, start: &Barrier) -> Timing {
         }
         let seconds = clock.elapsed().as_secs_f64();
         let neighbours = system.list().pairs_per_particle();
-        Timing { seconds, particles: system.particles.len(), neighbours }
+        Timing { seconds, particles: system.particles.len(), neighbours, work: Some(PairWork::of(&system)) }
     })
 }
 
@@ -204,7 +274,7 @@ pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing
         .find_map(|l| l.strip_prefix("Ave neighs/atom = "))
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or(f64::NAN);
-    Ok(Timing { seconds, particles: 4 * CELLS.pow(3), neighbours })
+    Ok(Timing { seconds, particles: PARTICLES, neighbours, work: None })
 }
 
 /// The measurement of one configuration from its timings: the median wall time.
@@ -222,6 +292,17 @@ pub fn measurement(case: Case, code: Code, threads: usize, timings: &[Timing]) -
         seconds_max: seconds.max,
         particle_steps_per_s: last.particles as f64 * STEPS as f64 / seconds.median,
         neighbours_per_particle: last.neighbours,
+        ns_per_pair: seconds.median * threads as f64 * 1e9
+            / (STEPS as f64 * last.particles as f64 * last.neighbours),
+        simd_lanes: last.work.map(|w| w.lanes),
+        lanes_per_useful_pair: last.work.map(|w| w.evaluated as f64 / w.useful as f64),
+        peak_flop_fraction: last.work.zip(clock_hz()).map(|(w, hz)| {
+            // `particles` counts every copy of a side-by-side run.
+            let copies = last.particles / PARTICLES;
+            let pairs_per_s = (w.useful * copies) as f64 * STEPS as f64 / seconds.median;
+            pairs_per_s * FLOPS_PER_PAIR / (threads as f64 * hz * PEAK_FLOPS_PER_CYCLE)
+        }),
+        bytes_per_particle: last.work.map(|w| w.bytes as f64 / PARTICLES as f64),
     }
 }
 

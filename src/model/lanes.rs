@@ -12,6 +12,19 @@ use pulp::Simd;
 /// The most lanes of any instruction set pulp dispatches to (AVX-512's 8 × f64).
 pub const MAX_LANES: usize = 8;
 
+/// The f64 lanes of the vectors `pulp::Arch` dispatches to on this CPU.
+pub fn width() -> usize {
+    struct Width;
+    impl pulp::WithSimd for Width {
+        type Output = usize;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> usize {
+            S::F64_LANES
+        }
+    }
+    pulp::Arch::new().dispatch(Width)
+}
+
 /// One vector of `S::F64_LANES` f64 values.
 #[derive(Clone, Copy, Debug)]
 pub struct Lanes<S: Simd> {

@@ -18,7 +18,7 @@
 use rayon::prelude::*;
 use std::ops::Range;
 
-use super::particles::Particles;
+use super::particles::{heap_bytes, Particles};
 use super::schedule::BlockSchedule;
 
 /// The simulation box: its bounds (m) and which axes are periodic.
@@ -147,6 +147,11 @@ impl NeighbourList {
     #[inline(always)]
     pub fn decode(&self, entry: u32) -> (usize, &[f64; 3]) {
         ((entry & INDEX_MASK) as usize, &self.shifts[(entry >> INDEX_BITS) as usize])
+    }
+
+    /// Heap bytes of the lists, the positions at the last build and the block schedule.
+    pub fn heap_bytes(&self) -> usize {
+        heap_bytes(&self.offsets) + heap_bytes(&self.entries) + heap_bytes(&self.x_at_build) + self.schedule.heap_bytes()
     }
 
     /// Listed pairs per particle: each pair once, within cutoff + skin (LAMMPS's "Ave

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::kernel::Kernel;
 use super::neighbours::NeighbourList;
-use super::particles::Particles;
+use super::particles::{heap_bytes, Particles};
 
 /// How wall particles take part in the velocity-dependent pair terms.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -52,6 +52,11 @@ pub struct WallPairs {
 }
 
 impl WallPairs {
+    /// Heap bytes of the pairs and the scratch sums.
+    pub fn heap_bytes(&self) -> usize {
+        heap_bytes(&self.pairs) + heap_bytes(&self.sums)
+    }
+
     /// Collects the fluid–wall pairs of `list` over the particles `p`.
     pub fn collect(&mut self, list: &NeighbourList, p: &Particles) {
         let kind = &p.kind;

@@ -49,7 +49,22 @@ pub struct Particles {
     pub x_ref: Vec<[f64; 3]>,
 }
 
+/// Heap bytes a vector holds (its capacity).
+pub(super) fn heap_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
 impl Particles {
+    /// Heap bytes of the per-particle arrays.
+    pub fn heap_bytes(&self) -> usize {
+        let Particles { id, kind, mass, x, image, v, vest, f, rho, drho, e, de, x_ref } = self;
+        heap_bytes(id)
+            + heap_bytes(kind)
+            + [mass, rho, drho, e, de].map(heap_bytes).iter().sum::<usize>()
+            + [x, v, vest, f, x_ref].map(heap_bytes).iter().sum::<usize>()
+            + heap_bytes(image)
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.x.len()

@@ -5,6 +5,8 @@
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
+use super::particles::heap_bytes;
+
 /// The blocks of a neighbour list (index ranges of particles) in the order the passes take
 /// them.
 #[derive(Clone, Debug, Default)]
@@ -54,6 +56,12 @@ impl BlockSchedule {
         }
         let particles = blocks.iter().map(|b| b.len()).sum();
         Self { blocks, order, colour_starts, after_offsets, after, particles }
+    }
+
+    /// Heap bytes of the schedule.
+    pub fn heap_bytes(&self) -> usize {
+        let Self { blocks, order, colour_starts, after_offsets, after, particles: _ } = self;
+        heap_bytes(blocks) + heap_bytes(order) + heap_bytes(colour_starts) + heap_bytes(after_offsets) + heap_bytes(after)
     }
 
     /// Calls `body` on the index range of every block: colour by colour, blocks of one colour

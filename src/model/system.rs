@@ -126,6 +126,15 @@ impl System {
         &self.list
     }
 
+    /// Heap bytes of the system: particles, neighbour lists, the pair pass's scratch and the
+    /// wall pairs.
+    pub fn heap_bytes(&self) -> usize {
+        self.particles.heap_bytes()
+            + self.list.heap_bytes()
+            + super::particles::heap_bytes(&self.hot)
+            + self.wall_pairs.as_ref().map_or(0, |w| w.heap_bytes())
+    }
+
     /// One velocity-Verlet step of `fix sph`; a force-driven plate takes the same step, its
     /// drift before the force call and its kick, from the fluid force on it, after.
     pub fn step(&mut self) {
