@@ -27,12 +27,18 @@ struct Queue {
     /// SQLite database path or `sqlite:` URL, or a PostgreSQL `postgres://user:password@host/db` URL.
     #[arg(long, default_value = "rheolab.db")]
     db: String,
-    /// Simulations run at once by this process (`serve --workers 0`: a pure front end).
-    #[arg(long, default_value_t = 1)]
-    workers: usize,
-    /// Rayon threads per simulation; default: every core divided among the workers.
+    /// Most simulations run at once by this process (`serve --workers 0`: a pure front end);
+    /// default: one per core of `--cores`.
+    #[arg(long)]
+    workers: Option<usize>,
+    /// Rayon threads of a simulation of 2,048 particles or more (a smaller one runs on one);
+    /// default: `--cores`.
     #[arg(long)]
     threads: Option<usize>,
+    /// Cores the simulations share: a small one takes one, a larger one `--threads`, so that
+    /// a sweep of small points runs them side by side, one core each; default: every core.
+    #[arg(long)]
+    cores: Option<usize>,
     /// Lease of a running run (s): a worker silent for this long (dead, cut off) loses its run to
     /// another worker. Heartbeats come every 0.5 s; at least 2 s, so that a slow database write
     /// or two do not cost a run.
@@ -55,10 +61,11 @@ fn lease_seconds(text: &str) -> Result<f64, String> {
 
 impl Queue {
     fn jobs(&self, until_empty: bool) -> service::JobOptions {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let cores = self.cores.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
         service::JobOptions {
-            workers: self.workers,
-            threads: self.threads.unwrap_or(cores / self.workers.max(1)).max(1),
+            workers: self.workers.unwrap_or(cores),
+            threads: self.threads.unwrap_or(cores).max(1),
+            cores,
             lease: Duration::from_secs_f64(self.lease_s),
             until_empty,
             limits: service::Limits { max_particles: self.max_particles, max_steps: self.max_steps },
@@ -200,6 +207,10 @@ enum Command {
         /// Print the measurements as a JSON array.
         #[arg(long)]
         json: bool,
+        /// Instead: points per hour of the amplitude sweep in `cases/` on every core (or
+        /// `--threads`), one point at a time on all of them and side by side, one thread each.
+        #[arg(long)]
+        sweep: bool,
     },
     /// Run one experiment from a spec file and print its report.
     Run {
@@ -302,7 +313,8 @@ fn main() -> Result<()> {
             engine.apply(&mut jobs)?;
             runtime()?.block_on(service::worker(&queue.db, jobs))
         }
-        Command::Bench { threads, repeats, lammps, separate, json } => {
+        Command::Bench { threads, sweep: true, json, .. } => run_bench_sweep(threads, json),
+        Command::Bench { threads, repeats, lammps, separate, json, sweep: false } => {
             run_bench(threads, repeats.max(1), lammps, separate, json)
         }
         Command::Validate { quick, json } => run_validate(quick, json),
@@ -402,6 +414,29 @@ fn run_all<T: serde::Serialize>(
         return Ok(None);
     }
     Ok(Some(rows))
+}
+
+fn run_bench_sweep(threads: Option<usize>, json: bool) -> Result<()> {
+    let cores = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let t = bench::time_sweep(serde_json::from_str(bench::SWEEP)?, cores)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&t)?);
+        return Ok(());
+    }
+    println!(
+        "cases/amplitude_sweep.json: {} points of at most {} particles, on {} cores",
+        t.points, t.particles, t.cores
+    );
+    println!(
+        "  one at a time, every core each: {:8.1} s  {:8.0} points/hour",
+        t.one_at_a_time_s, t.one_at_a_time_per_hour
+    );
+    println!(
+        "  side by side, one thread each:  {:8.1} s  {:8.0} points/hour",
+        t.side_by_side_s, t.side_by_side_per_hour
+    );
+    println!("  side by side / one at a time: {:.2}", t.one_at_a_time_s / t.side_by_side_s);
+    Ok(())
 }
 
 fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, separate: bool, json: bool) -> Result<()> {

@@ -15,8 +15,8 @@ use anyhow::Context;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
-    lanes, paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
-    WallModel,
+    lanes, paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
+    ViscosityModel, WallModel,
 };
 
 /// The LAMMPS input of the same case.
@@ -292,8 +292,7 @@ pub fn measurement(case: Case, code: Code, threads: usize, timings: &[Timing]) -
         seconds_max: seconds.max,
         particle_steps_per_s: last.particles as f64 * STEPS as f64 / seconds.median,
         neighbours_per_particle: last.neighbours,
-        ns_per_pair: seconds.median * threads as f64 * 1e9
-            / (STEPS as f64 * last.particles as f64 * last.neighbours),
+        ns_per_pair: seconds.median * threads as f64 * 1e9 / (STEPS as f64 * last.particles as f64 * last.neighbours),
         simd_lanes: last.work.map(|w| w.lanes),
         lanes_per_useful_pair: last.work.map(|w| w.evaluated as f64 / w.useful as f64),
         peak_flop_fraction: last.work.zip(clock_hz()).map(|(w, hz)| {
@@ -337,6 +336,67 @@ fn parse_loop_time(log: &str) -> Option<f64> {
     log.lines().rev().find_map(|l| l.strip_prefix("Loop time of "))?.split_whitespace().next()?.parse().ok()
 }
 
+/// The sweep `rheolab bench --sweep` times: the amplitude sweep of `cases/`.
+pub const SWEEP: &str = include_str!("../../cases/amplitude_sweep.json");
+
+/// A sweep's points timed two ways on `cores` cores.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct SweepTiming {
+    pub points: usize,
+    pub cores: usize,
+    /// Particles of the largest point.
+    pub particles: usize,
+    /// Wall time (s) of the points one after the other, each on a pool of every core.
+    pub one_at_a_time_s: f64,
+    /// Wall time (s) of the points side by side, `cores` at once, one thread each.
+    pub side_by_side_s: f64,
+    /// Points per hour both ways.
+    pub one_at_a_time_per_hour: f64,
+    pub side_by_side_per_hour: f64,
+}
+
+/// Times the points of `sweep` (a sweep file's JSON) on `cores` cores, one at a time and then
+/// side by side (the service's choice for points under
+/// [`SERIAL_BELOW`](crate::model::parallel::SERIAL_BELOW) particles).
+pub fn time_sweep(sweep: serde_json::Value, cores: usize) -> anyhow::Result<SweepTiming> {
+    let points = crate::sweep::expand(sweep)?;
+    let particles = points.iter().map(|p| p.spec.estimated_particles()).fold(0.0, f64::max) as usize;
+    let run = |spec: &crate::spec::Spec| crate::scene::run::unattended(spec).map(|_| ()).map_err(anyhow::Error::from);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(cores).build()?;
+    let clock = Instant::now();
+    pool.install(|| points.iter().try_for_each(|p| run(&p.spec)))?;
+    let one_at_a_time_s = clock.elapsed().as_secs_f64();
+
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let clock = Instant::now();
+    std::thread::scope(|s| {
+        let lanes: Vec<_> = (0..cores)
+            .map(|_| {
+                s.spawn(|| -> anyhow::Result<()> {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(point) = points.get(k) else { return Ok(()) };
+                        pool.install(|| run(&point.spec))?;
+                    }
+                })
+            })
+            .collect();
+        lanes.into_iter().try_for_each(|lane| lane.join().expect("a sweep lane"))
+    })?;
+    let side_by_side_s = clock.elapsed().as_secs_f64();
+    let per_hour = |s: f64| points.len() as f64 * 3600.0 / s;
+    Ok(SweepTiming {
+        points: points.len(),
+        cores,
+        particles,
+        one_at_a_time_s,
+        side_by_side_s,
+        one_at_a_time_per_hour: per_hour(one_at_a_time_s),
+        side_by_side_per_hour: per_hour(side_by_side_s),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -351,12 +411,12 @@ mod tests {
     fn spreads_are_medians_with_their_extremes_and_speed_ups_go_round_by_round() {
         assert_eq!(Spread::of(vec![3.0, 1.0, 2.0]), Spread { median: 2.0, min: 1.0, max: 3.0 });
         assert_eq!(Spread::of(vec![4.0, 1.0, 2.0, 3.0]).median, 2.5);
-        let timing = |seconds| Timing { seconds, particles: 1, neighbours: 0.0 };
+        let timing = |seconds| Timing { seconds, particles: 1, neighbours: 0.0, work: None };
         // Round 2 is a slow spell for both: its speed-up is still 2.
         let (base, fast) = ([timing(4.0), timing(8.0), timing(4.0)], [timing(2.5), timing(4.0), timing(2.0)]);
         assert_eq!(Spread::round_speedups(&fast, &base), Spread { median: 2.0, min: 1.6, max: 2.0 });
         // Twice the particles in the same time is twice the rate.
-        let two = |seconds| Timing { seconds, particles: 2, neighbours: 0.0 };
+        let two = |seconds| Timing { seconds, particles: 2, neighbours: 0.0, work: None };
         assert_eq!(Spread::round_speedups(&[two(4.0)], &[timing(4.0)]).median, 2.0);
     }
 }

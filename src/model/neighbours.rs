@@ -151,7 +151,10 @@ impl NeighbourList {
 
     /// Heap bytes of the lists, the positions at the last build and the block schedule.
     pub fn heap_bytes(&self) -> usize {
-        heap_bytes(&self.offsets) + heap_bytes(&self.entries) + heap_bytes(&self.x_at_build) + self.schedule.heap_bytes()
+        heap_bytes(&self.offsets)
+            + heap_bytes(&self.entries)
+            + heap_bytes(&self.x_at_build)
+            + self.schedule.heap_bytes()
     }
 
     /// Listed pairs per particle: each pair once, within cutoff + skin (LAMMPS's "Ave

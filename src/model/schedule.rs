@@ -61,7 +61,11 @@ impl BlockSchedule {
     /// Heap bytes of the schedule.
     pub fn heap_bytes(&self) -> usize {
         let Self { blocks, order, colour_starts, after_offsets, after, particles: _ } = self;
-        heap_bytes(blocks) + heap_bytes(order) + heap_bytes(colour_starts) + heap_bytes(after_offsets) + heap_bytes(after)
+        heap_bytes(blocks)
+            + heap_bytes(order)
+            + heap_bytes(colour_starts)
+            + heap_bytes(after_offsets)
+            + heap_bytes(after)
     }
 
     /// Calls `body` on the index range of every block: colour by colour, blocks of one colour

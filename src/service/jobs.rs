@@ -9,6 +9,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 use tokio::task::JoinHandle;
 
 use super::limits::Limits;
@@ -32,6 +33,12 @@ pub struct Options {
     pub workers: usize,
     /// Rayon threads per simulation.
     pub threads: usize,
+    /// The cores the workers share. A run of fewer than
+    /// [`SERIAL_BELOW`](crate::model::parallel::SERIAL_BELOW) particles (estimated from its
+    /// spec) runs on one thread and takes one core; a larger run takes `threads` of them
+    /// (at most all). So a sweep of small points runs its points side by side, one core each,
+    /// and a large point waits for the cores and has them to itself.
+    pub cores: usize,
     /// How long a run stays a worker's without a heartbeat; after that another worker takes it.
     pub lease: Duration,
     /// Stop once nothing is claimable (no queued run, no lapsed lease), instead of waiting.
@@ -59,6 +66,15 @@ impl Options {
              ~/.cache/rheolab-lammps/lmp with tools/lammps-venv.sh)"
                 .to_string()
         })
+    }
+}
+
+/// The cores of `cores` a run of about `particles` takes when large runs use `threads`.
+fn cores_taken(particles: f64, threads: usize, cores: usize) -> usize {
+    if particles < crate::model::parallel::SERIAL_BELOW as f64 {
+        1
+    } else {
+        threads.clamp(1, cores.max(1))
     }
 }
 
@@ -99,6 +115,8 @@ struct Worker {
     options: Options,
     stop: Arc<AtomicBool>,
     busy: Arc<AtomicUsize>,
+    /// [`Options::cores`], one permit a core.
+    cores: Arc<Semaphore>,
 }
 
 /// This machine's name, for lease owners.
@@ -116,6 +134,7 @@ pub fn start(store: Store, options: Options, busy: Arc<AtomicUsize>) -> anyhow::
     let stop = Arc::new(AtomicBool::new(false));
     let prefix = format!("{}:{}", hostname(), std::process::id());
     let nonce: u32 = rand::random();
+    let cores = Arc::new(Semaphore::new(options.cores.max(1)));
     let mut tasks = Vec::with_capacity(options.workers);
     for k in 0..options.workers {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -129,6 +148,7 @@ pub fn start(store: Store, options: Options, busy: Arc<AtomicUsize>) -> anyhow::
             options: options.clone(),
             stop: stop.clone(),
             busy: busy.clone(),
+            cores: cores.clone(),
         };
         tasks.push(tokio::spawn(Arc::new(worker).work()));
     }
@@ -190,6 +210,8 @@ impl Worker {
             Ok(l) => l,
             Err(e) => return self.finish(id, failed(&e)).await,
         };
+        let (cores, asked_waiting) = self.take_cores(id, &spec).await;
+        let cancel_requested = cancel_requested || asked_waiting;
         let cancel = Arc::new(AtomicBool::new(cancel_requested));
         let step = Arc::new(AtomicU64::new(0));
         let steps = Arc::new(AtomicU64::new(0));
@@ -237,6 +259,7 @@ impl Worker {
                 }
             }
         };
+        drop(cores);
         let error = match joined {
             Ok((_, Ok(report))) if !asked && self.stopping() && report.status == Status::Cancelled => {
                 let held = self.store.release(id, &self.owner).await?;
@@ -248,6 +271,28 @@ impl Worker {
             Err(e) => format!("the simulation panicked: {e}"),
         };
         self.finish(id, failed(&error)).await
+    }
+
+    /// Waits for the cores a run of `spec` takes ([`Options::cores`]), keeping the run's
+    /// lease alive meanwhile; also says whether the store asked the run to stop while it
+    /// waited (it then starts, sees the request and ends at once).
+    async fn take_cores(&self, id: i64, spec: &Spec) -> (OwnedSemaphorePermit, bool) {
+        let needed = cores_taken(spec.estimated_particles(), self.options.threads, self.options.cores);
+        let mut asked = false;
+        let take = self.cores.clone().acquire_many_owned(needed as u32);
+        tokio::pin!(take);
+        loop {
+            tokio::select! {
+                permit = &mut take => return (permit.expect("the core semaphore is never closed"), asked),
+                _ = tokio::time::sleep(PROGRESS_EVERY) => {
+                    match self.store.set_progress(id, &self.owner, self.options.lease, 0.0, None).await {
+                        Ok(true) => asked = true,
+                        Ok(false) => {}
+                        Err(e) => tracing::warn!(run = id, "writing progress while waiting for cores: {e}"),
+                    }
+                }
+            }
+        }
     }
 
     async fn store_report(&self, id: i64, report: &Report) -> sqlx::Result<()> {
@@ -281,5 +326,19 @@ fn failed(error: &str) -> Outcome<'_> {
         error: Some(error),
         wall_time_s: None,
         results: Tables::default(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cores_taken;
+
+    #[test]
+    fn small_runs_take_one_core_and_large_ones_their_threads_at_most_all() {
+        assert_eq!(cores_taken(288.0, 2, 2), 1);
+        assert_eq!(cores_taken(2047.0, 8, 8), 1);
+        assert_eq!(cores_taken(32_000.0, 2, 2), 2);
+        assert_eq!(cores_taken(32_000.0, 4, 2), 2);
+        assert_eq!(cores_taken(32_000.0, 1, 2), 1);
     }
 }

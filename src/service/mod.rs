@@ -94,6 +94,7 @@ impl Config {
             jobs: jobs::Options {
                 workers: 1,
                 threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+                cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
                 lease: Duration::from_secs(10),
                 until_empty: false,
                 limits: Limits::default(),
