@@ -99,8 +99,8 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
         let Pass { kernel, viscosity, potential, hot, mass, kind, list, f, drho, de } = self.pass;
         let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
-        // Lanes past a short last chunk hold an earlier chunk's (finite) values: their
-        // results are never read.
+        // Lanes past a short last chunk hold an earlier chunk's values (zeros at first, which
+        // may divide to infinities): their results are never read.
         let mut dx = [[0.0; MAX_LANES]; 3];
         let mut dv = [[0.0; MAX_LANES]; 3];
         let (mut pfac, mut rho, mut mj) = ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES]);
