@@ -211,6 +211,10 @@ enum Command {
         /// `--threads`), one point at a time on all of them and side by side, one thread each.
         #[arg(long)]
         sweep: bool,
+        /// Instead: the heap and peak resident memory of the largest box the run limits allow
+        /// (`sph+elastic`, 3 steps).
+        #[arg(long)]
+        memory: bool,
     },
     /// Run one experiment from a spec file and print its report.
     Run {
@@ -314,7 +318,8 @@ fn main() -> Result<()> {
             runtime()?.block_on(service::worker(&queue.db, jobs))
         }
         Command::Bench { threads, sweep: true, json, .. } => run_bench_sweep(threads, json),
-        Command::Bench { threads, repeats, lammps, separate, json, sweep: false } => {
+        Command::Bench { memory: true, json, .. } => run_bench_memory(json),
+        Command::Bench { threads, repeats, lammps, separate, json, sweep: false, memory: false } => {
             run_bench(threads, repeats.max(1), lammps, separate, json)
         }
         Command::Validate { quick, json } => run_validate(quick, json),
@@ -436,6 +441,28 @@ fn run_bench_sweep(threads: Option<usize>, json: bool) -> Result<()> {
         t.side_by_side_s, t.side_by_side_per_hour
     );
     println!("  side by side / one at a time: {:.2}", t.one_at_a_time_s / t.side_by_side_s);
+    Ok(())
+}
+
+fn run_bench_memory(json: bool) -> Result<()> {
+    let m = bench::largest_memory(3);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&m)?);
+        return Ok(());
+    }
+    let mb = |b: f64| b / 1e6;
+    println!("sph+elastic box of {} particles after {} steps:", m.particles, m.steps);
+    println!(
+        "  heap: {:.0} MB, {:.0} bytes/particle",
+        mb(m.heap_bytes as f64),
+        m.heap_bytes as f64 / m.particles as f64
+    );
+    match m.peak_resident_bytes {
+        Some(b) => {
+            println!("  peak resident: {:.0} MB, {:.0} bytes/particle", mb(b as f64), b as f64 / m.particles as f64)
+        }
+        None => println!("  peak resident: not known (no /proc/self/status)"),
+    }
     Ok(())
 }
 

@@ -109,7 +109,12 @@ const STEPS: u64 = 200;
 
 /// Builds the timing case at t = 0.
 pub fn build(case: Case) -> System {
-    let l = CELLS as f64 * DL;
+    build_cells(case, CELLS)
+}
+
+/// The timing case at t = 0 on a periodic box of `cells`³ FCC cells (4 particles each).
+fn build_cells(case: Case, cells: usize) -> System {
+    let l = cells as f64 * DL;
     let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.0; 3] };
     let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
     let (rho0, c, h) = (1000.0, 0.1, paper::H_PER_DL * DL);
@@ -334,6 +339,46 @@ impl Spread {
 /// The last "Loop time of X on N procs for S steps" of a LAMMPS log (s).
 fn parse_loop_time(log: &str) -> Option<f64> {
     log.lines().rev().find_map(|l| l.strip_prefix("Loop time of "))?.split_whitespace().next()?.parse().ok()
+}
+
+/// The memory of the largest timing box the run limits allow.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct MemoryUse {
+    /// Particles: the largest FCC box of whole cells within
+    /// [`Limits::max_particles`](crate::service::Limits).
+    pub particles: usize,
+    /// Steps taken before the reading.
+    pub steps: u64,
+    /// Heap bytes of the system ([`System::heap_bytes`]).
+    pub heap_bytes: usize,
+    /// The process's peak resident memory (bytes, VmHWM of /proc/self/status), building and
+    /// neighbour-list rebuilds included; none where /proc gives none.
+    pub peak_resident_bytes: Option<u64>,
+}
+
+/// Builds the `sph+elastic` case on the largest box the run limits allow, takes `steps`
+/// steps and reads the memory.
+pub fn largest_memory(steps: u64) -> MemoryUse {
+    let max = crate::service::Limits::default().max_particles;
+    let cells = (1..).take_while(|&c: &usize| 4 * c.pow(3) <= max).last().expect("room for one cell");
+    let mut system = build_cells(Case::SphElastic, cells);
+    for _ in 0..steps {
+        system.step();
+    }
+    MemoryUse {
+        particles: system.particles.len(),
+        steps,
+        heap_bytes: system.heap_bytes(),
+        peak_resident_bytes: peak_resident_bytes(),
+    }
+}
+
+/// VmHWM of /proc/self/status (bytes).
+fn peak_resident_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kb: u64 =
+        status.lines().find_map(|l| l.strip_prefix("VmHWM:"))?.trim().strip_suffix("kB")?.trim().parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// The sweep `rheolab bench --sweep` times: the amplitude sweep of `cases/`.
