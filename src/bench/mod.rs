@@ -188,8 +188,9 @@ impl PairWork {
 }
 
 /// Floating-point operations of one SPH pair within h (Morris), as the pair pass evaluates
-/// it: x_ij and v_ij (9), r² and r (6), ∇W (3), v_ij·x_ij (5), the pair law (24), the two
-/// density rates (4) and the sums into i and j (10); a division or a square root counts one.
+/// it: x_ij and v_ij (9), r² and r (6), ∇W (3), v_ij·x_ij (5), m_i m_j and the pressure
+/// factors (2), the pair law (25), the two density rates (4) and the sums into i and j (10);
+/// a division or a square root counts one.
 const FLOPS_PER_PAIR: f64 = 64.0;
 
 /// Double-precision operations per cycle a core can start: two 256-bit FMA pipes, each 4
