@@ -104,7 +104,10 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
         let mut dx = [[0.0; MAX_LANES]; 3];
         let mut dv = [[0.0; MAX_LANES]; 3];
         let (mut pfac, mut rho, mut mj) = ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES]);
-        let mut out = [[0.0; MAX_LANES]; 8];
+        // The pair law's results, lane by lane, for the loop that adds them up.
+        let mut force_out = [[0.0; MAX_LANES]; 3];
+        let (mut heat_out, mut rate_i, mut rate_j) = ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES]);
+        let (mut rsq_out, mut r_out) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
         for i in self.block {
             let a = &hot[i];
             let (mi, kind_i) = (mass[i], kind[i]);
@@ -142,22 +145,21 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
                     rho_j: Lanes::load(simd, &rho),
                 };
                 let (force, heating) = viscosity.pair(&pair);
-                let [fx, fy, fz, q, rate_i, rate_j, rsq_out, r_out] = &mut out;
-                for (lanes, to) in force.into_iter().zip([fx, fy, fz]) {
+                for (lanes, to) in force.into_iter().zip(&mut force_out) {
                     lanes.where_below(rsq, hsq).store(to);
                 }
-                heating.where_below(rsq, hsq).store(q);
-                (m * s * wfd).store(rate_i);
-                (mi * s * wfd).store(rate_j);
-                rsq.store(rsq_out);
-                r.store(r_out);
+                heating.where_below(rsq, hsq).store(&mut heat_out);
+                (m * s * wfd).store(&mut rate_i);
+                (mi * s * wfd).store(&mut rate_j);
+                rsq.store(&mut rsq_out);
+                r.store(&mut r_out);
                 for (l, &entry) in chunk.iter().enumerate() {
-                    let (rsq, r) = (out[6][l], out[7][l]);
+                    let (rsq, r) = (rsq_out[l], r_out[l]);
                     if !(rsq < hsq || P::ACTIVE && rsq < csq) {
                         continue;
                     }
                     let j = list.decode(entry).0;
-                    let mut force = [out[0][l], out[1][l], out[2][l]];
+                    let mut force = force_out.map(|c| c[l]);
                     // SAFETY: as above, j < list.particles().
                     if P::ACTIVE && rsq < csq && potential.acts_between(kind_i, unsafe { *kind.get_unchecked(j) }) {
                         let fpair = potential.fpair(rsq, r);
@@ -166,16 +168,16 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
                     acc[0] += force[0];
                     acc[1] += force[1];
                     acc[2] += force[2];
-                    rate += out[4][l];
-                    heat += out[3][l];
+                    rate += rate_i[l];
+                    heat += heat_out[l];
                     // SAFETY: j is a listed neighbour of i, inside this block's write set.
                     unsafe {
                         let fj = f.at(j);
                         fj[0] -= force[0];
                         fj[1] -= force[1];
                         fj[2] -= force[2];
-                        *drho.at(j) += out[5][l];
-                        *de.at(j) += out[3][l];
+                        *drho.at(j) += rate_j[l];
+                        *de.at(j) += heat_out[l];
                     }
                 }
             }

@@ -86,15 +86,17 @@ pub struct Config {
 }
 
 impl Config {
-    /// The defaults of `rheolab serve` on the database `db`: one worker with every core,
-    /// a 10 s lease, and the limits stated in the README.
+    /// A service on the database `db` with one worker on every core, a 10 s lease, and the
+    /// limits stated in the README (`rheolab serve` replaces the workers by its own options:
+    /// by default one per core).
     pub fn new(db: impl Into<String>) -> Config {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         Config {
             db: db.into(),
             jobs: jobs::Options {
                 workers: 1,
-                threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-                cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+                threads: cores,
+                cores,
                 lease: Duration::from_secs(10),
                 until_empty: false,
                 limits: Limits::default(),
