@@ -121,7 +121,7 @@ fn a_calibration_in_the_service_runs_as_named_sweeps_and_reuses_their_runs() {
     let (status, created) = server.post_json("/calibrations", &request);
     assert_eq!(status, 201, "{created}");
     let path = format!("/calibrations/{}", created["id"]);
-    let done = server.wait(&path, 120.0, |v| v["state"] != "running");
+    let done = server.wait(&path, |v| v["state"] != "running");
     assert_eq!(done["state"], "completed", "{done:#}");
     let result = &done["result"];
     assert_eq!((result["evaluations"].as_u64(), result["runs"].as_u64()), (Some(5), Some(10)), "{result}");
@@ -141,7 +141,7 @@ fn a_calibration_in_the_service_runs_as_named_sweeps_and_reuses_their_runs() {
     assert!(status == 200 && svg.contains("made by rheolab G′ (measured)"), "{status} {figure}");
     // The same request again is answered from the stored runs: the same search, no new simulation.
     let (_, again) = server.post_json("/calibrations", &request);
-    let again = server.wait(&format!("/calibrations/{}", again["id"]), 60.0, |v| v["state"] != "running");
+    let again = server.wait(&format!("/calibrations/{}", again["id"]), |v| v["state"] != "running");
     assert_eq!(again["result"]["parameters"], result["parameters"]);
     for sweep in again["sweeps"].as_array().unwrap() {
         let runs = server.json(&format!("/runs?sweep={sweep}"));

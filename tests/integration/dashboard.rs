@@ -27,16 +27,16 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     assert_eq!(status, 201, "{created}");
     let sweep_id = created["id"].as_i64().unwrap();
     let osc = created["runs"][0].as_i64().unwrap();
-    // A pipe run stopped by its monitor within seconds (Mach 5), and a short collapse.
-    let (_, pipe) = server.post_json("/experiments", &crate::experiments::papers_pipe());
+    // A pipe run stopped by its monitor within seconds, and a short collapse.
+    let (_, pipe) = server.post_json("/experiments", &crate::experiments::quickly_unstable_pipe());
     let mut collapse: Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("cases/fluid_collapse.json")).unwrap()).unwrap();
     collapse["run"]["t_end"] = json!(0.01);
     let (_, collapse) = server.post_json("/experiments", &collapse);
     let (pipe, collapse) = (pipe["id"].as_i64().unwrap(), collapse["id"].as_i64().unwrap());
-    server.wait(&format!("/sweeps/{sweep_id}"), 60.0, |v| v["state"] == "completed");
+    server.wait(&format!("/sweeps/{sweep_id}"), |v| v["state"] == "completed");
     for run in [pipe, collapse] {
-        server.wait(&format!("/runs/{run}"), 60.0, ended);
+        server.wait(&format!("/runs/{run}"), ended);
     }
     // A measured table for the calibration page: two points near the small cell's moduli.
     let table = json!({"name": "two points", "csv": "omega (rad/s),G' (Pa),G'' (Pa)\n8,1.0,0.6\n16,1.1,0.9\n"});

@@ -33,6 +33,15 @@ pub fn papers_pipe() -> Value {
     })
 }
 
+/// The paper's pipe pushed a hundred times harder (f = 50 m/s²): a run that ends unstable
+/// within seconds, for the tests that store one. Measured: its lattice comes apart at step 160
+/// (t = 0.078 s), where the paper's own body force takes 1,500 steps.
+pub fn quickly_unstable_pipe() -> Value {
+    let mut v = papers_pipe();
+    v["drive"]["body_force"] = json!(50.0);
+    v
+}
+
 /// The result of an oscillatory shear report.
 fn shear_result(report: &Report) -> &oscillatory_shear::Result {
     match &report.result {

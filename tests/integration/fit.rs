@@ -99,7 +99,7 @@ fn a_sweep_is_fitted_and_a_trios_dataset_appears_on_its_moduli_figure() {
     let (status, p) = server.post_json("/datasets", &json!({"name": " ", "csv": TRIOS}));
     assert_eq!((status, p["field"].as_str()), (422, Some("name")), "{p}");
 
-    server.wait(&format!("/sweeps/{id}"), 60.0, |v| v["state"] == "completed");
+    server.wait(&format!("/sweeps/{id}"), |v| v["state"] == "completed");
     let table = server.json(&format!("/sweeps/{id}/moduli"));
     let points: Vec<rheolab::analysis::fit::Point> = table["moduli"]
         .as_array()

@@ -308,7 +308,7 @@ fn a_run_whose_cancel_was_asked_before_a_kill_ends_cancelled_with_its_finish_tim
     let server = Server::start(&db, &["--workers", "1"]);
     let (_, run) = server.post_json("/experiments", &tiny(200, 0.05));
     let path = format!("/runs/{}", run["id"]);
-    server.wait_running(&path, 20.0);
+    server.wait_running(&path);
     let mut server = server;
     let child = server.child.as_mut().unwrap();
     assert!(Command::new("kill").args(["-9", &child.id().to_string()]).status().unwrap().success());

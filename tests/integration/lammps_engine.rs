@@ -345,7 +345,7 @@ fn a_worker_with_the_lammps_engine_completes_an_oscillatory_a_pipe_and_a_creep_r
     for v in [oscillatory(), pipe(), creep()] {
         let (status, created) = server.post_json("/experiments", &v);
         assert_eq!(status, 201, "{created}");
-        let ran = server.wait(&format!("/runs/{}", created["id"]), 120.0, ended);
+        let ran = server.wait(&format!("/runs/{}", created["id"]), ended);
         assert_eq!(ran["state"], "completed", "{}", ran["error"]);
         let report = &ran["report"];
         assert_eq!(report["engine"], "lammps");

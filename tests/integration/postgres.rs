@@ -226,18 +226,18 @@ fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     let (_, created) = server.post_json("/experiments", &tiny(8, 0.05));
     let run = format!("/runs/{}", created["id"]);
     let mut first = Worker::start(&db, pg.dir.path(), "first", &lease);
-    server.wait_running(&run, 30.0);
+    server.wait_running(&run);
     let second = Worker::start(&db, pg.dir.path(), "second", &lease);
     first.signal("-KILL");
     let killed = Instant::now();
     first.wait(10.0);
-    let taken = server.wait(&run, 20.0, |v| v["attempts"] == 2);
+    let taken = server.wait(&run, |v| v["attempts"] == 2);
     let takeover = killed.elapsed().as_secs_f64();
     eprintln!("takeover of a killed worker's run, lease 3 s: {takeover:.2} s");
     assert_eq!(taken["state"], "running", "{taken}");
     // The lease was held until it lapsed (heartbeats every 0.5 s), then taken at once.
     assert!((2.0..6.0).contains(&takeover), "taken over after {takeover} s");
-    let done = server.wait(&run, 40.0, ended);
+    let done = server.wait(&run, ended);
     assert_eq!((done["state"].as_str(), done["attempts"].as_i64()), (Some("completed"), Some(2)), "{done}");
     assert_eq!(second.claimed(), vec![created["id"].as_i64().unwrap()]);
     assert_eq!(server.json(&format!("{run}/moduli"))["moduli"].as_array().unwrap().len(), 1);
@@ -245,12 +245,12 @@ fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     // A worker frozen past its lease (SIGSTOP) loses its run; woken up, it drops its result.
     let (_, created) = server.post_json("/experiments", &tiny(8, 0.06));
     let run = format!("/runs/{}", created["id"]);
-    server.wait_running(&run, 30.0);
+    server.wait_running(&run);
     let third = Worker::start(&db, pg.dir.path(), "third", &lease);
     second.signal("-STOP");
-    server.wait(&run, 20.0, |v| v["attempts"] == 2);
+    server.wait(&run, |v| v["attempts"] == 2);
     second.signal("-CONT");
-    let done = server.wait(&run, 40.0, ended);
+    let done = server.wait(&run, ended);
     assert_eq!((done["state"].as_str(), done["attempts"].as_i64()), (Some("completed"), Some(2)), "{done}");
     assert_eq!(third.claimed(), vec![created["id"].as_i64().unwrap()]);
     let start = Instant::now();
@@ -269,13 +269,13 @@ fn postgres_cancel_reaches_a_worker_process_and_a_stopped_worker_gives_its_run_b
     let (_, long) = server.post_json("/experiments", &tiny(200, 0.05));
     let long = format!("/runs/{}", long["id"]);
     let mut worker = Worker::start(&db, pg.dir.path(), "w", &[]);
-    server.wait_running(&long, 30.0);
+    server.wait_running(&long);
     server.cancel_promptly(&long);
 
     // SIGTERM mid-run: the worker puts its run back in the queue and exits cleanly.
     let (_, next) = server.post_json("/experiments", &tiny(201, 0.05));
     let next = format!("/runs/{}", next["id"]);
-    server.wait_running(&next, 30.0);
+    server.wait_running(&next);
     worker.signal("-TERM");
     let status = worker.wait(10.0);
     assert!(status.success(), "{status}: {}", std::fs::read_to_string(&worker.log).unwrap());

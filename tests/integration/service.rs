@@ -10,6 +10,12 @@ use std::time::{Duration, Instant};
 use rheolab::service::Config;
 use serde_json::{json, Value};
 
+/// How long a test waits for the service before it calls it hung, in s. A wait is a guard
+/// against a hang, not a measurement of speed (benchmarks measure that): the slowest wait, a
+/// calibration's 45 runs, takes about 90 s on CI's two 2 GHz cores with another test beside it,
+/// so 300 s never mistakes a slow machine for a hang.
+pub(crate) const HANG_S: f64 = 300.0;
+
 /// A running server, stopped on drop: the binary (killed) or in process (shut down).
 pub(crate) struct Server {
     /// The `rheolab serve` process, when it is one.
@@ -82,7 +88,7 @@ impl Server {
         });
         let server = Server { child: None, in_process: Some((stop, thread)), base, agent: agent() };
         // The store opens after the listener is bound: wait until it answers.
-        server.wait("/health", 20.0, |v| v["status"] == "ok");
+        server.wait("/health", |v| v["status"] == "ok");
         server
     }
 
@@ -116,22 +122,22 @@ impl Server {
         (status, serde_json::from_str(&text).unwrap_or(Value::Null))
     }
 
-    /// Polls `GET path` until `done` holds, for at most `seconds`.
-    pub(crate) fn wait(&self, path: &str, seconds: f64, done: impl Fn(&Value) -> bool) -> Value {
+    /// Polls `GET path` until `done` holds, and fails the test when [`HANG_S`] pass first.
+    pub(crate) fn wait(&self, path: &str, done: impl Fn(&Value) -> bool) -> Value {
         let start = Instant::now();
         loop {
             let v = self.json(path);
             if done(&v) {
                 return v;
             }
-            assert!(start.elapsed().as_secs_f64() < seconds, "{path} not done after {seconds} s: {v}");
+            assert!(start.elapsed().as_secs_f64() < HANG_S, "{path} not done after {HANG_S} s: {v}");
             std::thread::sleep(Duration::from_millis(100));
         }
     }
 
-    /// Waits, for at most `seconds`, until the run at `path` is running and has made progress.
-    pub(crate) fn wait_running(&self, path: &str, seconds: f64) {
-        self.wait(path, seconds, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
+    /// Waits until the run at `path` is running and has made progress.
+    pub(crate) fn wait_running(&self, path: &str) {
+        self.wait(path, |v| v["state"] == "running" && v["progress"].as_f64().unwrap() > 0.0);
     }
 
     /// Cancels the running run at `path` and checks that it ends `cancelled` within 5 s (a
@@ -141,7 +147,7 @@ impl Server {
         let asked = Instant::now();
         let (status, _) = self.post_json(&format!("{path}/cancel"), &json!({}));
         assert_eq!(status, 200);
-        let run = self.wait(path, 10.0, ended);
+        let run = self.wait(path, ended);
         assert_eq!(run["state"], "cancelled", "{run}");
         assert!(asked.elapsed() < Duration::from_secs(5), "cancelled after {:?}", asked.elapsed());
     }
@@ -220,7 +226,7 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
     let sweep = created["id"].as_i64().unwrap();
     let runs: Vec<i64> = created["runs"].as_array().unwrap().iter().map(|r| r.as_i64().unwrap()).collect();
     assert_eq!(runs.len(), 3);
-    let done = server.wait(&format!("/sweeps/{sweep}"), 40.0, |v| v["state"] == "completed");
+    let done = server.wait(&format!("/sweeps/{sweep}"), |v| v["state"] == "completed");
     eprintln!("3-point sweep end to end: {:.2} s", started.elapsed().as_secs_f64());
     assert_eq!(done["counts"]["completed"], 3, "{done}");
     assert_eq!(done["progress"], 1.0);
@@ -361,7 +367,7 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     let (_, long) = server.post_json("/experiments", &tiny(200, 0.05));
     let (_, queued) = server.post_json("/experiments", &tiny(201, 0.05));
     let long = format!("/runs/{}", long["id"]);
-    server.wait_running(&long, 20.0);
+    server.wait_running(&long);
     // Follow the long run's events until it ends.
     let events = {
         let (agent, url) = (server.agent.clone(), format!("{}{long}/events", server.base));
@@ -377,14 +383,14 @@ fn service_cancels_and_finishes_a_run_after_a_kill() {
     // Killed mid-run, the server requeues the run on restart and finishes it.
     let (_, next) = server.post_json("/experiments", &tiny(8, 0.05));
     let next = format!("/runs/{}", next["id"]);
-    server.wait_running(&next, 20.0);
+    server.wait_running(&next);
     let mut server = server;
     let child = server.child.as_mut().unwrap();
     assert!(Command::new("kill").args(["-9", &child.id().to_string()]).status().unwrap().success());
     child.wait().unwrap();
     drop(server);
     let server = Server::start(&db, &["--workers", "1"]);
-    let run = server.wait(&next, 40.0, ended);
+    let run = server.wait(&next, ended);
     assert_eq!(run["state"], "completed", "{run}");
     assert_eq!(run["attempts"], 2);
 }
@@ -400,7 +406,7 @@ fn service_answers_every_operation_of_its_contract() {
     let sweep = json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.02]}});
     let (_, created) = server.post_json("/sweeps", &sweep);
     let (sweep_id, run_id) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
-    server.wait(&format!("/sweeps/{sweep_id}"), 30.0, |v| v["state"] == "completed");
+    server.wait(&format!("/sweeps/{sweep_id}"), |v| v["state"] == "completed");
     let dataset = json!({"name": "d", "csv": "omega (rad/s),G' (Pa),G'' (Pa)\n1,2,3\n"});
     let dataset_id = server.post_json("/datasets", &dataset).1["id"].as_i64().unwrap();
     let two = json!({"name": "two", "csv": "omega (rad/s),G' (Pa),G'' (Pa)\n8,2e-3,1e-2\n16,2e-3,2e-2\n"});
@@ -438,12 +444,12 @@ fn service_answers_every_operation_of_its_contract() {
 fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     let dir = tempfile::tempdir().unwrap();
     let server = Server::spawn(&dir.path().join("r.db"), |_| {});
-    // The paper's pipe at c = 0.1 m/s: Mach 5, stopped by a monitor within about 5 s.
-    let pipe = crate::experiments::papers_pipe();
-    let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [0.5]}}));
+    // The paper's pipe at c = 0.1 m/s and f = 50 m/s²: stopped by a monitor within 200 steps.
+    let pipe = crate::experiments::quickly_unstable_pipe();
+    let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [50.0]}}));
     assert_eq!(status, 201, "{created}");
     let (sweep, run) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
-    let ran = server.wait(&format!("/runs/{run}"), 40.0, ended);
+    let ran = server.wait(&format!("/runs/{run}"), ended);
     assert_eq!(ran["state"], "unstable", "{}", ran["error"]);
     assert_eq!(ran["report"]["status"], "unstable");
     assert!(ran["report"]["stability"]["unstable"]["reason"].is_string());
@@ -464,7 +470,7 @@ fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     collapse["run"]["t_end"] = json!(0.01);
     let (status, created) = server.post_json("/experiments", &collapse);
     assert_eq!(status, 201, "{created}");
-    let ran = server.wait(&format!("/runs/{}", created["id"]), 40.0, ended);
+    let ran = server.wait(&format!("/runs/{}", created["id"]), ended);
     assert_eq!(ran["state"], "completed", "{}", ran["error"]);
     let energy = server.json(&format!("/runs/{}/energy", created["id"]));
     let series = energy["energy"].as_array().unwrap();

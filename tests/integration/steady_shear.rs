@@ -74,9 +74,9 @@ fn a_shear_rate_sweep_is_served_as_a_flow_curve_with_its_fits() {
     };
     let (same, other) = (oscillation(1e-3), oscillation(2e-3));
     for run in [same, other] {
-        server.wait(&format!("/runs/{run}"), 120.0, |v| v["state"] == "completed");
+        server.wait(&format!("/runs/{run}"), |v| v["state"] == "completed");
     }
-    let done = server.wait(&format!("/sweeps/{id}"), 120.0, |v| v["state"] == "completed");
+    let done = server.wait(&format!("/sweeps/{id}"), |v| v["state"] == "completed");
     eprintln!("4-point flow curve end to end: {:.2} s", started.elapsed().as_secs_f64());
     assert_eq!(done["counts"]["completed"], 4, "{done}");
 
