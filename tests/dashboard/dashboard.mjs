@@ -163,6 +163,11 @@ try {
   await page.goto(`${site}/calibrate.html`);
   await page.waitForSelector('#dataset option', { state: 'attached' });
   await page.fill('#budget', '10');
+  // One period, none discarded: the page's flow with an edited base, at half the cost of the
+  // default's two periods (ten runs on two cores).
+  const calibrationBase = JSON.parse(await page.locator('#cal-base').inputValue());
+  Object.assign(calibrationBase.drive, { periods: 1, discard_periods: 0 });
+  await page.fill('#cal-base', JSON.stringify(calibrationBase));
   await page.fill('#cal-name', 'calibration from the page');
   await page.click('#start');
   await page.waitForURL(/calibrate\.html\?id=\d+/);

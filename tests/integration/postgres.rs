@@ -223,7 +223,7 @@ fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     let server = Server::start(&db, &["--workers", "0"]);
     // A 3 s lease keeps the test short; the default is 10 s.
     let lease = ["--lease-s", "3"];
-    let (_, created) = server.post_json("/experiments", &tiny(8, 0.05));
+    let (_, created) = server.post_json("/experiments", &tiny(4, 0.05));
     let run = format!("/runs/{}", created["id"]);
     let mut first = Worker::start(&db, pg.dir.path(), "first", &lease);
     server.wait_running(&run);
@@ -243,7 +243,7 @@ fn postgres_run_of_a_dead_worker_is_finished_by_another_and_ends_once() {
     assert_eq!(server.json(&format!("{run}/moduli"))["moduli"].as_array().unwrap().len(), 1);
 
     // A worker frozen past its lease (SIGSTOP) loses its run; woken up, it drops its result.
-    let (_, created) = server.post_json("/experiments", &tiny(8, 0.06));
+    let (_, created) = server.post_json("/experiments", &tiny(4, 0.06));
     let run = format!("/runs/{}", created["id"]);
     server.wait_running(&run);
     let third = Worker::start(&db, pg.dir.path(), "third", &lease);
