@@ -11,9 +11,10 @@ use rheolab::service::Config;
 use serde_json::{json, Value};
 
 /// How long a test waits for the service before it calls it hung, in s. A wait is a guard
-/// against a hang, not a measurement of speed (benchmarks measure that): the slowest wait, a
-/// calibration's 45 runs, takes about 90 s on CI's two 2 GHz cores with another test beside it,
-/// so 300 s never mistakes a slow machine for a hang.
+/// against a hang, not a measurement of speed (benchmarks measure that): the longest, for a
+/// sweep or a calibration of ten runs, is under a minute on two 2 GHz cores with another test
+/// beside them, so 300 s does not mistake a slow machine for a hang. (Guards of 40 s failed
+/// CI when a run took 60 s on such a machine.)
 pub(crate) const HANG_S: f64 = 300.0;
 
 /// A running server, stopped on drop: the binary (killed) or in process (shut down).
@@ -444,7 +445,7 @@ fn service_answers_every_operation_of_its_contract() {
 fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     let dir = tempfile::tempdir().unwrap();
     let server = Server::spawn(&dir.path().join("r.db"), |_| {});
-    // The paper's pipe at c = 0.1 m/s and f = 50 m/s²: stopped by a monitor within 200 steps.
+    // The paper's pipe pushed to f = 50 m/s²: stopped by a monitor within 200 steps.
     let pipe = crate::experiments::quickly_unstable_pipe();
     let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [50.0]}}));
     assert_eq!(status, 201, "{created}");
