@@ -211,7 +211,8 @@ proptest! {
     }
 }
 
-/// Examples schemathesis generates per operation and phase: under a minute on 2 cores.
+/// Examples schemathesis generates per operation and phase: the test takes about 80 s on two
+/// 2 GHz cores.
 const SCHEMATHESIS_EXAMPLES: &str = "40";
 
 /// schemathesis (PyPI, the version `tools/test.sh` pins and installs in
