@@ -447,7 +447,8 @@ fn service_stores_an_unstable_pipe_run_and_a_collapse_with_their_tables() {
     let server = Server::spawn(&dir.path().join("r.db"), |_| {});
     // The paper's pipe pushed to f = 50 m/s²: stopped by a monitor within 200 steps.
     let pipe = crate::experiments::quickly_unstable_pipe();
-    let (status, created) = server.post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [50.0]}}));
+    let (status, created) = server
+        .post_json("/sweeps", &json!({"base": pipe, "axes": {"drive.body_force": [pipe["drive"]["body_force"]]}}));
     assert_eq!(status, 201, "{created}");
     let (sweep, run) = (created["id"].as_i64().unwrap(), created["runs"][0].as_i64().unwrap());
     let ran = server.wait(&format!("/runs/{run}"), ended);
