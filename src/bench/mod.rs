@@ -156,7 +156,8 @@ pub struct Timing {
 /// What one step of a rheolab run computes of its pairs, and the memory it holds.
 #[derive(Clone, Copy, Debug)]
 pub struct PairWork {
-    /// SIMD lanes of the pair law per step: each particle's list taken `lanes` at a time.
+    /// Lane pairs the pair law is evaluated on per step (the vectors of the cluster pairs it
+    /// does not skip).
     pub evaluated: usize,
     /// Listed pairs within the SPH cutoff h (the elastic cutoff is shorter).
     pub useful: usize,
@@ -171,10 +172,10 @@ impl PairWork {
         let (list, x, lanes) = (system.list(), &system.particles.x, lanes::width());
         let hsq = (paper::H_PER_DL * DL).powi(2);
         let (mut evaluated, mut useful) = (0, 0);
+        evaluated += list.clusters().lane_pairs_evaluated(lanes);
         for i in 0..list.particles() {
-            let entries = list.neighbours(i);
-            evaluated += entries.len().div_ceil(lanes) * lanes;
-            useful += entries
+            useful += list
+                .neighbours(i)
                 .iter()
                 .filter(|&&entry| {
                     let (j, s) = list.decode(entry);

@@ -5,6 +5,10 @@
 
 use std::f64::consts::PI;
 
+use pulp::Simd;
+
+use super::lanes::{on_one, Lanes};
+
 /// Parameters of U_CS with the derived constants LAMMPS precomputes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CosineSquared {
@@ -30,13 +34,15 @@ impl CosineSquared {
         Self { eps, sigma, rc, w, force_scale: PI * eps / (2.0 * w), phase: PI / w }
     }
 
-    /// −dU/dr (N) at distance `r` < rc: −πε/(2w) sin(π(r − σ)/w) beyond σ, 0 within.
-    #[inline(always)]
+    /// −dU/dr (N) at distance `r` < rc (m): −πε/(2w) sin(π(r − σ)/w) beyond σ, 0 within.
     pub fn force(&self, r: f64) -> f64 {
-        if r <= self.sigma {
-            return 0.0;
-        }
-        -self.force_scale * (self.phase * (r - self.sigma)).sin()
+        on_one(r, |r| self.force_lanes(r))
+    }
+
+    /// [`CosineSquared::force`] lane by lane (the pair pass's form).
+    #[inline(always)]
+    pub fn force_lanes<S: Simd>(&self, r: Lanes<S>) -> Lanes<S> {
+        (-self.force_scale * (self.phase * (r - self.sigma)).sin_to_pi()).where_above(r, self.sigma)
     }
 
     /// U(r) (J) for r < rc.

@@ -4,9 +4,11 @@
 //! walls. The forces are summed inside the SPH pair loop ([`PairPotential`]), over the same
 //! neighbour list, so the elastic part costs no pass of its own.
 
+use pulp::Simd;
 use rayon::prelude::*;
 
 use super::cosine_squared::CosineSquared;
+use super::lanes::Lanes;
 use super::neighbours::NeighbourList;
 use super::particles::Kind;
 use super::soft::Soft;
@@ -19,11 +21,13 @@ pub trait PairPotential: Copy + Sync + Send {
     const ACTIVE: bool;
     /// Square of the cutoff (m²): pairs at or beyond it feel nothing.
     fn cutoff_sq(&self) -> f64;
-    /// Whether particles of kinds `a` and `b` feel it.
-    fn acts_between(&self, a: Kind, b: Kind) -> bool;
-    /// −(1/r) dU/dr (N/m) at distance `r` (m), with `rsq` = r² < [`PairPotential::cutoff_sq`]
-    /// (m²): the factor that multiplies x_ij in the force on i.
-    fn fpair(&self, rsq: f64, r: f64) -> f64;
+    /// Whether it acts between fluid and wall particles too (else between fluid ones only;
+    /// never between two walls).
+    fn acts_on_walls(&self) -> bool;
+    /// −(1/r) dU/dr (N/m) at distance `r` (m), with `rsq` = r² (m²), lane by lane: the factor
+    /// that multiplies x_ij in the force on i. Only lanes with r² < [`PairPotential::cutoff_sq`]
+    /// are read.
+    fn fpair<S: Simd>(&self, rsq: Lanes<S>, r: Lanes<S>) -> Lanes<S>;
 }
 
 /// No pair potential (ε_CS = 0).
@@ -37,12 +41,12 @@ impl PairPotential for NoPotential {
         0.0
     }
 
-    fn acts_between(&self, _: Kind, _: Kind) -> bool {
+    fn acts_on_walls(&self) -> bool {
         false
     }
 
-    fn fpair(&self, _: f64, _: f64) -> f64 {
-        0.0
+    fn fpair<S: Simd>(&self, rsq: Lanes<S>, _: Lanes<S>) -> Lanes<S> {
+        rsq * 0.0
     }
 }
 
@@ -90,7 +94,7 @@ impl Elastic {
                     let (j, shift) = list.decode(entry);
                     let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
                     let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                    if rsq >= self.cutoff_sq() || !self.acts_between(kind[i], kind[j]) {
+                    if rsq >= self.cutoff_sq() || !(self.walls || kind[i] == Kind::Fluid && kind[j] == Kind::Fluid) {
                         continue;
                     }
                     let r = rsq.sqrt();
@@ -117,24 +121,15 @@ impl PairPotential for Elastic {
     }
 
     #[inline(always)]
-    fn acts_between(&self, a: Kind, b: Kind) -> bool {
-        self.walls || (a == Kind::Fluid && b == Kind::Fluid)
+    fn acts_on_walls(&self) -> bool {
+        self.walls
     }
 
     #[inline(always)]
-    fn fpair(&self, rsq: f64, r: f64) -> f64 {
-        let mut force = 0.0;
-        if rsq < self.cs.rc * self.cs.rc {
-            force += self.cs.force(r);
-        }
-        if rsq < self.soft.rc * self.soft.rc {
-            force += self.soft.force(r);
-        }
+    fn fpair<S: Simd>(&self, rsq: Lanes<S>, r: Lanes<S>) -> Lanes<S> {
+        let force = self.cs.force_lanes(r).where_below(rsq, self.cs.rc * self.cs.rc)
+            + self.soft.force_lanes(r).where_below(rsq, self.soft.rc * self.soft.rc);
         // One division for both terms; r = 0 (coincident particles) feels nothing, as in LAMMPS.
-        if r > 0.0 {
-            force / r
-        } else {
-            0.0
-        }
+        (force / r).where_above(r, 0.0)
     }
 }

@@ -3,11 +3,11 @@
 //! vectors the CPU has (AVX-512: 8 lanes, AVX2 + FMA: 4, NEON: 2, otherwise 1).
 //!
 //! Every operation is the IEEE one of each lane (no fused multiply–add, no reassociation), so a
-//! lane computes bitwise what the same formula computes on one f64.
+//! lane computes bitwise what the same formula computes on one f64 ([`on_one`]).
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-use pulp::Simd;
+use pulp::{Scalar, Simd};
 
 /// The most lanes of any instruction set pulp dispatches to (AVX-512's 8 × f64).
 pub const MAX_LANES: usize = 8;
@@ -24,6 +24,27 @@ pub fn width() -> usize {
     }
     pulp::Arch::new().dispatch(Width)
 }
+
+/// `formula` evaluated on one f64, `x`.
+pub fn on_one(x: f64, formula: impl FnOnce(Lanes<Scalar>) -> Lanes<Scalar>) -> f64 {
+    let mut out = [0.0; MAX_LANES];
+    formula(Lanes::splat(Scalar::new(), x)).store(&mut out);
+    out[0]
+}
+
+/// The odd Taylor coefficients of sin, (−1)^k / (2k + 1)! for k = 1..=10: the first term left
+/// out, x²³/23!, is below 1.3e-18 on [0, π/2].
+const SIN_TAYLOR: [f64; 10] = {
+    let mut c = [0.0; 10];
+    let (mut term, mut k) = (1.0, 0);
+    while k < 10 {
+        let n = 2 * k + 3;
+        term = -term / ((n - 1) * n) as f64;
+        c[k] = term;
+        k += 1;
+    }
+    c
+};
 
 /// One vector of `S::F64_LANES` f64 values.
 #[derive(Clone, Copy, Debug)]
@@ -45,6 +66,31 @@ impl<S: Simd> Lanes<S> {
         Self { simd, v: S::as_simd_f64s(&values[..S::F64_LANES]).0[0] }
     }
 
+    /// The `S::F64_LANES` values of `values` from `offset` on.
+    #[inline(always)]
+    pub fn load_at(simd: S, values: &[f64], offset: usize) -> Self {
+        Self { simd, v: S::as_simd_f64s(&values[offset..offset + S::F64_LANES]).0[0] }
+    }
+
+    /// Four values repeated over the lanes, from value `offset` on: lane l holds
+    /// `values[(offset + l) % 4]` (for fewer than four lanes, `offset` a multiple of them).
+    #[inline(always)]
+    pub fn load_tiled(simd: S, values: &[f64; 4], offset: usize) -> Self {
+        if S::F64_LANES <= 4 {
+            Self::load_at(simd, values, offset)
+        } else {
+            let tiled: [f64; MAX_LANES] = std::array::from_fn(|l| values[(offset + l) % 4]);
+            Self::load(simd, &tiled)
+        }
+    }
+
+    /// Adds the lanes to the `S::F64_LANES` values of `out` from `offset` on.
+    #[inline(always)]
+    pub fn add_to(self, out: &mut [f64], offset: usize) {
+        let out = &mut S::as_mut_simd_f64s(&mut out[offset..offset + S::F64_LANES]).0[0];
+        *out = self.simd.add_f64s(*out, self.v);
+    }
+
     /// Writes the lanes to the first `S::F64_LANES` values of `out`.
     #[inline(always)]
     pub fn store(self, out: &mut [f64; MAX_LANES]) {
@@ -54,6 +100,36 @@ impl<S: Simd> Lanes<S> {
     #[inline(always)]
     pub fn sqrt(self) -> Self {
         Self { simd: self.simd, v: self.simd.sqrt_f64s(self.v) }
+    }
+
+    /// sin x lane by lane, for 0 ≤ x ≤ π (elsewhere not sin): x or π − x, whichever is at most
+    /// π/2, in the Taylor series to x²¹. Within a few ulp of the correctly rounded sine.
+    #[inline(always)]
+    pub fn sin_to_pi(self) -> Self {
+        // π − x in two parts: the f64 nearest π and the rest, so that near π the difference
+        // keeps its digits.
+        const PI_REST: f64 = 1.224_646_799_147_353_2e-16;
+        let reflected = (std::f64::consts::PI - self) + PI_REST;
+        let y = Self { simd: self.simd, v: self.simd.min_f64s(self.v, reflected.v) };
+        let ysq = y * y;
+        let mut sum = Self::splat(self.simd, SIN_TAYLOR[9]);
+        for &c in SIN_TAYLOR[..9].iter().rev() {
+            sum = sum * ysq + c;
+        }
+        y + y * (ysq * sum)
+    }
+
+    /// Whether any lane is below `bound`.
+    #[inline(always)]
+    pub fn any_below(self, bound: f64) -> bool {
+        self.simd.first_true_m64s(self.simd.less_than_f64s(self.v, self.simd.splat_f64s(bound))) < S::F64_LANES
+    }
+
+    /// Lane by lane: `self` where `value > bound`, else 0.
+    #[inline(always)]
+    pub fn where_above(self, value: Self, bound: f64) -> Self {
+        let (zero, bound) = (self.simd.splat_f64s(0.0), self.simd.splat_f64s(bound));
+        Self { simd: self.simd, v: self.simd.select_f64s(self.simd.greater_than_f64s(value.v, bound), self.v, zero) }
     }
 
     /// Lane by lane: `self` where `self < bound`, else 0.
@@ -131,6 +207,21 @@ mod tests {
             formula(a, b).sqrt().where_below(a, 0.5).store(&mut out);
             (S::F64_LANES, out)
         }
+    }
+
+    #[test]
+    fn sine_is_within_a_few_ulp_of_libm_on_0_to_pi() {
+        let mut worst: f64 = 0.0;
+        for k in 0..=100_000 {
+            let x = std::f64::consts::PI * k as f64 / 100_000.0;
+            let (ours, libm) = (on_one(x, |x| x.sin_to_pi()), x.sin());
+            // Relative to the larger of sin x and 1e-300: near 0 and π the sine is small and
+            // its ulp with it.
+            worst = worst.max((ours - libm).abs() / libm.abs().max(1e-300) / f64::EPSILON);
+        }
+        // A Horner sum of ten terms rounds about once per term on the small correction y³…,
+        // and y itself once: 4 ulp bounds it with room (measured below 2).
+        assert!(worst <= 4.0, "worst {worst} ulp");
     }
 
     #[test]

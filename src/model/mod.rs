@@ -5,6 +5,7 @@
 //! A scene builds [`Particles`] (with [`Lattice`]), picks a [`Domain`], a [`Model`] and a wall
 //! [`Motion`], makes a [`System`] and steps it, sampling what it needs in between.
 
+pub mod clusters;
 pub mod cosine_squared;
 pub mod density_sum;
 pub mod elastic;

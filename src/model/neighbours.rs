@@ -10,7 +10,8 @@
 //! threads. Lists hold every pair within cutoff + skin and are rebuilt when some particle has
 //! moved more than half the skin since the last build (LAMMPS `neigh_modify check yes`), so
 //! no pair inside the cutoff is ever missed. At each build the particles are wrapped into the
-//! periodic box and sorted by cell, so that neighbours are close in memory.
+//! periodic box and sorted by cell, and within a cell along a Morton curve, so that neighbours
+//! are close in memory; the same build makes the [`Clusters`] the SPH pair pass runs on.
 //!
 //! Wall–wall pairs are never listed (LAMMPS `neigh_modify exclude`): walls only need density,
 //! pressure and the force the fluid exerts on them.
@@ -18,6 +19,7 @@
 use rayon::prelude::*;
 use std::ops::Range;
 
+use super::clusters::Clusters;
 use super::particles::{heap_bytes, Particles};
 use super::schedule::BlockSchedule;
 
@@ -70,6 +72,8 @@ pub struct NeighbourList {
     x_at_build: Vec<[f64; 3]>,
     /// The blocks of cells and the order the pair passes take them in.
     schedule: BlockSchedule,
+    /// The same pairs by clusters of four, for the SPH pair pass.
+    clusters: Clusters,
 }
 
 /// An error in how the box and the cutoffs fit together.
@@ -117,6 +121,7 @@ impl NeighbourList {
             shifts,
             x_at_build: Vec::new(),
             schedule: BlockSchedule::default(),
+            clusters: Clusters::default(),
         };
         list.rebuild(domain, particles);
         Ok(list)
@@ -149,12 +154,25 @@ impl NeighbourList {
         ((entry & INDEX_MASK) as usize, &self.shifts[(entry >> INDEX_BITS) as usize])
     }
 
-    /// Heap bytes of the lists, the positions at the last build and the block schedule.
+    /// The image shift (m) of a shift code, to subtract from x_i − x_j.
+    #[inline(always)]
+    pub fn shift(&self, code: u32) -> &[f64; 3] {
+        &self.shifts[code as usize & 31]
+    }
+
+    /// The clusters of four particles and their cluster-pair lists.
+    pub fn clusters(&self) -> &Clusters {
+        &self.clusters
+    }
+
+    /// Heap bytes of the lists, the clusters, the positions at the last build and the block
+    /// schedule.
     pub fn heap_bytes(&self) -> usize {
         heap_bytes(&self.offsets)
             + heap_bytes(&self.entries)
             + heap_bytes(&self.x_at_build)
             + self.schedule.heap_bytes()
+            + self.clusters.heap_bytes()
     }
 
     /// Listed pairs per particle: each pair once, within cutoff + skin (LAMMPS's "Ave
@@ -191,6 +209,16 @@ impl NeighbourList {
             order[fill[rank[c]] as usize] = i as u32;
             fill[rank[c]] += 1;
         }
+        // Within a cell, along the Morton curve of its eighths (ties in index order), so that
+        // each run of four particles is a compact cluster.
+        let mut cell_order: Vec<&mut [u32]> = Vec::with_capacity(grid.cells());
+        let mut rest = order.as_mut_slice();
+        for r in 0..grid.cells() {
+            let (this, next) = rest.split_at_mut((start[r + 1] - start[r]) as usize);
+            cell_order.push(this);
+            rest = next;
+        }
+        cell_order.par_iter_mut().for_each(|cell| cell.sort_unstable_by_key(|&i| (grid.morton_key(&p.x[i as usize]), i)));
         p.permute(&order);
         let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
         // Every block has a cell, so blocks[b] is the index range of the grid's block b.
@@ -251,6 +279,14 @@ impl NeighbourList {
             self.entries.extend_from_slice(&part.entries);
         }
         self.x_at_build.clone_from(&p.x);
+        self.clusters = Clusters::build(
+            &p.x,
+            &p.kind,
+            &start,
+            |r, f| grid.for_each_neighbour_cell(cells_by_rank[r], |nc, code, forward| f(rank[nc], code, forward)),
+            &self.shifts,
+            reach,
+        );
     }
 
     /// Calls `body` on the index range of every block of cells, in parallel where no two
@@ -394,6 +430,21 @@ impl Grid {
                 }
             }
         }
+    }
+
+    /// Where `x` lies within its cell, in eighths along each axis, as a Morton key: the three
+    /// bits of each axis interleaved.
+    fn morton_key(&self, x: &[f64; 3]) -> u32 {
+        let mut key = 0;
+        for a in 0..3 {
+            let t = (x[a] - self.lo[a]) * self.inv_size[a];
+            // A non-finite position gives 0: any key will do, the stability monitor reports it.
+            let eighth = (((t - t.floor()) * 8.0) as u32).min(7);
+            for bit in 0..3 {
+                key |= ((eighth >> bit) & 1) << (3 * bit + a);
+            }
+        }
+        key
     }
 
     fn cells(&self) -> usize {

@@ -4,6 +4,10 @@
 
 use std::f64::consts::PI;
 
+use pulp::Simd;
+
+use super::lanes::{on_one, Lanes};
+
 /// Parameters of U_Soft.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Soft {
@@ -21,10 +25,15 @@ impl Soft {
         Self { eps, rc, phase: PI / rc }
     }
 
-    /// −dU/dr (N) for r < rc: A (π/rc) sin(πr/rc).
-    #[inline(always)]
+    /// −dU/dr (N) for r < rc (m): A (π/rc) sin(πr/rc).
     pub fn force(&self, r: f64) -> f64 {
-        self.eps * self.phase * (self.phase * r).sin()
+        on_one(r, |r| self.force_lanes(r))
+    }
+
+    /// [`Soft::force`] lane by lane (the pair pass's form).
+    #[inline(always)]
+    pub fn force_lanes<S: Simd>(&self, r: Lanes<S>) -> Lanes<S> {
+        self.eps * self.phase * (self.phase * r).sin_to_pi()
     }
 
     /// U(r) (J) for r < rc.

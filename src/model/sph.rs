@@ -1,68 +1,151 @@
 //! The pair pass: SPH pressure and viscous forces, continuity (paper eq. 14) and the
 //! internal-energy rate (`docs/lammps.md` §3–5), plus the elastic pair forces when the
-//! model has them, in one loop over the half neighbour lists.
+//! model has them, in one loop over the cluster pairs of the neighbour list
+//! ([`Clusters`](super::clusters::Clusters)).
 
 use std::ops::Range;
 
 use pulp::{Arch, Simd, WithSimd};
 
+use super::clusters::{Clusters, CLUSTER, EMPTY};
 use super::elastic::PairPotential;
 use super::eos::Tait;
 use super::kernel::Kernel;
 use super::lanes::{Lanes, MAX_LANES};
 use super::neighbours::NeighbourList;
 use super::parallel::{par_shares, Scatter};
-use super::particles::{Kind, Particles};
+use super::particles::{heap_bytes, Kind, Particles};
 use super::viscosity::{SphPair, Viscosity};
 
-/// What the pair loop reads of a particle, packed in one cache line.
+/// Lane pairs of a cluster pair: each of the four i lanes with each of the four j lanes.
+const LANE_PAIRS: usize = CLUSTER * CLUSTER;
+
+/// Added to r² (m²) of a lane pair that does not count, so that it falls beyond every cutoff.
+const EXCLUDED: f64 = 1e300;
+/// Where an empty lane sits (m): beyond every cutoff from any particle.
+const FAR: f64 = 1e100;
+
+/// What the pair loop reads of the four particles of a cluster, lane by lane. An empty lane
+/// sits [`FAR`] away, with no mass and unit density.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(64))]
-pub struct Hot {
+pub struct ClusterHot {
     /// Position (m).
-    pub x: [f64; 3],
-    /// p/ρ² (Pa m⁶/kg²).
-    pub pfac: f64,
+    x: [[f64; CLUSTER]; 3],
     /// Extrapolated velocity (m/s).
-    pub vest: [f64; 3],
+    v: [[f64; CLUSTER]; 3],
+    /// p/ρ² (Pa m⁶/kg²).
+    pfac: [f64; CLUSTER],
     /// Density (kg/m³).
-    pub rho: f64,
+    rho: [f64; CLUSTER],
+    /// Mass (kg).
+    mass: [f64; CLUSTER],
+    /// 0 for a fluid particle, [`EXCLUDED`] for any other and an empty lane: the sum of two
+    /// lanes' is 0 for two fluid particles only.
+    solid: [f64; CLUSTER],
+}
+
+/// The pair sums of the four particles of a cluster.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub struct ClusterSums {
+    /// Force (N).
+    f: [[f64; CLUSTER]; 3],
+    /// Density rate (kg/(m³ s)).
+    drho: [f64; CLUSTER],
+    /// Internal-energy rate (W).
+    de: [f64; CLUSTER],
+}
+
+/// The pair pass's scratch, one of each per cluster: what it reads and what it sums.
+#[derive(Clone, Debug, Default)]
+pub struct PairScratch {
+    hot: Vec<ClusterHot>,
+    sums: Vec<ClusterSums>,
+}
+
+impl PairScratch {
+    /// Heap bytes.
+    pub fn heap_bytes(&self) -> usize {
+        heap_bytes(&self.hot) + heap_bytes(&self.sums)
+    }
 }
 
 /// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its pair sums: the SPH
 /// terms over pairs within h, and the forces of `potential` over the pairs it acts on within
-/// its cutoff. First gathers what the loop reads of each particle into `hot` (scratch, one
-/// per particle), with the pressure from `eos`, in the same pass that clears the sums.
+/// its cutoff. First gathers what the loop reads of each cluster into `scratch`, with the
+/// pressure from `eos`.
 pub fn pair_forces<V: Viscosity, P: PairPotential>(
     kernel: &Kernel,
     eos: &Tait,
     viscosity: &V,
     potential: P,
-    hot: &mut [Hot],
+    scratch: &mut PairScratch,
     list: &NeighbourList,
     p: &mut Particles,
 ) {
-    let (x, vest, rho, mass, kind) = (&p.x, &p.vest, &p.rho, &p.mass, &p.kind);
+    let clusters = list.clusters();
     let n = list.particles();
-    assert!(hot.len() == n && x.len() == n && vest.len() == n && rho.len() == n && mass.len() == n && kind.len() == n);
-    assert!(p.f.len() == n && p.drho.len() == n && p.de.len() == n);
+    assert!(p.len() == n && p.f.len() == n && p.drho.len() == n && p.de.len() == n);
+    assert!(clusters.slots_of_particles().len() == n, "the clusters are of this list's particles");
+    scratch.hot.resize(clusters.len(), ClusterHot::default());
+    scratch.sums.resize(clusters.len(), ClusterSums::default());
+    gather(eos, clusters, p, scratch);
+    let pass = Pass {
+        kernel,
+        viscosity,
+        potential,
+        hot: &scratch.hot,
+        list,
+        clusters,
+        sums: Scatter::new(&mut scratch.sums),
+    };
+    let arch = Arch::new();
+    list.par_blocks(|block| arch.dispatch(Block { pass: &pass, clusters: clusters.of_particles(block) }));
+    let (sums, slots) = (&scratch.sums, clusters.slots_of_particles());
     let (f, drho, de) = (Scatter::new(&mut p.f), Scatter::new(&mut p.drho), Scatter::new(&mut p.de));
-    let gather = Scatter::new(&mut *hot);
     par_shares(n, |share| {
-        // SAFETY: the shares of par_shares are disjoint.
-        unsafe {
-            for (i, h) in share.clone().zip(gather.slice(share.clone())) {
-                *h = Hot { x: x[i], pfac: eos.pressure_over_rho_sq(rho[i]), vest: vest[i], rho: rho[i] };
+        for i in share {
+            let (c, l) = (slots[i] as usize / CLUSTER, slots[i] as usize % CLUSTER);
+            let s = &sums[c];
+            // SAFETY: the shares of par_shares are disjoint.
+            unsafe {
+                *f.at(i) = [s.f[0][l], s.f[1][l], s.f[2][l]];
+                *drho.at(i) = s.drho[l];
+                *de.at(i) = s.de[l];
             }
-            f.slice(share.clone()).fill([0.0; 3]);
-            drho.slice(share.clone()).fill(0.0);
-            de.slice(share).fill(0.0);
         }
     });
-    let hot: &[Hot] = hot;
-    let pass = Pass { kernel, viscosity, potential, hot, mass, kind, list, f, drho, de };
-    let arch = Arch::new();
-    list.par_blocks(|block| arch.dispatch(Block { pass: &pass, block }));
+}
+
+/// Fills the clusters' [`ClusterHot`] from the particles and clears their sums.
+fn gather(eos: &Tait, clusters: &Clusters, p: &Particles, scratch: &mut PairScratch) {
+    let slots = clusters.particles_of_slots();
+    let (hot, sums) = (Scatter::new(&mut scratch.hot), Scatter::new(&mut scratch.sums));
+    par_shares(clusters.len(), |share| {
+        // SAFETY: the shares of par_shares are disjoint.
+        let (hot, sums) = unsafe { (hot.slice(share.clone()), sums.slice(share.clone())) };
+        sums.fill(ClusterSums::default());
+        for (c, h) in share.zip(hot) {
+            for l in 0..CLUSTER {
+                let i = slots[c * CLUSTER + l];
+                if i == EMPTY {
+                    for a in 0..3 {
+                        (h.x[a][l], h.v[a][l]) = (FAR, 0.0);
+                    }
+                    (h.pfac[l], h.rho[l], h.mass[l], h.solid[l]) = (0.0, 1.0, 0.0, EXCLUDED);
+                    continue;
+                }
+                let i = i as usize;
+                for a in 0..3 {
+                    (h.x[a][l], h.v[a][l]) = (p.x[i][a], p.vest[i][a]);
+                }
+                h.pfac[l] = eos.pressure_over_rho_sq(p.rho[i]);
+                (h.rho[l], h.mass[l]) = (p.rho[i], p.mass[i]);
+                h.solid[l] = if p.kind[i] == Kind::Fluid { 0.0 } else { EXCLUDED };
+            }
+        }
+    });
 }
 
 /// What the pair loop reads and writes, shared by the blocks.
@@ -70,26 +153,32 @@ struct Pass<'a, V, P> {
     kernel: &'a Kernel,
     viscosity: &'a V,
     potential: P,
-    hot: &'a [Hot],
-    mass: &'a [f64],
-    kind: &'a [Kind],
+    hot: &'a [ClusterHot],
     list: &'a NeighbourList,
-    f: Scatter<'a, [f64; 3]>,
-    drho: Scatter<'a, f64>,
-    de: Scatter<'a, f64>,
+    clusters: &'a Clusters,
+    sums: Scatter<'a, ClusterSums>,
 }
 
-/// One block of the pair loop, run on the widest SIMD lanes `pulp::Arch` finds.
+/// The clusters of one block of the pair loop, run on the widest SIMD lanes `pulp::Arch`
+/// finds.
 ///
-/// For each particle i its neighbours are taken a vector of lanes at a time: gathered (x_ij,
-/// v_ij and j's density, pressure factor and mass, one neighbour per lane), the SPH pair law
-/// evaluated on the lanes, and the results added to i and j one lane after the other, in list
-/// order. The elastic force, nonzero for the few pairs within its cutoff (the nearest shell of
-/// the lattice), is added in that last loop. So every sum takes its terms in the order of
-/// the scalar loop, and the forces are bitwise those of one pair at a time, on any width.
+/// The 16 lane pairs (a, b) of a cluster pair are laid out as k = 4a + b and taken a vector
+/// at a time: the i values repeated over four lanes (expanded once per i cluster), the j
+/// values tiled. A vector none of whose lane pairs the cluster pair's mask holds is skipped.
+/// The others get the SPH pair law, zeroed beyond h and where the mask says the lane pair
+/// does not count; the elastic force is added for the lanes within its cutoff. The sums of i stay in lanes over its whole list and
+/// those of j over one cluster pair, and are then added up lane by lane. The order of every
+/// sum is fixed by the lists and the vector width, so the results are bitwise the same on any
+/// number of threads.
 struct Block<'a, V, P> {
     pass: &'a Pass<'a, V, P>,
-    block: Range<usize>,
+    clusters: Range<usize>,
+}
+
+/// The i values of a quantity, each repeated over the four j lanes: lane pair 4a + b holds a's.
+#[inline(always)]
+fn expand(q: &[f64; CLUSTER]) -> [f64; LANE_PAIRS] {
+    std::array::from_fn(|k| q[k / CLUSTER])
 }
 
 impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
@@ -97,98 +186,99 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
-        let Pass { kernel, viscosity, potential, hot, mass, kind, list, f, drho, de } = self.pass;
+        let Pass { kernel, viscosity, potential, hot, list, clusters, sums } = self.pass;
         let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
-        // Lanes past a short last chunk hold an earlier chunk's values (zeros at first, which
-        // may divide to infinities): their results are never read.
-        let mut dx = [[0.0; MAX_LANES]; 3];
-        let mut dv = [[0.0; MAX_LANES]; 3];
-        let (mut pfac, mut rho, mut mj) = ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES]);
-        // The pair law's results, lane by lane, for the loop that adds them up.
-        let mut force_out = [[0.0; MAX_LANES]; 3];
-        let (mut heat_out, mut rate_i, mut rate_j) = ([0.0; MAX_LANES], [0.0; MAX_LANES], [0.0; MAX_LANES]);
-        let (mut rsq_out, mut r_out) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
-        for i in self.block {
-            let a = &hot[i];
-            let (mi, kind_i) = (mass[i], kind[i]);
-            let mut acc = [0.0; 3];
-            let mut rate = 0.0;
-            let mut heat = 0.0;
-            for chunk in list.neighbours(i).chunks(S::F64_LANES) {
-                for (l, &entry) in chunk.iter().enumerate() {
-                    let (j, shift) = list.decode(entry);
-                    // SAFETY: list entries are < list.particles(), asserted equal to the lengths.
-                    let (b, m) = unsafe { (hot.get_unchecked(j), *mass.get_unchecked(j)) };
-                    for c in 0..3 {
-                        dx[c][l] = a.x[c] - b.x[c] - shift[c];
-                        dv[c][l] = a.vest[c] - b.vest[c];
-                    }
-                    (pfac[l], rho[l], mj[l]) = (b.pfac, b.rho, m);
-                }
-                let x = dx.map(|d| Lanes::load(simd, &d));
-                let v = dv.map(|d| Lanes::load(simd, &d));
-                let m = Lanes::load(simd, &mj);
-                let rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-                let r = rsq.sqrt();
-                // Zero beyond h: those lanes add nothing but their elastic force.
-                let wfd = kernel.lucy_wfd(r).where_below(rsq, hsq);
-                let s = (v[0] * x[0] + v[1] * x[1] + v[2] * x[2]).where_below(rsq, hsq);
-                let pair = SphPair {
-                    dx: x,
-                    dv: v,
-                    rsq,
-                    s,
-                    wfd,
-                    mm: mi * m,
-                    pfac: a.pfac + Lanes::load(simd, &pfac),
-                    rho_i: Lanes::splat(simd, a.rho),
-                    rho_j: Lanes::load(simd, &rho),
-                };
-                let (force, heating) = viscosity.pair(&pair);
-                for (lanes, to) in force.into_iter().zip(&mut force_out) {
-                    lanes.where_below(rsq, hsq).store(to);
-                }
-                heating.where_below(rsq, hsq).store(&mut heat_out);
-                (m * s * wfd).store(&mut rate_i);
-                (mi * s * wfd).store(&mut rate_j);
-                rsq.store(&mut rsq_out);
-                r.store(&mut r_out);
-                for (l, &entry) in chunk.iter().enumerate() {
-                    let (rsq, r) = (rsq_out[l], r_out[l]);
-                    if !(rsq < hsq || P::ACTIVE && rsq < csq) {
+        let width = S::F64_LANES;
+        // The j sums of a cluster pair, tiled like the j values.
+        let period = width.max(CLUSTER);
+        for ci in self.clusters {
+            let a = &hot[ci];
+            let (ix, iv) = (a.x.map(|q| expand(&q)), a.v.map(|q| expand(&q)));
+            let (ipfac, irho, imass) = (expand(&a.pfac), expand(&a.rho), expand(&a.mass));
+            let isolid = expand(&a.solid);
+            let mut i_force = [[0.0; LANE_PAIRS]; 3];
+            let (mut i_rate, mut i_heat) = ([0.0; LANE_PAIRS], [0.0; LANE_PAIRS]);
+            for pair in clusters.pairs_of(ci) {
+                let b = &hot[pair.j];
+                let shift = list.shift(pair.code);
+                // Added to r² of the lane pairs that do not count.
+                let excluded: [f64; LANE_PAIRS] =
+                    std::array::from_fn(|k| if pair.mask >> k & 1 == 1 { 0.0 } else { EXCLUDED });
+                let mut j_force = [[0.0; MAX_LANES]; 3];
+                let (mut j_rate, mut j_heat) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
+                for row in 0..LANE_PAIRS / width {
+                    let (oi, oj) = (row * width, row * width % period);
+                    if u32::from(pair.mask) >> oi & ((1 << width) - 1) == 0 {
                         continue;
                     }
-                    let j = list.decode(entry).0;
-                    let mut force = force_out.map(|c| c[l]);
-                    // SAFETY: as above, j < list.particles().
-                    if P::ACTIVE && rsq < csq && potential.acts_between(kind_i, unsafe { *kind.get_unchecked(j) }) {
-                        let fpair = potential.fpair(rsq, r);
-                        force = [force[0] + fpair * dx[0][l], force[1] + fpair * dx[1][l], force[2] + fpair * dx[2][l]];
+                    let at_i = |q: &[f64; LANE_PAIRS]| Lanes::load_at(simd, q, oi);
+                    let at_j = |q: &[f64; CLUSTER]| Lanes::load_tiled(simd, q, oj);
+                    let x: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&ix[c]) - at_j(&b.x[c]) - shift[c]);
+                    let v: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&iv[c]) - at_j(&b.v[c]));
+                    let rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+                    let r = rsq.sqrt();
+                    // r² where the lane pair counts, beyond every cutoff where it does not.
+                    let counted = rsq + at_i(&excluded);
+                    let wfd = kernel.lucy_wfd(r).where_below(counted, hsq);
+                    let s = (v[0] * x[0] + v[1] * x[1] + v[2] * x[2]).where_below(counted, hsq);
+                    let (mi, mj) = (at_i(&imass), at_j(&b.mass));
+                    let law = SphPair {
+                        dx: x,
+                        dv: v,
+                        rsq,
+                        s,
+                        wfd,
+                        mm: mi * mj,
+                        pfac: at_i(&ipfac) + at_j(&b.pfac),
+                        rho_i: at_i(&irho),
+                        rho_j: at_j(&b.rho),
+                    };
+                    let (force, heat) = viscosity.pair(&law);
+                    let mut force = force.map(|f| f.where_below(counted, hsq));
+                    let heat = heat.where_below(counted, hsq);
+                    if P::ACTIVE {
+                        let acting = if potential.acts_on_walls() {
+                            counted
+                        } else {
+                            counted + at_i(&isolid) + at_j(&b.solid)
+                        };
+                        // Most lane pairs are beyond the elastic cutoff (the nearest shell).
+                        if acting.any_below(csq) {
+                            let fpair = potential.fpair(rsq, r).where_below(acting, csq);
+                            force = std::array::from_fn(|c| force[c] + fpair * x[c]);
+                        }
                     }
-                    acc[0] += force[0];
-                    acc[1] += force[1];
-                    acc[2] += force[2];
-                    rate += rate_i[l];
-                    heat += heat_out[l];
-                    // SAFETY: j is a listed neighbour of i, inside this block's write set.
-                    unsafe {
-                        let fj = f.at(j);
-                        fj[0] -= force[0];
-                        fj[1] -= force[1];
-                        fj[2] -= force[2];
-                        *drho.at(j) += rate_j[l];
-                        *de.at(j) += heat_out[l];
+                    for c in 0..3 {
+                        force[c].add_to(&mut i_force[c], oi);
+                        force[c].add_to(&mut j_force[c], oj);
+                    }
+                    (mj * s * wfd).add_to(&mut i_rate, oi);
+                    (mi * s * wfd).add_to(&mut j_rate, oj);
+                    heat.add_to(&mut i_heat, oi);
+                    heat.add_to(&mut j_heat, oj);
+                }
+                // SAFETY: the j cluster's particles are listed neighbours of this block's.
+                let out = unsafe { sums.at(pair.j) };
+                for l in 0..CLUSTER {
+                    for t in (l..period).step_by(CLUSTER) {
+                        for c in 0..3 {
+                            out.f[c][l] -= j_force[c][t];
+                        }
+                        out.drho[l] += j_rate[t];
+                        out.de[l] += j_heat[t];
                     }
                 }
             }
-            // SAFETY: i belongs to this block.
-            unsafe {
-                let fi = f.at(i);
-                fi[0] += acc[0];
-                fi[1] += acc[1];
-                fi[2] += acc[2];
-                *drho.at(i) += rate;
-                *de.at(i) += heat;
+            // SAFETY: cluster ci belongs to this block.
+            let out = unsafe { sums.at(ci) };
+            for l in 0..CLUSTER {
+                for k in l * CLUSTER..(l + 1) * CLUSTER {
+                    for c in 0..3 {
+                        out.f[c][l] += i_force[c][k];
+                    }
+                    out.drho[l] += i_rate[k];
+                    out.de[l] += i_heat[k];
+                }
             }
         }
     }

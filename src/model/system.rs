@@ -14,7 +14,7 @@ use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
 use super::no_slip::{WallModel, WallPairs};
 use super::parallel::{par_shares, Scatter};
 use super::particles::{Kind, Particles};
-use super::sph::{self, Hot};
+use super::sph::{self, PairScratch};
 use super::viscosity::{Artificial, Morris, Viscosity};
 use super::walls::Motion;
 
@@ -56,7 +56,7 @@ pub struct System {
     step: u64,
     kernel: Kernel,
     list: NeighbourList,
-    hot: Vec<Hot>,
+    scratch: PairScratch,
     /// The fluid–wall pairs of the no-slip extrapolation; `None` with LAMMPS walls.
     wall_pairs: Option<WallPairs>,
 }
@@ -93,7 +93,7 @@ impl System {
             pairs
         });
         let mut system = Self {
-            hot: vec![Hot::default(); particles.len()],
+            scratch: PairScratch::default(),
             wall_pairs,
             particles,
             domain,
@@ -131,7 +131,7 @@ impl System {
     pub fn heap_bytes(&self) -> usize {
         self.particles.heap_bytes()
             + self.list.heap_bytes()
-            + super::particles::heap_bytes(&self.hot)
+            + self.scratch.heap_bytes()
             + self.wall_pairs.as_ref().map_or(0, |w| w.heap_bytes())
     }
 
@@ -208,12 +208,12 @@ impl System {
         if let Some(pairs) = &mut self.wall_pairs {
             pairs.extrapolate(&self.kernel, &self.list, p);
         }
-        let (hot, list, kernel, eos) = (&mut self.hot, &self.list, &self.kernel, &m.eos);
+        let (scratch, list, kernel, eos) = (&mut self.scratch, &self.list, &self.kernel, &m.eos);
         match m.viscosity {
-            ViscosityModel::Morris { mu } => pair_pass(kernel, eos, &Morris { mu }, m.elastic, hot, list, p),
+            ViscosityModel::Morris { mu } => pair_pass(kernel, eos, &Morris { mu }, m.elastic, scratch, list, p),
             ViscosityModel::Artificial { alpha } => {
                 let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
-                pair_pass(kernel, eos, &visc, m.elastic, hot, list, p)
+                pair_pass(kernel, eos, &visc, m.elastic, scratch, list, p)
             }
         }
         if let Some(pairs) = &self.wall_pairs {
@@ -254,12 +254,12 @@ fn pair_pass<V: Viscosity>(
     eos: &Tait,
     visc: &V,
     elastic: Option<Elastic>,
-    hot: &mut [Hot],
+    scratch: &mut PairScratch,
     list: &NeighbourList,
     p: &mut Particles,
 ) {
     match elastic {
-        Some(e) => sph::pair_forces(kernel, eos, visc, e, hot, list, p),
-        None => sph::pair_forces(kernel, eos, visc, NoPotential, hot, list, p),
+        Some(e) => sph::pair_forces(kernel, eos, visc, e, scratch, list, p),
+        None => sph::pair_forces(kernel, eos, visc, NoPotential, scratch, list, p),
     }
 }

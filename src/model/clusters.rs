@@ -1,0 +1,232 @@
+//! Clusters of four particles and the cluster-pair lists the SPH pair pass runs on: the
+//! scheme of Páll & Hess (2013), "A flexible algorithm for calculating pair interactions on
+//! SIMD architectures" (GROMACS's nbnxm), on the cells of [`NeighbourList`](super::NeighbourList).
+//!
+//! At every list build the particles of a cell are sorted along a Morton curve of its
+//! eighths, so that four consecutive particles of a cell lie close together; each run of four
+//! is a cluster (a cell's last cluster may have empty lanes). A cluster pair is listed when the
+//! bounding boxes of the two clusters at build time come within cutoff + skin, so it holds every
+//! particle pair the particle lists hold, and some more: the pass computes all 16 and masks the
+//! ones beyond the cutoff. Pairs are listed once: with the cluster that sees the other in a
+//! forward cell of the half stencil, or, within one cell, with the lower cluster (a cluster
+//! with itself takes only its lane pairs (a, b) with b > a).
+
+use rayon::prelude::*;
+
+use super::particles::{heap_bytes, Kind};
+
+/// Particles per cluster: the SIMD width the pair pass takes the j cluster at (AVX2's 4 × f64).
+pub const CLUSTER: usize = 4;
+
+/// Bits of a cluster-pair entry that hold the j cluster; the top 5 hold the image shift, with
+/// the codes of the particle lists.
+const INDEX_BITS: u32 = 27;
+const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
+/// The shift code of no shift: (0, 0, 0).
+const NO_SHIFT: u32 = 13;
+
+/// The clusters of a list build and their cluster-pair lists, in compressed-row form.
+#[derive(Clone, Debug, Default)]
+pub struct Clusters {
+    /// For each slot 4c + l, the particle in lane l of cluster c, or [`EMPTY`].
+    particle_of_slot: Vec<u32>,
+    /// For each particle, its slot.
+    slot_of_particle: Vec<u32>,
+    offsets: Vec<u32>,
+    entries: Vec<u32>,
+    /// For each entry, the lane pairs (bit 4a + b) that count: within cutoff + skin at the
+    /// build, not two walls, not an empty lane, and b > a in a cluster with itself.
+    masks: Vec<u16>,
+}
+
+/// The particle index of an empty lane.
+pub const EMPTY: u32 = u32::MAX;
+
+/// A j cluster of a cluster pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClusterPair {
+    /// The j cluster.
+    pub j: usize,
+    /// The periodic shift code of j's image (an index into the list's shift table).
+    pub code: u32,
+    /// The lane pairs (bit 4a + b) that may interact until the next build.
+    pub mask: u16,
+}
+
+impl Clusters {
+    /// Number of clusters.
+    pub fn len(&self) -> usize {
+        self.particle_of_slot.len() / CLUSTER
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.particle_of_slot.is_empty()
+    }
+
+    /// The particle in each slot (4c + l), [`EMPTY`] for an empty lane.
+    pub fn particles_of_slots(&self) -> &[u32] {
+        &self.particle_of_slot
+    }
+
+    /// The slot of each particle.
+    pub fn slots_of_particles(&self) -> &[u32] {
+        &self.slot_of_particle
+    }
+
+    /// The clusters of the particles `particles` (a range of whole cells).
+    pub fn of_particles(&self, particles: std::ops::Range<usize>) -> std::ops::Range<usize> {
+        if particles.is_empty() {
+            return 0..0;
+        }
+        let first = self.slot_of_particle[particles.start] as usize / CLUSTER;
+        first..self.slot_of_particle[particles.end - 1] as usize / CLUSTER + 1
+    }
+
+    /// The cluster pairs listed with cluster `i`.
+    #[inline(always)]
+    pub fn pairs_of(&self, i: usize) -> impl Iterator<Item = ClusterPair> + '_ {
+        let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
+        self.entries[range.clone()].iter().zip(&self.masks[range]).map(|(&entry, &mask)| ClusterPair {
+            j: (entry & INDEX_MASK) as usize,
+            code: entry >> INDEX_BITS,
+            mask,
+        })
+    }
+
+    /// Lane pairs the pair pass evaluates on vectors of `width` lanes: the vectors of lane
+    /// pairs 4a + b the masks hold any of, `width` each.
+    pub fn lane_pairs_evaluated(&self, width: usize) -> usize {
+        let row = (1u32 << width) - 1;
+        let rows = |mask: u16| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| u32::from(mask) >> k & row != 0).count();
+        self.masks.iter().map(|&m| rows(m) * width).sum()
+    }
+
+    /// Heap bytes of the clusters and their lists.
+    pub fn heap_bytes(&self) -> usize {
+        heap_bytes(&self.particle_of_slot)
+            + heap_bytes(&self.slot_of_particle)
+            + heap_bytes(&self.offsets)
+            + heap_bytes(&self.entries)
+            + heap_bytes(&self.masks)
+    }
+
+    /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
+    /// `cell_start[r]..cell_start[r + 1]`, and lists the cluster pairs with a lane pair within
+    /// `reach` (m), with the mask of those lane pairs. `neighbour_cells(r, f)` calls `f(rank, shift code, forward)` for the
+    /// cells around cell r as [`NeighbourList`](super::NeighbourList)'s grid does; `shifts` is
+    /// its table of image shifts (m). Two walls never count (walls do not interact with walls).
+    pub(super) fn build(
+        x: &[[f64; 3]],
+        kind: &[Kind],
+        cell_start: &[u32],
+        neighbour_cells: impl Fn(usize, &mut dyn FnMut(usize, u32, Option<bool>)) + Sync,
+        shifts: &[[f64; 3]; 32],
+        reach: f64,
+    ) -> Self {
+        let cells = cell_start.len() - 1;
+        let mut first_cluster = Vec::with_capacity(cells + 1);
+        first_cluster.push(0usize);
+        for r in 0..cells {
+            let len = (cell_start[r + 1] - cell_start[r]) as usize;
+            first_cluster.push(first_cluster[r] + len.div_ceil(CLUSTER));
+        }
+        let clusters = first_cluster[cells];
+        let mut particle_of_slot = vec![EMPTY; clusters * CLUSTER];
+        let mut slot_of_particle = vec![0u32; x.len()];
+        let mut cell_of_cluster = vec![0u32; clusters];
+        for r in 0..cells {
+            for (k, i) in (cell_start[r]..cell_start[r + 1]).enumerate() {
+                let slot = first_cluster[r] * CLUSTER + k;
+                particle_of_slot[slot] = i;
+                slot_of_particle[i as usize] = slot as u32;
+            }
+            cell_of_cluster[first_cluster[r]..first_cluster[r + 1]].fill(r as u32);
+        }
+        // Bounding box of each cluster.
+        let boxes: Vec<([f64; 3], [f64; 3])> = particle_of_slot
+            .chunks(CLUSTER)
+            .map(|slots| {
+                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for &i in slots.iter().filter(|&&i| i != EMPTY) {
+                    let xi = x[i as usize];
+                    for a in 0..3 {
+                        lo[a] = lo[a].min(xi[a]);
+                        hi[a] = hi[a].max(xi[a]);
+                    }
+                }
+                (lo, hi)
+            })
+            .collect();
+        // The lane pairs of clusters i and j (j at x_j + shift) that count within reach.
+        let mask = |ci: usize, cj: usize, code: u32| -> u16 {
+            let s = &shifts[code as usize];
+            let mut mask = 0;
+            for a in 0..CLUSTER {
+                let i = particle_of_slot[ci * CLUSTER + a];
+                for b in 0..CLUSTER {
+                    let j = particle_of_slot[cj * CLUSTER + b];
+                    if i == EMPTY || j == EMPTY || (ci == cj && code == NO_SHIFT && b <= a) {
+                        continue;
+                    }
+                    let (i, j) = (i as usize, j as usize);
+                    if kind[i].is_wall() && kind[j].is_wall() {
+                        continue;
+                    }
+                    let d: [f64; 3] = std::array::from_fn(|c| x[i][c] - x[j][c] - s[c]);
+                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach * reach {
+                        mask |= 1 << (a * CLUSTER + b);
+                    }
+                }
+            }
+            mask
+        };
+        let reach_sq = reach * reach;
+        const CHUNK: usize = 256;
+        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<u16>)> = (0..clusters.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|chunk| {
+                let (mut counts, mut entries, mut masks) = (Vec::new(), Vec::new(), Vec::new());
+                for ci in chunk * CHUNK..((chunk + 1) * CHUNK).min(clusters) {
+                    let (lo_i, hi_i) = boxes[ci];
+                    neighbour_cells(cell_of_cluster[ci] as usize, &mut |r, code, forward| {
+                        let s = &shifts[code as usize];
+                        let from = match forward {
+                            Some(false) => return,
+                            Some(true) => first_cluster[r],
+                            None => ci,
+                        };
+                        for (cj, &(lo_j, hi_j)) in boxes.iter().enumerate().take(first_cluster[r + 1]).skip(from) {
+                            // The gap between the boxes along each axis, j's box at x_j + shift.
+                            let mut gap_sq = 0.0;
+                            for a in 0..3 {
+                                let gap = (lo_i[a] - hi_j[a] - s[a]).max(lo_j[a] + s[a] - hi_i[a]).max(0.0);
+                                gap_sq += gap * gap;
+                            }
+                            if gap_sq >= reach_sq {
+                                continue;
+                            }
+                            let mask = mask(ci, cj, code);
+                            if mask != 0 {
+                                entries.push(cj as u32 | (code << INDEX_BITS));
+                                masks.push(mask);
+                            }
+                        }
+                    });
+                    counts.push(entries.len() as u32);
+                }
+                (counts, entries, masks)
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(clusters + 1);
+        let (mut all, mut all_masks) = (Vec::new(), Vec::new());
+        offsets.push(0);
+        for (counts, entries, masks) in parts {
+            let base = all.len() as u32;
+            offsets.extend(counts.iter().map(|c| base + c));
+            all.extend_from_slice(&entries);
+            all_masks.extend_from_slice(&masks);
+        }
+        Self { particle_of_slot, slot_of_particle, offsets, entries: all, masks: all_masks }
+    }
+}
