@@ -525,13 +525,21 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
         );
     }
     println!(
-        "\n{:<12} {:<8} {:>7} {:>11} {:>10} {:>17} {:>11} {:>15}",
-        "case", "code", "threads", "ns/pair", "SIMD lanes", "lanes/useful pair", "% of peak", "bytes/particle"
+        "\n{:<12} {:<8} {:>7} {:>11} {:>10} {:>17} {:>11} {:>15} {:>16}",
+        "case",
+        "code",
+        "threads",
+        "ns/pair",
+        "SIMD lanes",
+        "lanes/useful pair",
+        "% of peak",
+        "bytes/particle",
+        "rebuild % of step"
     );
     let or_dash = |v: Option<String>| v.unwrap_or_else(|| "–".into());
     for r in &rows {
         println!(
-            "{:<12} {:<8} {:>7} {:>11.2} {:>10} {:>17} {:>11} {:>15}",
+            "{:<12} {:<8} {:>7} {:>11.2} {:>10} {:>17} {:>11} {:>15} {:>16}",
             r.case,
             r.code,
             r.threads,
@@ -539,7 +547,8 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
             or_dash(r.simd_lanes.map(|l| l.to_string())),
             or_dash(r.lanes_per_useful_pair.map(|w| format!("{w:.2}"))),
             or_dash(r.peak_flop_fraction.map(|f| format!("{:.1}", 100.0 * f))),
-            or_dash(r.bytes_per_particle.map(|b| format!("{b:.0}")))
+            or_dash(r.bytes_per_particle.map(|b| format!("{b:.0}"))),
+            or_dash(r.rebuild_per_step.map(|f| format!("{:.0}", 100.0 * f)))
         );
     }
     // Ratios of the medians, and beside them the spread of the same ratio taken round by

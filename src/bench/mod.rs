@@ -89,8 +89,9 @@ pub struct Measurement {
     pub ns_per_pair: f64,
     /// rheolab: the f64 SIMD lanes of its pair pass.
     pub simd_lanes: Option<usize>,
-    /// rheolab: pair-law evaluations (lanes) per listed pair within h, the waste of taking
-    /// the lists a vector at a time and of listing pairs out to h + skin.
+    /// rheolab: pair-law evaluations (lane pairs) per pair within h: the cluster scheme's
+    /// waste (lane pairs beyond h + skin in the vectors it evaluates) and that of listing
+    /// pairs out to h + skin.
     pub lanes_per_useful_pair: Option<f64>,
     /// rheolab: an estimate of the fraction of the cores' peak flop rate the pairs within h
     /// reach ([`FLOPS_PER_PAIR`] each, against [`PEAK_FLOPS_PER_CYCLE`] at the clock
@@ -98,6 +99,9 @@ pub struct Measurement {
     pub peak_flop_fraction: Option<f64>,
     /// rheolab: heap bytes per particle (particles, lists, scratch).
     pub bytes_per_particle: Option<f64>,
+    /// rheolab: the wall time of one neighbour-list build (particle lists and clusters, on
+    /// the run's threads) over that of one step: what a list rebuilt every step would add.
+    pub rebuild_per_step: Option<f64>,
 }
 
 const CELLS: usize = 20;
@@ -165,6 +169,8 @@ pub struct PairWork {
     pub lanes: usize,
     /// Heap bytes of the system ([`System::heap_bytes`]).
     pub bytes: usize,
+    /// Wall time of one list build at the end of the run (s), the median of three.
+    pub rebuild_seconds: f64,
 }
 
 impl PairWork {
@@ -184,7 +190,18 @@ impl PairWork {
                 })
                 .count();
         }
-        Self { evaluated, useful, lanes, bytes: system.heap_bytes() }
+        let rebuild_seconds = Spread::of(
+            (0..3)
+                .map(|_| {
+                    let (mut list, mut particles) = (list.clone(), system.particles.clone());
+                    let clock = Instant::now();
+                    list.rebuild(&system.domain, &mut particles);
+                    clock.elapsed().as_secs_f64()
+                })
+                .collect(),
+        )
+        .median;
+        Self { evaluated, useful, lanes, bytes: system.heap_bytes(), rebuild_seconds }
     }
 }
 
@@ -309,6 +326,7 @@ pub fn measurement(case: Case, code: Code, threads: usize, timings: &[Timing]) -
             pairs_per_s * FLOPS_PER_PAIR / (threads as f64 * hz * PEAK_FLOPS_PER_CYCLE)
         }),
         bytes_per_particle: last.work.map(|w| w.bytes as f64 / PARTICLES as f64),
+        rebuild_per_step: last.work.map(|w| w.rebuild_seconds / (seconds.median / STEPS as f64)),
     }
 }
 

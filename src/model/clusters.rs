@@ -98,7 +98,8 @@ impl Clusters {
     /// pairs 4a + b the masks hold any of, `width` each.
     pub fn lane_pairs_evaluated(&self, width: usize) -> usize {
         let row = (1u32 << width) - 1;
-        let rows = |mask: u16| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| u32::from(mask) >> k & row != 0).count();
+        let rows =
+            |mask: u16| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| u32::from(mask) >> k & row != 0).count();
         self.masks.iter().map(|&m| rows(m) * width).sum()
     }
 

@@ -218,7 +218,9 @@ impl NeighbourList {
             cell_order.push(this);
             rest = next;
         }
-        cell_order.par_iter_mut().for_each(|cell| cell.sort_unstable_by_key(|&i| (grid.morton_key(&p.x[i as usize]), i)));
+        cell_order
+            .par_iter_mut()
+            .for_each(|cell| cell.sort_unstable_by_key(|&i| (grid.morton_key(&p.x[i as usize]), i)));
         p.permute(&order);
         let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
         // Every block has a cell, so blocks[b] is the index range of the grid's block b.
@@ -568,10 +570,34 @@ mod tests {
         set
     }
 
+    /// The pairs within `cut` of the cluster pairs' masks, each asserted once.
+    fn clustered(list: &NeighbourList, domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
+        use crate::model::clusters::{CLUSTER, EMPTY};
+        let (l, clusters) = (domain.length(), list.clusters());
+        let slots = clusters.particles_of_slots();
+        let mut set = BTreeSet::new();
+        for ci in 0..clusters.len() {
+            for pair in clusters.pairs_of(ci) {
+                let s = list.shift(pair.code);
+                for k in (0..CLUSTER * CLUSTER).filter(|k| pair.mask >> k & 1 == 1) {
+                    let (i, j) = (slots[ci * CLUSTER + k / CLUSTER], slots[pair.j * CLUSTER + k % CLUSTER]);
+                    assert!(i != EMPTY && j != EMPTY, "an empty lane in a mask");
+                    let (i, j) = (i as usize, j as usize);
+                    let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
+                    if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
+                        let img = std::array::from_fn(|a| if l[a] > 0.0 { (s[a] / l[a]).round() as i64 } else { 0 });
+                        assert!(set.insert(canonical(p.id[i], p.id[j], img)), "pair in two masks");
+                    }
+                }
+            }
+        }
+        set
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(48))]
         #[test]
-        fn lists_hold_exactly_the_pairs_within_the_cutoff(
+        fn lists_and_cluster_masks_hold_exactly_the_pairs_within_the_cutoff(
             seed in any::<u64>(),
             n in 2usize..160,
             periodic in any::<[bool; 3]>(),
@@ -590,7 +616,9 @@ mod tests {
             }
             let spec = ListSpec { cutoff: cut, skin: 0.1 * cut };
             if let Ok(list) = NeighbourList::new(spec, &domain, &mut p) {
-                prop_assert_eq!(listed(&list, &domain, &p, cut), brute_force(&domain, &p, cut));
+                let pairs = brute_force(&domain, &p, cut);
+                prop_assert_eq!(&listed(&list, &domain, &p, cut), &pairs);
+                prop_assert_eq!(&clustered(&list, &domain, &p, cut), &pairs);
                 // The threads' shares of each colour tile it, in order.
                 let threads = 1 + (seed % 4) as usize;
                 let shares = list.schedule.shares(threads);

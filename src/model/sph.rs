@@ -91,15 +91,8 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
     scratch.hot.resize(clusters.len(), ClusterHot::default());
     scratch.sums.resize(clusters.len(), ClusterSums::default());
     gather(eos, clusters, p, scratch);
-    let pass = Pass {
-        kernel,
-        viscosity,
-        potential,
-        hot: &scratch.hot,
-        list,
-        clusters,
-        sums: Scatter::new(&mut scratch.sums),
-    };
+    let pass =
+        Pass { kernel, viscosity, potential, hot: &scratch.hot, list, clusters, sums: Scatter::new(&mut scratch.sums) };
     let arch = Arch::new();
     list.par_blocks(|block| arch.dispatch(Block { pass: &pass, clusters: clusters.of_particles(block) }));
     let (sums, slots) = (&scratch.sums, clusters.slots_of_particles());
@@ -237,11 +230,8 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
                     let mut force = force.map(|f| f.where_below(counted, hsq));
                     let heat = heat.where_below(counted, hsq);
                     if P::ACTIVE {
-                        let acting = if potential.acts_on_walls() {
-                            counted
-                        } else {
-                            counted + at_i(&isolid) + at_j(&b.solid)
-                        };
+                        let acting =
+                            if potential.acts_on_walls() { counted } else { counted + at_i(&isolid) + at_j(&b.solid) };
                         // Most lane pairs are beyond the elastic cutoff (the nearest shell).
                         if acting.any_below(csq) {
                             let fpair = potential.fpair(rsq, r).where_below(acting, csq);
