@@ -4,12 +4,13 @@
 //!
 //! At every list build the particles of a cell are sorted along a Morton curve of its
 //! eighths, so that four consecutive particles of a cell lie close together; each run of four
-//! is a cluster (a cell's last cluster may have empty lanes). A cluster pair is listed when the
-//! bounding boxes of the two clusters at build time come within cutoff + skin, so it holds every
-//! particle pair the particle lists hold, and some more: the pass computes all 16 and masks the
-//! ones beyond the cutoff. Pairs are listed once: with the cluster that sees the other in a
-//! forward cell of the half stencil, or, within one cell, with the lower cluster (a cluster
-//! with itself takes only its lane pairs (a, b) with b > a).
+//! is a cluster (a cell's last cluster may have empty lanes). A cluster pair whose bounding
+//! boxes come within cutoff + skin is listed if any of its 16 lane pairs is within cutoff +
+//! skin, with a mask of those lane pairs: so the masks hold exactly the pairs the particle
+//! lists hold. The pass skips the vectors of lane pairs the mask leaves empty, computes the
+//! others whole and zeroes the lanes beyond the cutoff. Pairs are listed once: with the
+//! cluster that sees the other in a forward cell of the half stencil, or, within one cell,
+//! with the lower cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
 use rayon::prelude::*;
 
