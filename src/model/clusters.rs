@@ -12,8 +12,7 @@
 //! cluster that sees the other in a forward cell of the half stencil, or, within one cell,
 //! with the lower cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
-use rayon::prelude::*;
-
+use super::parallel::par_rows;
 use super::particles::{heap_bytes, Kind};
 
 /// Particles per cluster: the SIMD width the pair pass takes the j cluster at (AVX2's 4 × f64).
@@ -34,10 +33,10 @@ pub struct Clusters {
     /// For each particle, its slot.
     slot_of_particle: Vec<u32>,
     offsets: Vec<u32>,
-    entries: Vec<u32>,
-    /// For each entry, the lane pairs (bit 4a + b) that count: within cutoff + skin at the
-    /// build, not two walls, not an empty lane, and b > a in a cluster with itself.
-    masks: Vec<u16>,
+    /// The j cluster and shift code of each listed pair, with the lane pairs (bit 4a + b)
+    /// that count: within cutoff + skin at the build, not two walls, not an empty lane, and
+    /// b > a in a cluster with itself.
+    entries: Vec<(u32, u16)>,
 }
 
 /// The particle index of an empty lane.
@@ -88,7 +87,7 @@ impl Clusters {
     #[inline(always)]
     pub fn pairs_of(&self, i: usize) -> impl Iterator<Item = ClusterPair> + '_ {
         let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        self.entries[range.clone()].iter().zip(&self.masks[range]).map(|(&entry, &mask)| ClusterPair {
+        self.entries[range].iter().map(|&(entry, mask)| ClusterPair {
             j: (entry & INDEX_MASK) as usize,
             code: entry >> INDEX_BITS,
             mask,
@@ -101,7 +100,7 @@ impl Clusters {
         let row = (1u32 << width) - 1;
         let rows =
             |mask: u16| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| u32::from(mask) >> k & row != 0).count();
-        self.masks.iter().map(|&m| rows(m) * width).sum()
+        self.entries.iter().map(|&(_, m)| rows(m) * width).sum()
     }
 
     /// Heap bytes of the clusters and their lists.
@@ -110,7 +109,6 @@ impl Clusters {
             + heap_bytes(&self.slot_of_particle)
             + heap_bytes(&self.offsets)
             + heap_bytes(&self.entries)
-            + heap_bytes(&self.masks)
     }
 
     /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
@@ -160,6 +158,7 @@ impl Clusters {
                 (lo, hi)
             })
             .collect();
+        let reach_sq = reach * reach;
         // The lane pairs of clusters i and j (j at x_j + shift) that count within reach.
         let mask = |ci: usize, cj: usize, code: u32| -> u16 {
             let s = &shifts[code as usize];
@@ -176,59 +175,40 @@ impl Clusters {
                         continue;
                     }
                     let d: [f64; 3] = std::array::from_fn(|c| x[i][c] - x[j][c] - s[c]);
-                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach * reach {
+                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach_sq {
                         mask |= 1 << (a * CLUSTER + b);
                     }
                 }
             }
             mask
         };
-        let reach_sq = reach * reach;
-        const CHUNK: usize = 256;
-        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<u16>)> = (0..clusters.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|chunk| {
-                let (mut counts, mut entries, mut masks) = (Vec::new(), Vec::new(), Vec::new());
-                for ci in chunk * CHUNK..((chunk + 1) * CHUNK).min(clusters) {
-                    let (lo_i, hi_i) = boxes[ci];
-                    neighbour_cells(cell_of_cluster[ci] as usize, &mut |r, code, forward| {
-                        let s = &shifts[code as usize];
-                        let from = match forward {
-                            Some(false) => return,
-                            Some(true) => first_cluster[r],
-                            None => ci,
-                        };
-                        for (cj, &(lo_j, hi_j)) in boxes.iter().enumerate().take(first_cluster[r + 1]).skip(from) {
-                            // The gap between the boxes along each axis, j's box at x_j + shift.
-                            let mut gap_sq = 0.0;
-                            for a in 0..3 {
-                                let gap = (lo_i[a] - hi_j[a] - s[a]).max(lo_j[a] + s[a] - hi_i[a]).max(0.0);
-                                gap_sq += gap * gap;
-                            }
-                            if gap_sq >= reach_sq {
-                                continue;
-                            }
-                            let mask = mask(ci, cj, code);
-                            if mask != 0 {
-                                entries.push(cj as u32 | (code << INDEX_BITS));
-                                masks.push(mask);
-                            }
-                        }
-                    });
-                    counts.push(entries.len() as u32);
+        let (mut offsets, mut entries) = (Vec::with_capacity(clusters + 1), Vec::new());
+        par_rows(clusters, 256, &mut offsets, &mut entries, |ci, entries| {
+            let (lo_i, hi_i) = boxes[ci];
+            neighbour_cells(cell_of_cluster[ci] as usize, &mut |r, code, forward| {
+                let s = &shifts[code as usize];
+                let from = match forward {
+                    Some(false) => return,
+                    Some(true) => first_cluster[r],
+                    None => ci,
+                };
+                for (cj, &(lo_j, hi_j)) in boxes.iter().enumerate().take(first_cluster[r + 1]).skip(from) {
+                    // The gap between the boxes along each axis, j's box at x_j + shift.
+                    let mut gap_sq = 0.0;
+                    for a in 0..3 {
+                        let gap = (lo_i[a] - hi_j[a] - s[a]).max(lo_j[a] + s[a] - hi_i[a]).max(0.0);
+                        gap_sq += gap * gap;
+                    }
+                    if gap_sq >= reach_sq {
+                        continue;
+                    }
+                    let mask = mask(ci, cj, code);
+                    if mask != 0 {
+                        entries.push((cj as u32 | (code << INDEX_BITS), mask));
+                    }
                 }
-                (counts, entries, masks)
-            })
-            .collect();
-        let mut offsets = Vec::with_capacity(clusters + 1);
-        let (mut all, mut all_masks) = (Vec::new(), Vec::new());
-        offsets.push(0);
-        for (counts, entries, masks) in parts {
-            let base = all.len() as u32;
-            offsets.extend(counts.iter().map(|c| base + c));
-            all.extend_from_slice(&entries);
-            all_masks.extend_from_slice(&masks);
-        }
-        Self { particle_of_slot, slot_of_particle, offsets, entries: all, masks: all_masks }
+            });
+        });
+        Self { particle_of_slot, slot_of_particle, offsets, entries }
     }
 }

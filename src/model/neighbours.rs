@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use std::ops::Range;
 
 use super::clusters::Clusters;
+use super::parallel::par_rows;
 use super::particles::{heap_bytes, Particles};
 use super::schedule::BlockSchedule;
 
@@ -235,51 +236,33 @@ impl NeighbourList {
             BlockSchedule::new(blocks, |b| grid.colour_of_block(b), |b, f| grid.for_each_block_within_two(b, f));
 
         let reach_sq = reach * reach;
-        const CHUNK: usize = 1024;
-        let n = p.len();
-        let parts: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let mut out = ChunkLists::default();
-                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let xi = p.x[i];
-                    let wall_i = p.kind[i].is_wall();
-                    grid.for_each_neighbour_cell(cell[i], |nc, code, forward| {
-                        // Half list: each pair once, from the particle that sees the other in
-                        // a forward neighbour cell, or from the lower index within one cell.
-                        // Every particle then owns about half of its pairs wherever it sits,
-                        // so equal shares of particles are equal work.
-                        let (s, r) = (&self.shifts[code as usize], rank[nc]);
-                        let first = match forward {
-                            Some(false) => return,
-                            Some(true) => start[r] as usize,
-                            None => i + 1,
-                        };
-                        for j in first..start[r + 1] as usize {
-                            if wall_i && p.kind[j].is_wall() {
-                                continue;
-                            }
-                            let xj = p.x[j];
-                            let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
-                            let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                            if rsq < reach_sq {
-                                out.entries.push(j as u32 | (code << INDEX_BITS));
-                            }
-                        }
-                    });
-                    out.counts.push(out.entries.len() as u32);
+        par_rows(p.len(), 1024, &mut self.offsets, &mut self.entries, |i, entries| {
+            let xi = p.x[i];
+            let wall_i = p.kind[i].is_wall();
+            grid.for_each_neighbour_cell(cell[i], |nc, code, forward| {
+                // Half list: each pair once, from the particle that sees the other in a
+                // forward neighbour cell, or from the lower index within one cell. Every
+                // particle then owns about half of its pairs wherever it sits, so equal
+                // shares of particles are equal work.
+                let (s, r) = (&self.shifts[code as usize], rank[nc]);
+                let first = match forward {
+                    Some(false) => return,
+                    Some(true) => start[r] as usize,
+                    None => i + 1,
+                };
+                for j in first..start[r + 1] as usize {
+                    if wall_i && p.kind[j].is_wall() {
+                        continue;
+                    }
+                    let xj = p.x[j];
+                    let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
+                    let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if rsq < reach_sq {
+                        entries.push(j as u32 | (code << INDEX_BITS));
+                    }
                 }
-                out
-            })
-            .collect();
-        self.offsets.clear();
-        self.entries.clear();
-        self.offsets.push(0);
-        for part in parts {
-            let base = self.entries.len() as u32;
-            self.offsets.extend(part.counts.iter().map(|c| base + c));
-            self.entries.extend_from_slice(&part.entries);
-        }
+            });
+        });
         self.x_at_build.clone_from(&p.x);
         self.clusters = Clusters::build(
             &p.x,
@@ -296,12 +279,6 @@ impl NeighbourList {
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
         self.schedule.par_blocks(body);
     }
-}
-
-#[derive(Default)]
-struct ChunkLists {
-    counts: Vec<u32>,
-    entries: Vec<u32>,
 }
 
 /// Moves periodic coordinates into [lo, hi) and counts the images crossed.

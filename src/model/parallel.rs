@@ -1,6 +1,7 @@
 //! Parallel helpers. [`par_shares`] gives each thread of the rayon pool the same contiguous
 //! share of the particles in every pass, so per-particle arrays stay in one core's cache;
-//! [`Scatter`] gives the passes their disjoint writes.
+//! [`Scatter`] gives the passes their disjoint writes; [`par_rows`] builds compressed-row
+//! lists in parallel.
 
 use std::marker::PhantomData;
 use std::ops::Range;
@@ -34,6 +35,38 @@ pub fn par_shares(n: usize, body: impl Fn(Range<usize>) + Sync) {
         let t = ctx.index();
         body(n * t / threads..n * (t + 1) / threads);
     });
+}
+
+/// Fills the compressed-row lists `offsets` and `entries` (cleared first) with `rows` rows,
+/// `fill_row(r, entries)` pushing row r's entries. Rows are filled in parallel, `chunk` rows
+/// to a task, and joined in row order.
+pub fn par_rows<T: Copy + Send>(
+    rows: usize,
+    chunk: usize,
+    offsets: &mut Vec<u32>,
+    entries: &mut Vec<T>,
+    fill_row: impl Fn(usize, &mut Vec<T>) + Sync,
+) {
+    use rayon::prelude::*;
+    let parts: Vec<(Vec<u32>, Vec<T>)> = (0..rows.div_ceil(chunk))
+        .into_par_iter()
+        .map(|c| {
+            let (mut ends, mut part) = (Vec::new(), Vec::new());
+            for r in c * chunk..((c + 1) * chunk).min(rows) {
+                fill_row(r, &mut part);
+                ends.push(part.len() as u32);
+            }
+            (ends, part)
+        })
+        .collect();
+    offsets.clear();
+    entries.clear();
+    offsets.push(0);
+    for (ends, part) in parts {
+        let base = entries.len() as u32;
+        offsets.extend(ends.iter().map(|e| base + e));
+        entries.extend_from_slice(&part);
+    }
 }
 
 /// A slice that the threads of a parallel pass write to concurrently. Sound because in
