@@ -53,6 +53,14 @@ pub struct ClusterPair {
     pub mask: u16,
 }
 
+impl ClusterPair {
+    /// Whether the mask holds any of the `count` lane pairs from 4a + b = `first` on.
+    #[inline(always)]
+    pub fn holds_any(&self, first: usize, count: usize) -> bool {
+        u32::from(self.mask) >> first & ((1 << count) - 1) != 0
+    }
+}
+
 impl Clusters {
     /// Number of clusters.
     pub fn len(&self) -> usize {
@@ -97,10 +105,10 @@ impl Clusters {
     /// Lane pairs the pair pass evaluates on vectors of `width` lanes: the vectors of lane
     /// pairs 4a + b the masks hold any of, `width` each.
     pub fn lane_pairs_evaluated(&self, width: usize) -> usize {
-        let row = (1u32 << width) - 1;
-        let rows =
-            |mask: u16| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| u32::from(mask) >> k & row != 0).count();
-        self.entries.iter().map(|&(_, m)| rows(m) * width).sum()
+        (0..self.len())
+            .flat_map(|i| self.pairs_of(i))
+            .map(|pair| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| pair.holds_any(k, width)).count() * width)
+            .sum()
     }
 
     /// Heap bytes of the clusters and their lists.

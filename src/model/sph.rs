@@ -159,10 +159,10 @@ struct Pass<'a, V, P> {
 /// at a time: the i values repeated over four lanes (expanded once per i cluster), the j
 /// values tiled. A vector none of whose lane pairs the cluster pair's mask holds is skipped.
 /// The others get the SPH pair law, zeroed beyond h and where the mask says the lane pair
-/// does not count; the elastic force is added for the lanes within its cutoff. The sums of i stay in lanes over its whole list and
-/// those of j over one cluster pair, and are then added up lane by lane. The order of every
-/// sum is fixed by the lists and the vector width, so the results are bitwise the same on any
-/// number of threads.
+/// does not count; the elastic force is added for the lanes within its cutoff. The sums of i
+/// stay in lanes over its whole list and those of j over one cluster pair, and are then added
+/// up lane by lane. The order of every sum is fixed by the lists and the vector width, so the
+/// results are bitwise the same on any number of threads.
 struct Block<'a, V, P> {
     pass: &'a Pass<'a, V, P>,
     clusters: Range<usize>,
@@ -201,7 +201,7 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
                 let (mut j_rate, mut j_heat) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
                 for row in 0..LANE_PAIRS / width {
                     let (oi, oj) = (row * width, row * width % period);
-                    if u32::from(pair.mask) >> oi & ((1 << width) - 1) == 0 {
+                    if !pair.holds_any(oi, width) {
                         continue;
                     }
                     let at_i = |q: &[f64; LANE_PAIRS]| Lanes::load_at(simd, q, oi);
