@@ -89,9 +89,9 @@ pub struct Measurement {
     pub ns_per_pair: f64,
     /// rheolab: the f64 SIMD lanes of its pair pass.
     pub simd_lanes: Option<usize>,
-    /// rheolab: pair-law evaluations (lane pairs) per pair within h: the cluster scheme's
-    /// waste (lane pairs beyond h + skin in the vectors it evaluates) and that of listing
-    /// pairs out to h + skin.
+    /// rheolab: pair-law evaluations (lane pairs) per pair within h, at the end of the run:
+    /// the cluster scheme's waste (lane pairs beyond the pruning reach in the vectors it
+    /// evaluates) and that of evaluating pairs out to the pruning reach.
     pub lanes_per_useful_pair: Option<f64>,
     /// rheolab: an estimate of the fraction of the cores' peak flop rate the pairs within h
     /// reach ([`FLOPS_PER_PAIR`] each, against [`PEAK_FLOPS_PER_CYCLE`] at the clock

@@ -7,8 +7,10 @@
 //! is a cluster (a cell's last cluster may have empty lanes). A cluster pair whose bounding
 //! boxes come within cutoff + skin is listed if any of its 16 lane pairs is within cutoff +
 //! skin, with a mask of those lane pairs: so the masks hold exactly the pairs the particle
-//! lists hold. The pass skips the vectors of lane pairs the mask leaves empty, computes the
-//! others whole and zeroes the lanes beyond the cutoff. Pairs are listed once: with the
+//! lists hold. Between builds the masks are pruned ([`Clusters::prune`]) to the lane pairs
+//! within a shorter reach, as GROMACS's dynamic pruning does. The pass skips the vectors of
+//! lane pairs the pruned mask leaves empty, computes the others whole and zeroes the lanes
+//! beyond the cutoff. Pairs are listed once: with the
 //! cluster that sees the other in a forward cell of the half stencil, or, within one cell,
 //! with the lower cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
@@ -37,6 +39,9 @@ pub struct Clusters {
     /// that count: within cutoff + skin at the build, not two walls, not an empty lane, and
     /// b > a in a cluster with itself.
     entries: Vec<(u32, u16)>,
+    /// For each entry, the lane pairs of its mask that were within the pruning reach at the
+    /// last build or [`Clusters::prune`].
+    pruned: Vec<u16>,
 }
 
 /// The particle index of an empty lane.
@@ -49,8 +54,10 @@ pub struct ClusterPair {
     pub j: usize,
     /// The periodic shift code of j's image (an index into the list's shift table).
     pub code: u32,
-    /// The lane pairs (bit 4a + b) that may interact until the next build.
+    /// The lane pairs (bit 4a + b) that may interact until the next pruning.
     pub mask: u16,
+    /// The lane pairs (bit 4a + b) listed: within cutoff + skin at the build.
+    pub listed: u16,
 }
 
 impl ClusterPair {
@@ -95,10 +102,11 @@ impl Clusters {
     #[inline(always)]
     pub fn pairs_of(&self, i: usize) -> impl Iterator<Item = ClusterPair> + '_ {
         let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        self.entries[range].iter().map(|&(entry, mask)| ClusterPair {
+        self.entries[range.clone()].iter().zip(&self.pruned[range]).map(|(&(entry, listed), &mask)| ClusterPair {
             j: (entry & INDEX_MASK) as usize,
             code: entry >> INDEX_BITS,
             mask,
+            listed,
         })
     }
 
@@ -117,6 +125,27 @@ impl Clusters {
             + heap_bytes(&self.slot_of_particle)
             + heap_bytes(&self.offsets)
             + heap_bytes(&self.entries)
+            + heap_bytes(&self.pruned)
+    }
+
+    /// Prunes the masks to the lane pairs within `reach` (m) at positions `x` (m): the pair
+    /// pass then evaluates only those until the next pruning, which must come before any
+    /// particle has moved half of `reach` − cutoff. `shifts` is the list's table of image
+    /// shifts (m).
+    pub(super) fn prune(&mut self, x: &[[f64; 3]], shifts: &[[f64; 3]; 32], reach: f64) {
+        use rayon::prelude::*;
+        let pos = positions(&self.particle_of_slot, x);
+        let reach_sq = reach * reach;
+        let (offsets, entries, pos) = (&self.offsets, &self.entries, &pos);
+        self.pruned = (0..self.len())
+            .into_par_iter()
+            .flat_map_iter(|ci| {
+                entries[offsets[ci] as usize..offsets[ci + 1] as usize].iter().map(move |&(entry, listed)| {
+                    let (j, code) = ((entry & INDEX_MASK) as usize, entry >> INDEX_BITS);
+                    listed & within(&pos[ci], &pos[j], &shifts[code as usize], reach_sq)
+                })
+            })
+            .collect();
     }
 
     /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
@@ -124,6 +153,7 @@ impl Clusters {
     /// `reach` (m), with the mask of those lane pairs. `neighbour_cells(r, f)` calls `f(rank, shift code, forward)` for the
     /// cells around cell r as [`NeighbourList`](super::NeighbourList)'s grid does; `shifts` is
     /// its table of image shifts (m). Two walls never count (walls do not interact with walls).
+    /// The masks come pruned to `prune_reach` (m, at most `reach`): see [`Clusters::prune`].
     pub(super) fn build(
         x: &[[f64; 3]],
         kind: &[Kind],
@@ -131,6 +161,7 @@ impl Clusters {
         neighbour_cells: impl Fn(usize, &mut dyn FnMut(usize, u32, Option<bool>)) + Sync,
         shifts: &[[f64; 3]; 32],
         reach: f64,
+        prune_reach: f64,
     ) -> Self {
         let cells = cell_start.len() - 1;
         let mut first_cluster = Vec::with_capacity(cells + 1);
@@ -151,44 +182,44 @@ impl Clusters {
             }
             cell_of_cluster[first_cluster[r]..first_cluster[r + 1]].fill(r as u32);
         }
-        // Bounding box of each cluster.
-        let boxes: Vec<([f64; 3], [f64; 3])> = particle_of_slot
-            .chunks(CLUSTER)
-            .map(|slots| {
+        // Each cluster's positions, the lanes that hold a particle, the lanes that hold a wall,
+        // and its bounding box.
+        let slots = particle_of_slot.as_slice();
+        let lanes = |c: usize| (0..CLUSTER).map(move |l| slots[c * CLUSTER + l]);
+        let pos = positions(slots, x);
+        let lane_bits = |c: usize, holds: &dyn Fn(u32) -> bool| -> u8 {
+            lanes(c).enumerate().map(|(l, i)| u8::from(holds(i)) << l).fold(0, |m, b| m | b)
+        };
+        let occupied: Vec<u8> = (0..clusters).map(|c| lane_bits(c, &|i| i != EMPTY)).collect();
+        let walls: Vec<u8> =
+            (0..clusters).map(|c| lane_bits(c, &|i| i != EMPTY && kind[i as usize].is_wall())).collect();
+        let boxes: Vec<([f64; 3], [f64; 3])> = (0..clusters)
+            .map(|c| {
                 let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for &i in slots.iter().filter(|&&i| i != EMPTY) {
-                    let xi = x[i as usize];
+                for l in (0..CLUSTER).filter(|l| occupied[c] >> l & 1 == 1) {
                     for a in 0..3 {
-                        lo[a] = lo[a].min(xi[a]);
-                        hi[a] = hi[a].max(xi[a]);
+                        lo[a] = lo[a].min(pos[c][a][l]);
+                        hi[a] = hi[a].max(pos[c][a][l]);
                     }
                 }
                 (lo, hi)
             })
             .collect();
         let reach_sq = reach * reach;
-        // The lane pairs of clusters i and j (j at x_j + shift) that count within reach.
+        // The lane pairs of clusters i and j (j at x_j + shift) that count, within reach.
         let mask = |ci: usize, cj: usize, code: u32| -> u16 {
-            let s = &shifts[code as usize];
-            let mut mask = 0;
-            for a in 0..CLUSTER {
-                let i = particle_of_slot[ci * CLUSTER + a];
-                for b in 0..CLUSTER {
-                    let j = particle_of_slot[cj * CLUSTER + b];
-                    if i == EMPTY || j == EMPTY || (ci == cj && code == NO_SHIFT && b <= a) {
-                        continue;
-                    }
-                    let (i, j) = (i as usize, j as usize);
-                    if kind[i].is_wall() && kind[j].is_wall() {
-                        continue;
-                    }
-                    let d: [f64; 3] = std::array::from_fn(|c| x[i][c] - x[j][c] - s[c]);
-                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach_sq {
-                        mask |= 1 << (a * CLUSTER + b);
-                    }
+            let mut counts = 0;
+            for a in (0..CLUSTER).filter(|a| occupied[ci] >> a & 1 == 1) {
+                let mut row = occupied[cj];
+                if walls[ci] >> a & 1 == 1 {
+                    row &= !walls[cj];
                 }
+                if ci == cj && code == NO_SHIFT {
+                    row &= !((2u8 << a) - 1);
+                }
+                counts |= u16::from(row) << (a * CLUSTER);
             }
-            mask
+            counts & within(&pos[ci], &pos[cj], &shifts[code as usize], reach_sq)
         };
         let (mut offsets, mut entries) = (Vec::with_capacity(clusters + 1), Vec::new());
         par_rows(clusters, 256, &mut offsets, &mut entries, |ci, entries| {
@@ -217,6 +248,39 @@ impl Clusters {
                 }
             });
         });
-        Self { particle_of_slot, slot_of_particle, offsets, entries }
+        let mut clusters = Self { particle_of_slot, slot_of_particle, offsets, pruned: Vec::new(), entries };
+        clusters.prune(x, shifts, prune_reach);
+        clusters
     }
+}
+
+/// Each cluster's positions (m) by axis and lane, from the particles' `x` (m); an empty lane
+/// at the origin.
+fn positions(particle_of_slot: &[u32], x: &[[f64; 3]]) -> Vec<[[f64; CLUSTER]; 3]> {
+    particle_of_slot
+        .chunks(CLUSTER)
+        .map(|slots| {
+            let mut pos = [[0.0; CLUSTER]; 3];
+            for (l, &i) in slots.iter().enumerate().filter(|&(_, &i)| i != EMPTY) {
+                for (axis, p) in pos.iter_mut().enumerate() {
+                    p[l] = x[i as usize][axis];
+                }
+            }
+            pos
+        })
+        .collect()
+}
+
+/// The lane pairs (bit 4a + b) of clusters at positions `pi` and `pj` (m, j's at x_j +
+/// `shift`) closer than √`reach_sq`: each row a of four j lanes at once.
+#[inline(always)]
+fn within(pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], shift: &[f64; 3], reach_sq: f64) -> u16 {
+    let mut bits = 0;
+    for a in 0..CLUSTER {
+        for b in 0..CLUSTER {
+            let d: [f64; 3] = std::array::from_fn(|c| pi[c][a] - pj[c][b] - shift[c]);
+            bits |= u16::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach_sq) << (a * CLUSTER + b);
+        }
+    }
+    bits
 }

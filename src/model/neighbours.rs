@@ -11,7 +11,8 @@
 //! moved more than half the skin since the last build (LAMMPS `neigh_modify check yes`), so
 //! no pair inside the cutoff is ever missed. At each build the particles are wrapped into the
 //! periodic box and sorted by cell, and within a cell along a Morton curve, so that neighbours
-//! are close in memory; the same build makes the [`Clusters`] the SPH pair pass runs on.
+//! are close in memory. The build searches pairs by [`Clusters`] of four, which the SPH pair
+//! pass runs on, and reads each particle's list off its cluster's masks.
 //!
 //! Wall–wall pairs are never listed (LAMMPS `neigh_modify exclude`): walls only need density,
 //! pressure and the force the fluid exerts on them.
@@ -19,7 +20,7 @@
 use rayon::prelude::*;
 use std::ops::Range;
 
-use super::clusters::Clusters;
+use super::clusters::{Clusters, CLUSTER};
 use super::parallel::par_rows;
 use super::particles::{heap_bytes, Particles};
 use super::schedule::BlockSchedule;
@@ -57,6 +58,14 @@ pub struct ListSpec {
     pub skin: f64,
 }
 
+/// The pruning margin, as a fraction of the skin: the SPH pair pass evaluates the lane pairs
+/// within cutoff + margin at the last pruning (GROMACS's dynamic pruning), and the masks are
+/// pruned again once a particle has moved half the margin, so no pair within the cutoff is
+/// ever left out. Half the skin: the bench case (`rheolab bench`) then evaluates 1.80 lane
+/// pairs per pair within h against 2.09 unpruned; a quarter (1.76) or a tenth (1.74) saves
+/// few more lanes than it costs in prunings.
+const PRUNE_MARGIN: f64 = 0.5;
+
 /// Bits of a list entry that hold the neighbour index; the top 5 bits hold the image shift.
 const INDEX_BITS: u32 = 27;
 const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
@@ -71,6 +80,7 @@ pub struct NeighbourList {
     /// indexes it without a bounds check).
     shifts: [[f64; 3]; 32],
     x_at_build: Vec<[f64; 3]>,
+    x_at_prune: Vec<[f64; 3]>,
     /// The blocks of cells and the order the pair passes take them in.
     schedule: BlockSchedule,
     /// The same pairs by clusters of four, for the SPH pair pass.
@@ -121,6 +131,7 @@ impl NeighbourList {
             entries: Vec::new(),
             shifts,
             x_at_build: Vec::new(),
+            x_at_prune: Vec::new(),
             schedule: BlockSchedule::default(),
             clusters: Clusters::default(),
         };
@@ -128,13 +139,27 @@ impl NeighbourList {
         Ok(list)
     }
 
-    /// Whether a particle moved more than half the skin since the last build.
-    pub fn is_stale(&self, x: &[[f64; 3]]) -> bool {
-        let limit = 0.25 * self.spec.skin * self.spec.skin;
-        x.par_iter().zip(&self.x_at_build).any(|(x, x0)| {
-            let d = [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]];
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > limit
-        })
+    /// Brings the lists up to date with the particles: rebuilds them (see
+    /// [`NeighbourList::rebuild`]) if some particle moved more than half the skin since the
+    /// last build, else prunes the cluster masks again if some particle moved more than half
+    /// the pruning margin since the last pruning. Returns whether it rebuilt.
+    pub fn update(&mut self, domain: &Domain, p: &mut Particles) -> bool {
+        let moved_sq = |x0: &[[f64; 3]]| {
+            p.x.par_iter()
+                .zip(x0)
+                .map(|(x, x0)| (0..3).map(|a| (x[a] - x0[a]).powi(2)).sum::<f64>())
+                .reduce(|| 0.0, f64::max)
+        };
+        if moved_sq(&self.x_at_build) > 0.25 * self.spec.skin * self.spec.skin {
+            self.rebuild(domain, p);
+            return true;
+        }
+        let margin = PRUNE_MARGIN * self.spec.skin;
+        if moved_sq(&self.x_at_prune) > 0.25 * margin * margin {
+            self.clusters.prune(&p.x, &self.shifts, self.prune_reach());
+            self.x_at_prune.clone_from(&p.x);
+        }
+        false
     }
 
     /// Number of particles the lists were built for.
@@ -172,6 +197,7 @@ impl NeighbourList {
         heap_bytes(&self.offsets)
             + heap_bytes(&self.entries)
             + heap_bytes(&self.x_at_build)
+            + heap_bytes(&self.x_at_prune)
             + self.schedule.heap_bytes()
             + self.clusters.heap_bytes()
     }
@@ -223,7 +249,6 @@ impl NeighbourList {
             .par_iter_mut()
             .for_each(|cell| cell.sort_unstable_by_key(|&i| (grid.morton_key(&p.x[i as usize]), i)));
         p.permute(&order);
-        let cell: Vec<usize> = order.iter().map(|&i| cell[i as usize]).collect();
         // Every block has a cell, so blocks[b] is the index range of the grid's block b.
         let mut blocks: Vec<Range<usize>> = Vec::new();
         for (r, &c) in cells_by_rank.iter().enumerate() {
@@ -235,35 +260,6 @@ impl NeighbourList {
         self.schedule =
             BlockSchedule::new(blocks, |b| grid.colour_of_block(b), |b, f| grid.for_each_block_within_two(b, f));
 
-        let reach_sq = reach * reach;
-        par_rows(p.len(), 1024, &mut self.offsets, &mut self.entries, |i, entries| {
-            let xi = p.x[i];
-            let wall_i = p.kind[i].is_wall();
-            grid.for_each_neighbour_cell(cell[i], |nc, code, forward| {
-                // Half list: each pair once, from the particle that sees the other in a
-                // forward neighbour cell, or from the lower index within one cell. Every
-                // particle then owns about half of its pairs wherever it sits, so equal
-                // shares of particles are equal work.
-                let (s, r) = (&self.shifts[code as usize], rank[nc]);
-                let first = match forward {
-                    Some(false) => return,
-                    Some(true) => start[r] as usize,
-                    None => i + 1,
-                };
-                for j in first..start[r + 1] as usize {
-                    if wall_i && p.kind[j].is_wall() {
-                        continue;
-                    }
-                    let xj = p.x[j];
-                    let d = [xi[0] - xj[0] - s[0], xi[1] - xj[1] - s[1], xi[2] - xj[2] - s[2]];
-                    let rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    if rsq < reach_sq {
-                        entries.push(j as u32 | (code << INDEX_BITS));
-                    }
-                }
-            });
-        });
-        self.x_at_build.clone_from(&p.x);
         self.clusters = Clusters::build(
             &p.x,
             &p.kind,
@@ -271,7 +267,32 @@ impl NeighbourList {
             |r, f| grid.for_each_neighbour_cell(cells_by_rank[r], |nc, code, forward| f(rank[nc], code, forward)),
             &self.shifts,
             reach,
+            self.prune_reach(),
         );
+        // The particle lists are the cluster pairs' masks row by row. A cluster's lanes are
+        // consecutive particles of its cell and its pairs come in stencil order, so each list
+        // runs as the cells do: the particle's own cell from the next index on (the same
+        // rule), then the forward cells, each in index order.
+        let clusters = &self.clusters;
+        let (slots, slot_of) = (clusters.particles_of_slots(), clusters.slots_of_particles());
+        par_rows(p.len(), 1024, &mut self.offsets, &mut self.entries, |i, entries| {
+            let (ci, a) = (slot_of[i] as usize / CLUSTER, slot_of[i] as usize % CLUSTER);
+            for pair in clusters.pairs_of(ci) {
+                let mut row = pair.listed >> (a * CLUSTER) & ((1 << CLUSTER) - 1);
+                while row != 0 {
+                    let b = row.trailing_zeros() as usize;
+                    entries.push(slots[pair.j * CLUSTER + b] | (pair.code << INDEX_BITS));
+                    row &= row - 1;
+                }
+            }
+        });
+        self.x_at_build.clone_from(&p.x);
+        self.x_at_prune.clone_from(&p.x);
+    }
+
+    /// Where the cluster masks are pruned to (m): cutoff + [`PRUNE_MARGIN`] × skin.
+    fn prune_reach(&self) -> f64 {
+        self.spec.cutoff + PRUNE_MARGIN * self.spec.skin
     }
 
     /// Calls `body` on the index range of every block of cells, in parallel where no two
@@ -309,9 +330,9 @@ struct Grid {
     inv_size: [f64; 3],
     n: [usize; 3],
     periodic: [bool; 3],
-    /// Blocks of cells per axis: one per cell, a multiple of 3 along periodic axes (so that
-    /// colours b mod 3 stay three blocks apart across the wrap), or 1 if there are fewer than
-    /// 3 cells.
+    /// Blocks of whole cells per axis, each at least a cell wide: one per cell along the
+    /// non-periodic axes; along the periodic ones a multiple of 3 (so that colours b mod 3
+    /// stay three blocks apart across the wrap), or 1 if there are fewer than 3 cells.
     blocks: [usize; 3],
 }
 
@@ -335,15 +356,7 @@ impl Grid {
         let mut n: [usize; 3] = std::array::from_fn(|a| {
             let n = ((hi[a] - lo[a]) / reach).floor();
             if domain.periodic[a] {
-                // Along a periodic axis a block is a cell, and the colours need a multiple of
-                // 3 of them; a multiple of 6 gives every colour an even number of blocks, so
-                // that two threads share each colour evenly.
-                match n as usize {
-                    0 => 1,
-                    n @ 1..=2 => n,
-                    3..=5 => 3,
-                    n => n / 6 * 6,
-                }
+                (n as usize).max(1)
             } else {
                 (n.min(1024.0) as usize).max(1)
             }
@@ -358,7 +371,19 @@ impl Grid {
             inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),
             n,
             periodic: domain.periodic,
-            blocks: std::array::from_fn(|a| if domain.periodic[a] && n[a] < 3 { 1 } else { n[a] }),
+            blocks: std::array::from_fn(|a| {
+                if !domain.periodic[a] {
+                    return n[a];
+                }
+                // Along a periodic axis the colours need a multiple of 3 blocks; a multiple
+                // of 6 gives every colour an even number of blocks, so that two threads share
+                // each colour evenly. Blocks are then one or two cells wide.
+                match n[a] {
+                    0..=2 => 1,
+                    3..=5 => 3,
+                    n => n / 6 * 6,
+                }
+            }),
         }
     }
 

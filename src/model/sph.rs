@@ -38,6 +38,10 @@ pub struct ClusterHot {
     pfac: [f64; CLUSTER],
     /// Density (kg/m³).
     rho: [f64; CLUSTER],
+    /// 1/ρ (m³/kg): the pass multiplies by it instead of dividing by ρ, a division per lane
+    /// pair being as slow as the rest of the pair law on some cores (Zen 1's divider is also
+    /// its square root's).
+    inv_rho: [f64; CLUSTER],
     /// Mass (kg).
     mass: [f64; CLUSTER],
     /// 0 for a fluid particle, [`EXCLUDED`] for any other and an empty lane: the sum of two
@@ -126,7 +130,7 @@ fn gather(eos: &Tait, clusters: &Clusters, p: &Particles, scratch: &mut PairScra
                     for a in 0..3 {
                         (h.x[a][l], h.v[a][l]) = (FAR, 0.0);
                     }
-                    (h.pfac[l], h.rho[l], h.mass[l], h.solid[l]) = (0.0, 1.0, 0.0, EXCLUDED);
+                    (h.pfac[l], h.rho[l], h.inv_rho[l], h.mass[l], h.solid[l]) = (0.0, 1.0, 1.0, 0.0, EXCLUDED);
                     continue;
                 }
                 let i = i as usize;
@@ -134,7 +138,7 @@ fn gather(eos: &Tait, clusters: &Clusters, p: &Particles, scratch: &mut PairScra
                     (h.x[a][l], h.v[a][l]) = (p.x[i][a], p.vest[i][a]);
                 }
                 h.pfac[l] = eos.pressure_over_rho_sq(p.rho[i]);
-                (h.rho[l], h.mass[l]) = (p.rho[i], p.mass[i]);
+                (h.rho[l], h.inv_rho[l], h.mass[l]) = (p.rho[i], 1.0 / p.rho[i], p.mass[i]);
                 h.solid[l] = if p.kind[i] == Kind::Fluid { 0.0 } else { EXCLUDED };
             }
         }
@@ -188,6 +192,7 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
             let a = &hot[ci];
             let (ix, iv) = (a.x.map(|q| expand(&q)), a.v.map(|q| expand(&q)));
             let (ipfac, irho, imass) = (expand(&a.pfac), expand(&a.rho), expand(&a.mass));
+            let iinv_rho = expand(&a.inv_rho);
             let isolid = expand(&a.solid);
             let mut i_force = [[0.0; LANE_PAIRS]; 3];
             let (mut i_rate, mut i_heat) = ([0.0; LANE_PAIRS], [0.0; LANE_PAIRS]);
@@ -225,6 +230,8 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
                         pfac: at_i(&ipfac) + at_j(&b.pfac),
                         rho_i: at_i(&irho),
                         rho_j: at_j(&b.rho),
+                        inv_rho_i: at_i(&iinv_rho),
+                        inv_rho_j: at_j(&b.inv_rho),
                     };
                     let (force, heat) = viscosity.pair(&law);
                     let mut force = force.map(|f| f.where_below(counted, hsq));

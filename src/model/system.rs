@@ -144,8 +144,7 @@ impl System {
         }
         integrator::initial_integrate(&mut self.particles, self.dt, &self.motion, t_next, self.domain.length());
         self.step += 1;
-        if self.list.is_stale(&self.particles.x) {
-            self.list.rebuild(&self.domain, &mut self.particles);
+        if self.list.update(&self.domain, &mut self.particles) {
             if let Some(pairs) = &mut self.wall_pairs {
                 pairs.collect(&self.list, &self.particles);
             }
@@ -179,8 +178,7 @@ impl System {
                 plate.restore(x, p.v[i][0], force_on(p, Kind::Driven)[0], t, self.dt);
             }
         }
-        if self.list.is_stale(&self.particles.x) {
-            self.list.rebuild(&self.domain, &mut self.particles);
+        if self.list.update(&self.domain, &mut self.particles) {
             if let Some(pairs) = &mut self.wall_pairs {
                 pairs.collect(&self.list, &self.particles);
             }

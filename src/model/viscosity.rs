@@ -33,6 +33,9 @@ pub struct SphPair<S: Simd> {
     /// ρ_i, ρ_j (kg/m³).
     pub rho_i: Lanes<S>,
     pub rho_j: Lanes<S>,
+    /// 1/ρ_i, 1/ρ_j (m³/kg).
+    pub inv_rho_i: Lanes<S>,
+    pub inv_rho_j: Lanes<S>,
 }
 
 /// A viscous SPH pair law.
@@ -51,7 +54,8 @@ pub struct Morris {
 impl Viscosity for Morris {
     #[inline(always)]
     fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>) {
-        let fvisc = 2.0 * self.mu / (p.rho_i * p.rho_j) * (p.mm * p.wfd);
+        // LAMMPS divides 2μ by ρ_i ρ_j; the product of the inverses differs in round-off.
+        let fvisc = 2.0 * self.mu * (p.inv_rho_i * p.inv_rho_j) * (p.mm * p.wfd);
         let fpair = -p.mm * p.pfac * p.wfd;
         let f = std::array::from_fn(|a| fpair * p.dx[a] + fvisc * p.dv[a]);
         let dvsq = p.dv[0] * p.dv[0] + p.dv[1] * p.dv[1] + p.dv[2] * p.dv[2];
