@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command of the README: installs what the tests need when it is missing, then runs
-# `cargo test` (any arguments are passed on to it, e.g. `tools/test.sh --lib kernel`).
+# the tests: `cargo nextest run` and the doc tests where nextest is installed, else `cargo
+# test` (any arguments go to `cargo test`, e.g. `tools/test.sh --lib kernel`).
 #
 # What it installs, only when absent:
 #   - Debian's `postgresql`: the server programs (initdb, pg_ctl) with which the
@@ -71,4 +72,14 @@ if [ -z "${RHEOLAB_LAMMPS:-}" ] && [ ! -x "$HOME/.cache/rheolab-lammps/lmp" ]; t
   tools/lammps-venv.sh
 fi
 
+# With no arguments, and where cargo-nextest is installed (Rust machines here have it), the
+# tests run under nextest, each in a process of its own, and the doc tests after them. In
+# one `cargo test` process the tests share one rayon pool, and a pass waits for every thread
+# of its pool (rayon::broadcast): a thread busy with another test's pass holds it up. The
+# integration tests took 308 s under cargo test on 2 cores, and all the tests about 180 s
+# under nextest (one machine, one day).
+if [ $# -eq 0 ] && cargo nextest --version >/dev/null 2>&1; then
+  cargo nextest run --no-fail-fast
+  exec cargo test --doc
+fi
 exec cargo test "$@"

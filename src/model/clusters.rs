@@ -35,13 +35,11 @@ pub struct Clusters {
     /// For each particle, its slot.
     slot_of_particle: Vec<u32>,
     offsets: Vec<u32>,
-    /// The j cluster and shift code of each listed pair, with the lane pairs (bit 4a + b)
-    /// that count: within cutoff + skin at the build, not two walls, not an empty lane, and
-    /// b > a in a cluster with itself.
-    entries: Vec<(u32, u16)>,
-    /// For each entry, the lane pairs of its mask that were within the pruning reach at the
-    /// last build or [`Clusters::prune`].
-    pruned: Vec<u16>,
+    /// The j cluster and shift code of each listed pair; the lane pairs (bit 4a + b) that
+    /// count: within cutoff + skin at the build, not two walls, not an empty lane, and b > a
+    /// in a cluster with itself; and those of them within the pruning reach at the last build
+    /// or [`Clusters::prune`].
+    entries: Vec<(u32, u16, u16)>,
 }
 
 /// The particle index of an empty lane.
@@ -102,7 +100,7 @@ impl Clusters {
     #[inline(always)]
     pub fn pairs_of(&self, i: usize) -> impl Iterator<Item = ClusterPair> + '_ {
         let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        self.entries[range.clone()].iter().zip(&self.pruned[range]).map(|(&(entry, listed), &mask)| ClusterPair {
+        self.entries[range].iter().map(|&(entry, listed, mask)| ClusterPair {
             j: (entry & INDEX_MASK) as usize,
             code: entry >> INDEX_BITS,
             mask,
@@ -125,7 +123,6 @@ impl Clusters {
             + heap_bytes(&self.slot_of_particle)
             + heap_bytes(&self.offsets)
             + heap_bytes(&self.entries)
-            + heap_bytes(&self.pruned)
     }
 
     /// Prunes the masks to the lane pairs within `reach` (m) at positions `x` (m): the pair
@@ -133,19 +130,18 @@ impl Clusters {
     /// particle has moved half of `reach` − cutoff. `shifts` is the list's table of image
     /// shifts (m).
     pub(super) fn prune(&mut self, x: &[[f64; 3]], shifts: &[[f64; 3]; 32], reach: f64) {
-        use rayon::prelude::*;
         let pos = positions(&self.particle_of_slot, x);
         let reach_sq = reach * reach;
-        let (offsets, entries, pos) = (&self.offsets, &self.entries, &pos);
-        self.pruned = (0..self.len())
-            .into_par_iter()
-            .flat_map_iter(|ci| {
-                entries[offsets[ci] as usize..offsets[ci + 1] as usize].iter().map(move |&(entry, listed)| {
-                    let (j, code) = ((entry & INDEX_MASK) as usize, entry >> INDEX_BITS);
-                    listed & within(&pos[ci], &pos[j], &shifts[code as usize], reach_sq)
-                })
-            })
-            .collect();
+        let (mut offsets, mut entries) =
+            (Vec::with_capacity(self.offsets.len()), Vec::with_capacity(self.entries.len()));
+        par_rows(self.len(), 256, &mut offsets, &mut entries, |ci, entries| {
+            for pair in self.pairs_of(ci) {
+                let d = distances(&pos[ci], &pos[pair.j], &shifts[pair.code as usize]);
+                let entry = pair.j as u32 | (pair.code << INDEX_BITS);
+                entries.push((entry, pair.listed, pair.listed & below(&d, reach_sq)));
+            }
+        });
+        (self.offsets, self.entries) = (offsets, entries);
     }
 
     /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
@@ -205,9 +201,10 @@ impl Clusters {
                 (lo, hi)
             })
             .collect();
-        let reach_sq = reach * reach;
-        // The lane pairs of clusters i and j (j at x_j + shift) that count, within reach.
-        let mask = |ci: usize, cj: usize, code: u32| -> u16 {
+        let (reach_sq, prune_sq) = (reach * reach, prune_reach * prune_reach);
+        // The lane pairs of clusters i and j (j at x_j + shift) that count, and the squared
+        // distances of all 16.
+        let counts = |ci: usize, cj: usize, code: u32| -> u16 {
             let mut counts = 0;
             for a in (0..CLUSTER).filter(|a| occupied[ci] >> a & 1 == 1) {
                 let mut row = occupied[cj];
@@ -219,7 +216,7 @@ impl Clusters {
                 }
                 counts |= u16::from(row) << (a * CLUSTER);
             }
-            counts & within(&pos[ci], &pos[cj], &shifts[code as usize], reach_sq)
+            counts
         };
         let (mut offsets, mut entries) = (Vec::with_capacity(clusters + 1), Vec::new());
         par_rows(clusters, 256, &mut offsets, &mut entries, |ci, entries| {
@@ -241,16 +238,15 @@ impl Clusters {
                     if gap_sq >= reach_sq {
                         continue;
                     }
-                    let mask = mask(ci, cj, code);
-                    if mask != 0 {
-                        entries.push((cj as u32 | (code << INDEX_BITS), mask));
+                    let d = distances(&pos[ci], &pos[cj], s);
+                    let listed = counts(ci, cj, code) & below(&d, reach_sq);
+                    if listed != 0 {
+                        entries.push((cj as u32 | (code << INDEX_BITS), listed, listed & below(&d, prune_sq)));
                     }
                 }
             });
         });
-        let mut clusters = Self { particle_of_slot, slot_of_particle, offsets, pruned: Vec::new(), entries };
-        clusters.prune(x, shifts, prune_reach);
-        clusters
+        Self { particle_of_slot, slot_of_particle, offsets, entries }
     }
 }
 
@@ -271,16 +267,18 @@ fn positions(particle_of_slot: &[u32], x: &[[f64; 3]]) -> Vec<[[f64; CLUSTER]; 3
         .collect()
 }
 
-/// The lane pairs (bit 4a + b) of clusters at positions `pi` and `pj` (m, j's at x_j +
-/// `shift`) closer than √`reach_sq`: each row a of four j lanes at once.
+/// The squared distances (m²) of the lane pairs 4a + b of clusters at positions `pi` and
+/// `pj` (m, j's at x_j + `shift`).
 #[inline(always)]
-fn within(pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], shift: &[f64; 3], reach_sq: f64) -> u16 {
-    let mut bits = 0;
-    for a in 0..CLUSTER {
-        for b in 0..CLUSTER {
-            let d: [f64; 3] = std::array::from_fn(|c| pi[c][a] - pj[c][b] - shift[c]);
-            bits |= u16::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < reach_sq) << (a * CLUSTER + b);
-        }
-    }
-    bits
+fn distances(pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], shift: &[f64; 3]) -> [f64; CLUSTER * CLUSTER] {
+    std::array::from_fn(|k| {
+        let d: [f64; 3] = std::array::from_fn(|c| pi[c][k / CLUSTER] - pj[c][k % CLUSTER] - shift[c]);
+        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    })
+}
+
+/// The lane pairs (bit k) whose squared distance `d[k]` (m²) is below `limit` (m²).
+#[inline(always)]
+fn below(d: &[f64; CLUSTER * CLUSTER], limit: f64) -> u16 {
+    (0..CLUSTER * CLUSTER).fold(0, |bits, k| bits | u16::from(d[k] < limit) << k)
 }
