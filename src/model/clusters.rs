@@ -202,8 +202,8 @@ impl Clusters {
             })
             .collect();
         let (reach_sq, prune_sq) = (reach * reach, prune_reach * prune_reach);
-        // The lane pairs of clusters i and j (j at x_j + shift) that count, and the squared
-        // distances of all 16.
+        // The lane pairs of clusters i and j (j's image by shift code `code`) that count,
+        // whatever their distance.
         let counts = |ci: usize, cj: usize, code: u32| -> u16 {
             let mut counts = 0;
             for a in (0..CLUSTER).filter(|a| occupied[ci] >> a & 1 == 1) {
