@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use std::ops::Range;
 
 use super::clusters::{Clusters, CLUSTER};
-use super::parallel::par_rows;
+use super::parallel::{par_rows, threads_for};
 use super::particles::{heap_bytes, Particles};
 use super::schedule::BlockSchedule;
 
@@ -144,18 +144,25 @@ impl NeighbourList {
     /// last build, else prunes the cluster masks again if some particle moved more than half
     /// the pruning margin since the last pruning. Returns whether it rebuilt.
     pub fn update(&mut self, domain: &Domain, p: &mut Particles) -> bool {
-        let moved_sq = |x0: &[[f64; 3]]| {
-            p.x.par_iter()
-                .zip(x0)
-                .map(|(x, x0)| (0..3).map(|a| (x[a] - x0[a]).powi(2)).sum::<f64>())
-                .reduce(|| 0.0, f64::max)
+        // The largest squared displacements (m²) since the build and since the pruning.
+        let (x, at_build, at_prune) = (&p.x, &self.x_at_build, &self.x_at_prune);
+        let moved = |x0: &[f64; 3], x: &[f64; 3]| (0..3).map(|a| (x[a] - x0[a]).powi(2)).sum::<f64>();
+        let most =
+            |(b, q): (f64, f64), i: usize| (b.max(moved(&at_build[i], &x[i])), q.max(moved(&at_prune[i], &x[i])));
+        let (since_build, since_prune) = if threads_for(x.len()) == 1 {
+            (0..x.len()).fold((0.0, 0.0), most)
+        } else {
+            (0..x.len())
+                .into_par_iter()
+                .fold(|| (0.0, 0.0), most)
+                .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
         };
-        if moved_sq(&self.x_at_build) > 0.25 * self.spec.skin * self.spec.skin {
+        if since_build > 0.25 * self.spec.skin * self.spec.skin {
             self.rebuild(domain, p);
             return true;
         }
         let margin = PRUNE_MARGIN * self.spec.skin;
-        if moved_sq(&self.x_at_prune) > 0.25 * margin * margin {
+        if since_prune > 0.25 * margin * margin {
             self.clusters.prune(&p.x, &self.shifts, self.prune_reach());
             self.x_at_prune.clone_from(&p.x);
         }
