@@ -15,8 +15,8 @@ use anyhow::Context;
 use rand::{Rng, SeedableRng};
 
 use crate::model::{
-    lanes, paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
-    ViscosityModel, WallModel,
+    paper, Domain, Elastic, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait, ViscosityModel,
+    WallModel,
 };
 
 /// The LAMMPS input of the same case.
@@ -175,10 +175,11 @@ pub struct PairWork {
 
 impl PairWork {
     fn of(system: &System) -> Self {
-        let (list, x, lanes) = (system.list(), &system.particles.x, lanes::width());
+        let (list, x) = (system.list(), &system.particles.x);
+        let lanes = list.clusters().width();
         let hsq = (paper::H_PER_DL * DL).powi(2);
         let (mut evaluated, mut useful) = (0, 0);
-        evaluated += list.clusters().lane_pairs_evaluated(lanes);
+        evaluated += list.clusters().lane_pairs_evaluated();
         for i in 0..list.particles() {
             useful += list
                 .neighbours(i)

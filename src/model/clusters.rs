@@ -8,12 +8,14 @@
 //! boxes come within cutoff + skin is listed if any of its 16 lane pairs is within cutoff +
 //! skin, with a mask of those lane pairs: so the masks hold exactly the pairs the particle
 //! lists hold. Between builds the masks are pruned ([`Clusters::prune`]) to the lane pairs
-//! within a shorter reach, as GROMACS's dynamic pruning does. The pass skips the vectors of
-//! lane pairs the pruned mask leaves empty, computes the others whole and zeroes the lanes
-//! beyond the cutoff. Pairs are listed once: with the
+//! within a shorter reach, as GROMACS's dynamic pruning does. After every build and pruning
+//! each cluster's pairs are indexed by vector (the pass's SIMD width of lane pairs), so that
+//! the pass runs down one list per vector of an i cluster, without a test per vector: it
+//! computes each listed vector whole and zeroes the lanes beyond the cutoff. Pairs are listed once: with the
 //! cluster that sees the other in a forward cell of the half stencil, or, within one cell,
 //! with the lower cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
+use super::lanes;
 use super::parallel::par_rows;
 use super::particles::{heap_bytes, Kind};
 
@@ -40,6 +42,25 @@ pub struct Clusters {
     /// in a cluster with itself; and those of them within the pruning reach at the last build
     /// or [`Clusters::prune`].
     entries: Vec<(u32, u16, u16)>,
+    /// The f64 lanes of the pair pass's vectors ([`lanes::width`]); a cluster pair's 16 lane
+    /// pairs are `CLUSTER * CLUSTER / width` vectors.
+    width: usize,
+    /// The pair pass's lists, in compressed-row form, row `ci * vectors + k` for vector k of
+    /// cluster ci: the cluster pairs whose pruned mask holds any lane pair of that vector, as
+    /// their entry (j cluster and shift code) and the vector's bits of the mask.
+    vector_offsets: Vec<u32>,
+    vector_entries: Vec<(u32, u8)>,
+}
+
+/// A j cluster of one vector of lane pairs of the pair pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VectorPair {
+    /// The j cluster.
+    pub j: usize,
+    /// The periodic shift code of j's image (an index into the list's shift table).
+    pub code: u32,
+    /// The vector's lane pairs that may interact until the next pruning: bit l for lane l.
+    pub bits: u8,
 }
 
 /// The particle index of an empty lane.
@@ -52,18 +73,8 @@ pub struct ClusterPair {
     pub j: usize,
     /// The periodic shift code of j's image (an index into the list's shift table).
     pub code: u32,
-    /// The lane pairs (bit 4a + b) that may interact until the next pruning.
-    pub mask: u16,
     /// The lane pairs (bit 4a + b) listed: within cutoff + skin at the build.
     pub listed: u16,
-}
-
-impl ClusterPair {
-    /// Whether the mask holds any of the `count` lane pairs from 4a + b = `first` on.
-    #[inline(always)]
-    pub fn holds_any(&self, first: usize, count: usize) -> bool {
-        u32::from(self.mask) >> first & ((1 << count) - 1) != 0
-    }
 }
 
 impl Clusters {
@@ -100,21 +111,54 @@ impl Clusters {
     #[inline(always)]
     pub fn pairs_of(&self, i: usize) -> impl Iterator<Item = ClusterPair> + '_ {
         let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        self.entries[range].iter().map(|&(entry, listed, mask)| ClusterPair {
+        self.entries[range].iter().map(|&(entry, listed, _)| ClusterPair {
             j: (entry & INDEX_MASK) as usize,
             code: entry >> INDEX_BITS,
-            mask,
             listed,
         })
     }
 
-    /// Lane pairs the pair pass evaluates on vectors of `width` lanes: the vectors of lane
-    /// pairs 4a + b the masks hold any of, `width` each.
-    pub fn lane_pairs_evaluated(&self, width: usize) -> usize {
-        (0..self.len())
-            .flat_map(|i| self.pairs_of(i))
-            .map(|pair| (0..CLUSTER * CLUSTER).step_by(width).filter(|&k| pair.holds_any(k, width)).count() * width)
-            .sum()
+    /// The f64 lanes of the pair pass's vectors the lists are for.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// The cluster pairs of cluster `i` whose vector `k` (lane pairs k·width to
+    /// (k + 1)·width − 1) the pair pass evaluates, in list order.
+    #[inline(always)]
+    pub fn vector_pairs(&self, i: usize, k: usize) -> impl Iterator<Item = VectorPair> + '_ {
+        let row = i * (CLUSTER * CLUSTER / self.width) + k;
+        let range = self.vector_offsets[row] as usize..self.vector_offsets[row + 1] as usize;
+        self.vector_entries[range].iter().map(|&(entry, bits)| VectorPair {
+            j: (entry & INDEX_MASK) as usize,
+            code: entry >> INDEX_BITS,
+            bits,
+        })
+    }
+
+    /// Lane pairs the pair pass evaluates: the vectors of lane pairs the pruned masks hold any
+    /// of, [`Clusters::width`] lanes each.
+    pub fn lane_pairs_evaluated(&self) -> usize {
+        self.vector_entries.len() * self.width
+    }
+
+    /// Fills the pair pass's lists from the cluster pairs' pruned masks, for vectors of the
+    /// width `pulp::Arch` dispatches to.
+    fn index_vectors(&mut self) {
+        self.width = lanes::width();
+        let (width, vectors) = (self.width, CLUSTER * CLUSTER / self.width);
+        let (mut offsets, mut entries) = (Vec::new(), Vec::new());
+        par_rows(self.len() * vectors, 256 * vectors, &mut offsets, &mut entries, |row, entries| {
+            let (ci, k) = (row / vectors, row % vectors);
+            let range = self.offsets[ci] as usize..self.offsets[ci + 1] as usize;
+            for &(entry, _, pruned) in &self.entries[range] {
+                let bits = (u32::from(pruned) >> (k * width) & ((1 << width) - 1)) as u8;
+                if bits != 0 {
+                    entries.push((entry, bits));
+                }
+            }
+        });
+        (self.vector_offsets, self.vector_entries) = (offsets, entries);
     }
 
     /// Heap bytes of the clusters and their lists.
@@ -123,6 +167,8 @@ impl Clusters {
             + heap_bytes(&self.slot_of_particle)
             + heap_bytes(&self.offsets)
             + heap_bytes(&self.entries)
+            + heap_bytes(&self.vector_offsets)
+            + heap_bytes(&self.vector_entries)
     }
 
     /// Prunes the masks to the lane pairs within `reach` (m) at positions `x` (m): the pair
@@ -142,6 +188,7 @@ impl Clusters {
             }
         });
         (self.offsets, self.entries) = (offsets, entries);
+        self.index_vectors();
     }
 
     /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
@@ -246,7 +293,9 @@ impl Clusters {
                 }
             });
         });
-        Self { particle_of_slot, slot_of_particle, offsets, entries }
+        let mut built = Self { particle_of_slot, slot_of_particle, offsets, entries, ..Self::default() };
+        built.index_vectors();
+        built
     }
 }
 

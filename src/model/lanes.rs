@@ -84,11 +84,53 @@ impl<S: Simd> Lanes<S> {
         }
     }
 
+    /// Four values, each repeated over four lanes, from lane `offset` of that layout on: lane l
+    /// holds `values[(offset + l) / 4]` (`offset` a multiple of the lanes). On up to four lanes
+    /// that is one value broadcast.
+    #[inline(always)]
+    pub fn load_repeated(simd: S, values: &[f64; 4], offset: usize) -> Self {
+        if S::F64_LANES <= 4 {
+            Self::splat(simd, values[offset / 4])
+        } else {
+            let repeated: [f64; MAX_LANES] = std::array::from_fn(|l| values[(offset + l) / 4 % 4]);
+            Self::load(simd, &repeated)
+        }
+    }
+
     /// Adds the lanes to the `S::F64_LANES` values of `out` from `offset` on.
     #[inline(always)]
     pub fn add_to(self, out: &mut [f64], offset: usize) {
         let out = &mut S::as_mut_simd_f64s(&mut out[offset..offset + S::F64_LANES]).0[0];
         *out = self.simd.add_f64s(*out, self.v);
+    }
+
+    /// Adds the lanes to four values tiled over them: lane l to `out[(offset + l) % 4]` (for
+    /// fewer than four lanes, `offset` a multiple of them).
+    #[inline(always)]
+    pub fn add_folded_to(self, out: &mut [f64; 4], offset: usize) {
+        self.fold_into(out, offset, 1.0);
+    }
+
+    /// Subtracts the lanes from four values tiled over them, as [`Lanes::add_folded_to`] adds.
+    #[inline(always)]
+    pub fn sub_folded_from(self, out: &mut [f64; 4], offset: usize) {
+        self.fold_into(out, offset, -1.0);
+    }
+
+    /// Adds `sign` (±1) times the lanes to four values tiled over them.
+    #[inline(always)]
+    fn fold_into(self, out: &mut [f64; 4], offset: usize, sign: f64) {
+        if S::F64_LANES <= 4 {
+            let out = &mut S::as_mut_simd_f64s(&mut out[offset..offset + S::F64_LANES]).0[0];
+            *out = if sign > 0.0 { self.simd.add_f64s(*out, self.v) } else { self.simd.sub_f64s(*out, self.v) };
+        } else {
+            let mut lanes = [0.0; MAX_LANES];
+            self.store(&mut lanes);
+            for (l, &value) in lanes[..S::F64_LANES].iter().enumerate() {
+                let out = &mut out[(offset + l) % 4];
+                *out = if sign > 0.0 { *out + value } else { *out - value };
+            }
+        }
     }
 
     /// Writes the lanes to the first `S::F64_LANES` values of `out`.

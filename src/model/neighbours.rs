@@ -579,16 +579,18 @@ mod tests {
         set
     }
 
-    /// The pairs within `cut` of the cluster pairs' masks, each asserted once.
+    /// The pairs within `cut` of the pair pass's vector lists (the cluster pairs' pruned
+    /// masks, vector by vector), each asserted once.
     fn clustered(list: &NeighbourList, domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
         use crate::model::clusters::{CLUSTER, EMPTY};
         let (l, clusters) = (domain.length(), list.clusters());
-        let slots = clusters.particles_of_slots();
+        let (slots, width) = (clusters.particles_of_slots(), clusters.width());
+        let vectors = (0..clusters.len()).flat_map(|ci| (0..CLUSTER * CLUSTER / width).map(move |v| (ci, v)));
         let mut set = BTreeSet::new();
-        for ci in 0..clusters.len() {
-            for pair in clusters.pairs_of(ci) {
+        for (ci, v) in vectors {
+            for pair in clusters.vector_pairs(ci, v) {
                 let s = list.shift(pair.code);
-                for k in (0..CLUSTER * CLUSTER).filter(|k| pair.mask >> k & 1 == 1) {
+                for k in (0..width).filter(|l| pair.bits >> l & 1 == 1).map(|l| v * width + l) {
                     let (i, j) = (slots[ci * CLUSTER + k / CLUSTER], slots[pair.j * CLUSTER + k % CLUSTER]);
                     assert!(i != EMPTY && j != EMPTY, "an empty lane in a mask");
                     let (i, j) = (i as usize, j as usize);
@@ -624,10 +626,21 @@ mod tests {
                 p.push(kind, x, 1.0, 1.0);
             }
             let spec = ListSpec { cutoff: cut, skin: 0.1 * cut };
-            if let Ok(list) = NeighbourList::new(spec, &domain, &mut p) {
+            if let Ok(mut list) = NeighbourList::new(spec, &domain, &mut p) {
                 let pairs = brute_force(&domain, &p, cut);
                 prop_assert_eq!(&listed(&list, &domain, &p, cut), &pairs);
                 prop_assert_eq!(&clustered(&list, &domain, &p, cut), &pairs);
+                // Moved by less than half the skin and more than half the pruning margin for
+                // one particle, the lists are pruned, not rebuilt, and still hold every pair.
+                let margin = PRUNE_MARGIN * spec.skin;
+                let mut moved = p.clone();
+                for (i, x) in moved.x.iter_mut().enumerate() {
+                    let step = if i == 0 { 0.5 * (0.5 * margin + 0.5 * spec.skin) } else { rng.random_range(0.0..0.25 * margin) };
+                    let axis = rng.random_range(0..3);
+                    x[axis] += if rng.random_bool(0.5) { step } else { -step };
+                }
+                prop_assert!(!list.update(&domain, &mut moved), "pruned, not rebuilt");
+                prop_assert_eq!(&clustered(&list, &domain, &moved, cut), &brute_force(&domain, &moved, cut));
                 // The threads' shares of each colour tile it, in order.
                 let threads = 1 + (seed % 4) as usize;
                 let shares = list.schedule.shares(threads);

@@ -57,8 +57,9 @@ pub struct ClusterSums {
     f: [[f64; CLUSTER]; 3],
     /// Density rate (kg/(m³ s)).
     drho: [f64; CLUSTER],
-    /// Internal-energy rate (W).
-    de: [f64; CLUSTER],
+    /// Work rate of the SPH pair forces on the relative motions (W): the internal-energy
+    /// rate is −½ of it ([`Viscosity::pair`]), a factor applied once per particle, exactly.
+    work: [f64; CLUSTER],
 }
 
 /// The pair pass's scratch, one of each per cluster: what it reads and what it sums.
@@ -109,7 +110,7 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
             unsafe {
                 *f.at(i) = [s.f[0][l], s.f[1][l], s.f[2][l]];
                 *drho.at(i) = s.drho[l];
-                *de.at(i) = s.de[l];
+                *de.at(i) = -0.5 * s.work[l];
             }
         }
     });
@@ -160,22 +161,51 @@ struct Pass<'a, V, P> {
 /// finds.
 ///
 /// The 16 lane pairs (a, b) of a cluster pair are laid out as k = 4a + b and taken a vector
-/// at a time: the i values repeated over four lanes (expanded once per i cluster), the j
-/// values tiled. A vector none of whose lane pairs the cluster pair's mask holds is skipped.
-/// The others get the SPH pair law, zeroed beyond h and where the mask says the lane pair
-/// does not count; the elastic force is added for the lanes within its cutoff. The sums of i
-/// stay in lanes over its whole list and those of j over one cluster pair, and are then added
-/// up lane by lane. The order of every sum is fixed by the lists and the vector width, so the
-/// results are bitwise the same on any number of threads.
+/// at a time: the i values repeated over four lanes (on up to four lanes, broadcast),
+/// the j values tiled. For each vector of the i cluster the pass runs down that vector's list
+/// ([`Clusters::vector_pairs`]): the cluster pairs whose pruned mask holds any of its lane
+/// pairs. Each gets the SPH pair law, zeroed beyond h and where the mask says the lane pair
+/// does not count; the elastic force is added for the lanes within its cutoff. The i sums
+/// stay in registers over the vector's list, the j sums go to the j cluster's sums at once;
+/// lane pairs are added up lane by lane at the end. The order of every sum is fixed by the
+/// lists and the vector width, so the results are bitwise the same on any number of threads.
+/// Per lane pair the Morris law takes 26 products (Zen 1 issues one 4-lane product a cycle):
+/// heat and the density rate share the products of the force, and the −½ of the heat is
+/// applied once per particle.
 struct Block<'a, V, P> {
     pass: &'a Pass<'a, V, P>,
     clusters: Range<usize>,
 }
 
-/// The i values of a quantity, each repeated over the four j lanes: lane pair 4a + b holds a's.
+/// What is added to r² of four lane pairs by their mask bits (bit l for lane pair l): 0 where
+/// the bit is set, [`EXCLUDED`] where it is not.
+const EXCLUSION: [[f64; CLUSTER]; 1 << CLUSTER] = {
+    let mut table = [[0.0; CLUSTER]; 1 << CLUSTER];
+    let mut bits = 0;
+    while bits < 1 << CLUSTER {
+        let mut l = 0;
+        while l < CLUSTER {
+            if bits >> l & 1 == 0 {
+                table[bits][l] = EXCLUDED;
+            }
+            l += 1;
+        }
+        bits += 1;
+    }
+    table
+};
+
+/// What is added to r² of the lanes of a vector: 0 where `bits` (bit l for lane l) holds them,
+/// [`EXCLUDED`] where it does not.
 #[inline(always)]
-fn expand(q: &[f64; CLUSTER]) -> [f64; LANE_PAIRS] {
-    std::array::from_fn(|k| q[k / CLUSTER])
+fn exclusion<S: Simd>(simd: S, bits: u8) -> Lanes<S> {
+    let nibble = |n: usize| &EXCLUSION[usize::from(bits) >> (n * CLUSTER) & ((1 << CLUSTER) - 1)];
+    if S::F64_LANES <= CLUSTER {
+        Lanes::load_at(simd, nibble(0), 0)
+    } else {
+        let lanes: [f64; MAX_LANES] = std::array::from_fn(|l| nibble(l / CLUSTER)[l % CLUSTER]);
+        Lanes::load(simd, &lanes)
+    }
 }
 
 impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
@@ -186,85 +216,69 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
         let Pass { kernel, viscosity, potential, hot, list, clusters, sums } = self.pass;
         let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
         let width = S::F64_LANES;
-        // The j sums of a cluster pair, tiled like the j values.
-        let period = width.max(CLUSTER);
+        assert!(clusters.width() == width, "the lists are for this vector width");
+        let zero = Lanes::splat(simd, 0.0);
         for ci in self.clusters {
             let a = &hot[ci];
-            let (ix, iv) = (a.x.map(|q| expand(&q)), a.v.map(|q| expand(&q)));
-            let (ipfac, irho, imass) = (expand(&a.pfac), expand(&a.rho), expand(&a.mass));
-            let iinv_rho = expand(&a.inv_rho);
-            let isolid = expand(&a.solid);
             let mut i_force = [[0.0; LANE_PAIRS]; 3];
-            let (mut i_rate, mut i_heat) = ([0.0; LANE_PAIRS], [0.0; LANE_PAIRS]);
-            for pair in clusters.pairs_of(ci) {
-                let b = &hot[pair.j];
-                let shift = list.shift(pair.code);
-                // Added to r² of the lane pairs that do not count.
-                let excluded: [f64; LANE_PAIRS] =
-                    std::array::from_fn(|k| if pair.mask >> k & 1 == 1 { 0.0 } else { EXCLUDED });
-                let mut j_force = [[0.0; MAX_LANES]; 3];
-                let (mut j_rate, mut j_heat) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
-                for row in 0..LANE_PAIRS / width {
-                    let (oi, oj) = (row * width, row * width % period);
-                    if !pair.holds_any(oi, width) {
-                        continue;
-                    }
-                    let at_i = |q: &[f64; LANE_PAIRS]| Lanes::load_at(simd, q, oi);
+            let (mut i_rate, mut i_work) = ([0.0; LANE_PAIRS], [0.0; LANE_PAIRS]);
+            for k in 0..LANE_PAIRS / width {
+                let (oi, oj) = (k * width, k * width % CLUSTER);
+                let at_i = |q: &[f64; CLUSTER]| Lanes::load_repeated(simd, q, oi);
+                let (mut force_i, mut rate_i, mut work_i) = ([zero; 3], zero, zero);
+                for pair in clusters.vector_pairs(ci, k) {
+                    let b = &hot[pair.j];
+                    let shift = list.shift(pair.code);
                     let at_j = |q: &[f64; CLUSTER]| Lanes::load_tiled(simd, q, oj);
-                    let x: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&ix[c]) - at_j(&b.x[c]) - shift[c]);
-                    let v: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&iv[c]) - at_j(&b.v[c]));
+                    let x: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&a.x[c]) - at_j(&b.x[c]) - shift[c]);
+                    let v: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&a.v[c]) - at_j(&b.v[c]));
                     let rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
                     let r = rsq.sqrt();
                     // r² where the lane pair counts, beyond every cutoff where it does not.
-                    let counted = rsq + at_i(&excluded);
+                    let counted = rsq + exclusion(simd, pair.bits);
+                    // Every SPH term is a multiple of ∇W, so zeroing it beyond h zeroes them.
                     let wfd = kernel.lucy_wfd(r).where_below(counted, hsq);
-                    let s = (v[0] * x[0] + v[1] * x[1] + v[2] * x[2]).where_below(counted, hsq);
-                    let (mi, mj) = (at_i(&imass), at_j(&b.mass));
+                    let s = v[0] * x[0] + v[1] * x[1] + v[2] * x[2];
+                    let (mi, mj) = (at_i(&a.mass), at_j(&b.mass));
                     let law = SphPair {
                         dx: x,
                         dv: v,
                         rsq,
                         s,
-                        wfd,
-                        mm: mi * mj,
-                        pfac: at_i(&ipfac) + at_j(&b.pfac),
-                        rho_i: at_i(&irho),
+                        mmw: mi * mj * wfd,
+                        pfac: at_i(&a.pfac) + at_j(&b.pfac),
+                        rho_i: at_i(&a.rho),
                         rho_j: at_j(&b.rho),
-                        inv_rho_i: at_i(&iinv_rho),
+                        inv_rho_i: at_i(&a.inv_rho),
                         inv_rho_j: at_j(&b.inv_rho),
                     };
-                    let (force, heat) = viscosity.pair(&law);
-                    let mut force = force.map(|f| f.where_below(counted, hsq));
-                    let heat = heat.where_below(counted, hsq);
+                    let (mut force, work) = viscosity.pair(&law);
                     if P::ACTIVE {
                         let acting =
-                            if potential.acts_on_walls() { counted } else { counted + at_i(&isolid) + at_j(&b.solid) };
+                            if potential.acts_on_walls() { counted } else { counted + at_i(&a.solid) + at_j(&b.solid) };
                         // Most lane pairs are beyond the elastic cutoff (the nearest shell).
                         if acting.any_below(csq) {
                             let fpair = potential.fpair(rsq, r).where_below(acting, csq);
                             force = std::array::from_fn(|c| force[c] + fpair * x[c]);
                         }
                     }
+                    let sw = s * wfd;
+                    // SAFETY: the j cluster's particles are listed neighbours of this block's.
+                    let out = unsafe { sums.at(pair.j) };
                     for c in 0..3 {
-                        force[c].add_to(&mut i_force[c], oi);
-                        force[c].add_to(&mut j_force[c], oj);
+                        force_i[c] = force_i[c] + force[c];
+                        force[c].sub_folded_from(&mut out.f[c], oj);
                     }
-                    (mj * s * wfd).add_to(&mut i_rate, oi);
-                    (mi * s * wfd).add_to(&mut j_rate, oj);
-                    heat.add_to(&mut i_heat, oi);
-                    heat.add_to(&mut j_heat, oj);
+                    rate_i = rate_i + mj * sw;
+                    (mi * sw).add_folded_to(&mut out.drho, oj);
+                    work_i = work_i + work;
+                    work.add_folded_to(&mut out.work, oj);
                 }
-                // SAFETY: the j cluster's particles are listed neighbours of this block's.
-                let out = unsafe { sums.at(pair.j) };
-                for l in 0..CLUSTER {
-                    for t in (l..period).step_by(CLUSTER) {
-                        for c in 0..3 {
-                            out.f[c][l] -= j_force[c][t];
-                        }
-                        out.drho[l] += j_rate[t];
-                        out.de[l] += j_heat[t];
-                    }
+                for c in 0..3 {
+                    force_i[c].add_to(&mut i_force[c], oi);
                 }
+                rate_i.add_to(&mut i_rate, oi);
+                work_i.add_to(&mut i_work, oi);
             }
             // SAFETY: cluster ci belongs to this block.
             let out = unsafe { sums.at(ci) };
@@ -274,7 +288,7 @@ impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
                         out.f[c][l] += i_force[c][k];
                     }
                     out.drho[l] += i_rate[k];
-                    out.de[l] += i_heat[k];
+                    out.work[l] += i_work[k];
                 }
             }
         }

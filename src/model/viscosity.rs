@@ -24,10 +24,9 @@ pub struct SphPair<S: Simd> {
     pub rsq: Lanes<S>,
     /// dv · dx (m²/s).
     pub s: Lanes<S>,
-    /// (1/r) dW/dr of the Lucy kernel (1/m⁵).
-    pub wfd: Lanes<S>,
-    /// m_i m_j (kg²).
-    pub mm: Lanes<S>,
+    /// m_i m_j (1/r) dW/dr: the mass product times the Lucy kernel's gradient factor
+    /// (kg²/m⁵), 0 beyond h. Every SPH pair term is a multiple of it.
+    pub mmw: Lanes<S>,
     /// p_i/ρ_i² + p_j/ρ_j² (Pa m⁶/kg²).
     pub pfac: Lanes<S>,
     /// ρ_i, ρ_j (kg/m³).
@@ -40,8 +39,9 @@ pub struct SphPair<S: Simd> {
 
 /// A viscous SPH pair law.
 pub trait Viscosity: Sync + Send {
-    /// The pressure + viscous force on i from j (N) and the energy rate it gives i (W),
-    /// ΔE = −½ (work rate of the pair force), which j receives too; lane by lane.
+    /// The pressure + viscous force on i from j (N) and its work rate on the pair's relative
+    /// motion, f · (vest_i − vest_j) (W), lane by lane. The pair's energy rate is −½ of the
+    /// work rate for i and for j alike (LAMMPS's deltaE, `docs/lammps.md` §3–4).
     fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>);
 }
 
@@ -55,11 +55,11 @@ impl Viscosity for Morris {
     #[inline(always)]
     fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>) {
         // LAMMPS divides 2μ by ρ_i ρ_j; the product of the inverses differs in round-off.
-        let fvisc = 2.0 * self.mu * (p.inv_rho_i * p.inv_rho_j) * (p.mm * p.wfd);
-        let fpair = -p.mm * p.pfac * p.wfd;
-        let f = std::array::from_fn(|a| fpair * p.dx[a] + fvisc * p.dv[a]);
-        let dvsq = p.dv[0] * p.dv[0] + p.dv[1] * p.dv[1] + p.dv[2] * p.dv[2];
-        (f, -0.5 * (fpair * p.s + fvisc * dvsq))
+        let fvisc = 2.0 * self.mu * (p.inv_rho_i * p.inv_rho_j) * p.mmw;
+        let fpair = -p.pfac * p.mmw;
+        let f: [Lanes<S>; 3] = std::array::from_fn(|a| fpair * p.dx[a] + fvisc * p.dv[a]);
+        // f · dv = fpair s + fvisc |dv|², LAMMPS's form, with three products fewer.
+        (f, f[0] * p.dv[0] + f[1] * p.dv[1] + f[2] * p.dv[2])
     }
 }
 
@@ -77,7 +77,7 @@ impl Viscosity for Artificial {
     fn pair<S: Simd>(&self, p: &SphPair<S>) -> ([Lanes<S>; 3], Lanes<S>) {
         let mu = self.h * p.s / (p.rsq + 0.01 * self.h * self.h);
         let pi_ij = (-self.alpha * (self.c0 + self.c0) * mu / (p.rho_i + p.rho_j)).where_below(p.s, 0.0);
-        let fpair = -p.mm * (p.pfac + pi_ij) * p.wfd;
-        (p.dx.map(|d| fpair * d), -0.5 * fpair * p.s)
+        let fpair = -(p.pfac + pi_ij) * p.mmw;
+        (p.dx.map(|d| fpair * d), fpair * p.s)
     }
 }
