@@ -7,7 +7,7 @@ use std::ops::Range;
 
 use pulp::{Arch, Simd, WithSimd};
 
-use super::clusters::{Clusters, CLUSTER, EMPTY};
+use super::clusters::{Clusters, VectorPair, CLUSTER, EMPTY};
 use super::elastic::PairPotential;
 use super::eos::Tait;
 use super::kernel::Kernel;
@@ -208,80 +208,150 @@ fn exclusion<S: Simd>(simd: S, bits: u8) -> Lanes<S> {
     }
 }
 
+/// A vector of lane pairs of a cluster pair, with its j cluster and distances: the first
+/// half of its work, see [`Row::near`].
+struct Near<S: Simd> {
+    pair: VectorPair,
+    /// x_i − x_j (m).
+    x: [Lanes<S>; 3],
+    /// r² (m²) and r (m).
+    rsq: Lanes<S>,
+    r: Lanes<S>,
+}
+
+/// The sums of one vector of an i cluster's lane pairs over its list, lane by lane.
+struct Sums<S: Simd> {
+    /// Force (N), density rate (kg/(m³ s)) and pair work rate (W), as in [`ClusterSums`].
+    f: [Lanes<S>; 3],
+    drho: Lanes<S>,
+    work: Lanes<S>,
+}
+
+/// One vector of an i cluster's lane pairs (from lane pair `oi` on, its j lanes from `oj`)
+/// and what its list needs. Its methods are functions rather than closures so that they
+/// take the SIMD target features of the dispatch.
+struct Row<'a, S: Simd, V, P> {
+    simd: S,
+    pass: &'a Pass<'a, V, P>,
+    i: &'a ClusterHot,
+    oi: usize,
+    oj: usize,
+}
+
+impl<S: Simd, V: Viscosity, P: PairPotential> Row<'_, S, V, P> {
+    #[inline(always)]
+    fn at_i(&self, q: &[f64; CLUSTER]) -> Lanes<S> {
+        Lanes::load_repeated(self.simd, q, self.oi)
+    }
+
+    #[inline(always)]
+    fn at_j(&self, q: &[f64; CLUSTER]) -> Lanes<S> {
+        Lanes::load_tiled(self.simd, q, self.oj)
+    }
+
+    /// The distances of the vector's lane pairs with cluster pair `pair`'s j lanes, whose
+    /// square root is slow to come: the list's loop starts the next pair's before it finishes
+    /// this one's ([`Row::interact`]), so that the two overlap.
+    #[inline(always)]
+    fn near(&self, pair: VectorPair) -> Near<S> {
+        let (a, b, shift) = (self.i, &self.pass.hot[pair.j], self.pass.list.shift(pair.code));
+        // Arrays written out, not std::array::from_fn: a closure does not take the dispatch's
+        // target features, and one left out of line costs a call per SIMD operation.
+        let x = [
+            self.at_i(&a.x[0]) - self.at_j(&b.x[0]) - shift[0],
+            self.at_i(&a.x[1]) - self.at_j(&b.x[1]) - shift[1],
+            self.at_i(&a.x[2]) - self.at_j(&b.x[2]) - shift[2],
+        ];
+        let rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+        Near { pair, x, rsq, r: rsq.sqrt() }
+    }
+
+    /// The pair terms of `near`'s lane pairs: added to `sums` for i and to the j cluster's sums.
+    #[inline(always)]
+    fn interact(&self, Near { pair, x, rsq, r }: Near<S>, sums: &mut Sums<S>) {
+        let Pass { kernel, viscosity, potential, hot, .. } = self.pass;
+        let (a, b) = (self.i, &hot[pair.j]);
+        let v = [
+            self.at_i(&a.v[0]) - self.at_j(&b.v[0]),
+            self.at_i(&a.v[1]) - self.at_j(&b.v[1]),
+            self.at_i(&a.v[2]) - self.at_j(&b.v[2]),
+        ];
+        // r² where the lane pair counts, beyond every cutoff where it does not.
+        let counted = rsq + exclusion(self.simd, pair.bits);
+        // Every SPH term is a multiple of ∇W, so zeroing it beyond h zeroes them.
+        let wfd = kernel.lucy_wfd(r).where_below(counted, kernel.h * kernel.h);
+        let s = v[0] * x[0] + v[1] * x[1] + v[2] * x[2];
+        let (mi, mj) = (self.at_i(&a.mass), self.at_j(&b.mass));
+        let law = SphPair {
+            dx: x,
+            dv: v,
+            rsq,
+            s,
+            mmw: mi * mj * wfd,
+            pfac: self.at_i(&a.pfac) + self.at_j(&b.pfac),
+            rho_i: self.at_i(&a.rho),
+            rho_j: self.at_j(&b.rho),
+            inv_rho_i: self.at_i(&a.inv_rho),
+            inv_rho_j: self.at_j(&b.inv_rho),
+        };
+        let (mut force, work) = viscosity.pair(&law);
+        if P::ACTIVE {
+            let acting =
+                if potential.acts_on_walls() { counted } else { counted + self.at_i(&a.solid) + self.at_j(&b.solid) };
+            // Most lane pairs are beyond the elastic cutoff (the nearest shell).
+            let csq = potential.cutoff_sq();
+            if acting.any_below(csq) {
+                let fpair = potential.fpair(rsq, r).where_below(acting, csq);
+                force = [force[0] + fpair * x[0], force[1] + fpair * x[1], force[2] + fpair * x[2]];
+            }
+        }
+        let sw = s * wfd;
+        // SAFETY: the j cluster's particles are listed neighbours of this block's.
+        let out = unsafe { self.pass.sums.at(pair.j) };
+        for c in 0..3 {
+            sums.f[c] = sums.f[c] + force[c];
+            force[c].sub_folded_from(&mut out.f[c], self.oj);
+        }
+        sums.drho = sums.drho + mj * sw;
+        (mi * sw).add_folded_to(&mut out.drho, self.oj);
+        sums.work = sums.work + work;
+        work.add_folded_to(&mut out.work, self.oj);
+    }
+}
+
 impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
-        let Pass { kernel, viscosity, potential, hot, list, clusters, sums } = self.pass;
-        let (hsq, csq) = (kernel.h * kernel.h, potential.cutoff_sq());
-        let width = S::F64_LANES;
-        assert!(clusters.width() == width, "the lists are for this vector width");
+        let (pass, width) = (self.pass, S::F64_LANES);
+        assert!(pass.clusters.width() == width, "the lists are for this vector width");
         let zero = Lanes::splat(simd, 0.0);
         for ci in self.clusters {
-            let a = &hot[ci];
             let mut i_force = [[0.0; LANE_PAIRS]; 3];
             let (mut i_rate, mut i_work) = ([0.0; LANE_PAIRS], [0.0; LANE_PAIRS]);
             for k in 0..LANE_PAIRS / width {
-                let (oi, oj) = (k * width, k * width % CLUSTER);
-                let at_i = |q: &[f64; CLUSTER]| Lanes::load_repeated(simd, q, oi);
-                let (mut force_i, mut rate_i, mut work_i) = ([zero; 3], zero, zero);
-                for pair in clusters.vector_pairs(ci, k) {
-                    let b = &hot[pair.j];
-                    let shift = list.shift(pair.code);
-                    let at_j = |q: &[f64; CLUSTER]| Lanes::load_tiled(simd, q, oj);
-                    let x: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&a.x[c]) - at_j(&b.x[c]) - shift[c]);
-                    let v: [Lanes<S>; 3] = std::array::from_fn(|c| at_i(&a.v[c]) - at_j(&b.v[c]));
-                    let rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
-                    let r = rsq.sqrt();
-                    // r² where the lane pair counts, beyond every cutoff where it does not.
-                    let counted = rsq + exclusion(simd, pair.bits);
-                    // Every SPH term is a multiple of ∇W, so zeroing it beyond h zeroes them.
-                    let wfd = kernel.lucy_wfd(r).where_below(counted, hsq);
-                    let s = v[0] * x[0] + v[1] * x[1] + v[2] * x[2];
-                    let (mi, mj) = (at_i(&a.mass), at_j(&b.mass));
-                    let law = SphPair {
-                        dx: x,
-                        dv: v,
-                        rsq,
-                        s,
-                        mmw: mi * mj * wfd,
-                        pfac: at_i(&a.pfac) + at_j(&b.pfac),
-                        rho_i: at_i(&a.rho),
-                        rho_j: at_j(&b.rho),
-                        inv_rho_i: at_i(&a.inv_rho),
-                        inv_rho_j: at_j(&b.inv_rho),
-                    };
-                    let (mut force, work) = viscosity.pair(&law);
-                    if P::ACTIVE {
-                        let acting =
-                            if potential.acts_on_walls() { counted } else { counted + at_i(&a.solid) + at_j(&b.solid) };
-                        // Most lane pairs are beyond the elastic cutoff (the nearest shell).
-                        if acting.any_below(csq) {
-                            let fpair = potential.fpair(rsq, r).where_below(acting, csq);
-                            force = std::array::from_fn(|c| force[c] + fpair * x[c]);
-                        }
+                let oi = k * width;
+                let row = Row { simd, pass, i: &pass.hot[ci], oi, oj: oi % CLUSTER };
+                let mut sums = Sums { f: [zero; 3], drho: zero, work: zero };
+                let mut pairs = pass.clusters.vector_pairs(ci, k);
+                if let Some(first) = pairs.next() {
+                    let mut pending = row.near(first);
+                    for pair in pairs {
+                        let next = row.near(pair);
+                        row.interact(pending, &mut sums);
+                        pending = next;
                     }
-                    let sw = s * wfd;
-                    // SAFETY: the j cluster's particles are listed neighbours of this block's.
-                    let out = unsafe { sums.at(pair.j) };
-                    for c in 0..3 {
-                        force_i[c] = force_i[c] + force[c];
-                        force[c].sub_folded_from(&mut out.f[c], oj);
-                    }
-                    rate_i = rate_i + mj * sw;
-                    (mi * sw).add_folded_to(&mut out.drho, oj);
-                    work_i = work_i + work;
-                    work.add_folded_to(&mut out.work, oj);
+                    row.interact(pending, &mut sums);
                 }
                 for c in 0..3 {
-                    force_i[c].add_to(&mut i_force[c], oi);
+                    sums.f[c].add_to(&mut i_force[c], oi);
                 }
-                rate_i.add_to(&mut i_rate, oi);
-                work_i.add_to(&mut i_work, oi);
+                sums.drho.add_to(&mut i_rate, oi);
+                sums.work.add_to(&mut i_work, oi);
             }
             // SAFETY: cluster ci belongs to this block.
-            let out = unsafe { sums.at(ci) };
+            let out = unsafe { pass.sums.at(ci) };
             for l in 0..CLUSTER {
                 for k in l * CLUSTER..(l + 1) * CLUSTER {
                     for c in 0..3 {
