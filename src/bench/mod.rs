@@ -207,10 +207,10 @@ impl PairWork {
 }
 
 /// Floating-point operations of one SPH pair within h (Morris), as the pair pass evaluates
-/// it: x_ij and v_ij (9), r² and r (6), ∇W (3), v_ij·x_ij (5), m_i m_j and the pressure
-/// factors (2), the pair law (25), the two density rates (4) and the sums into i and j (10);
-/// a division or a square root counts one.
-const FLOPS_PER_PAIR: f64 = 64.0;
+/// it: x_ij and v_ij (9), r² and r (6), ∇W (3), v_ij·x_ij (5), m_i m_j ∇W and the pressure
+/// factors (3), the pair law with its work rate (18), the two density rates (3) and the sums
+/// into i and j (10); a division or a square root counts one.
+const FLOPS_PER_PAIR: f64 = 57.0;
 
 /// Double-precision operations per cycle a core can start: two 256-bit FMA pipes, each 4
 /// lanes × 2 operations (current x86-64 cores, whose AVX-512 runs on the same pipes).

@@ -16,7 +16,7 @@
 //! with the lower cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
 use super::lanes;
-use super::parallel::par_rows;
+use super::parallel::{par_rows, par_shares, Scatter};
 use super::particles::{heap_bytes, Kind};
 
 /// Particles per cluster: the SIMD width the pair pass takes the j cluster at (AVX2's 4 × f64).
@@ -143,18 +143,50 @@ impl Clusters {
     }
 
     /// Fills the pair pass's lists from the cluster pairs' pruned masks, for vectors of the
-    /// width `pulp::Arch` dispatches to.
+    /// width `pulp::Arch` dispatches to: counts each list's length, then places the entries
+    /// of each cluster. Placing writes every pair to the next slot of every list of its cluster
+    /// and moves on only where the pair has bits, since a test per list and pair is a branch
+    /// the CPU mispredicts half the time; the slot past a finished list is never written.
     fn index_vectors(&mut self) {
         self.width = lanes::width();
         let (width, vectors) = (self.width, CLUSTER * CLUSTER / self.width);
-        let (mut offsets, mut entries) = (Vec::new(), Vec::new());
-        par_rows(self.len() * vectors, 256 * vectors, &mut offsets, &mut entries, |row, entries| {
-            let (ci, k) = (row / vectors, row % vectors);
-            let range = self.offsets[ci] as usize..self.offsets[ci + 1] as usize;
-            for &(entry, _, pruned) in &self.entries[range] {
-                let bits = (u32::from(pruned) >> (k * width) & ((1 << width) - 1)) as u8;
-                if bits != 0 {
-                    entries.push((entry, bits));
+        let bits_of = |pruned: u16, k: usize| (u32::from(pruned) >> (k * width) & ((1 << width) - 1)) as u8;
+        let pairs = |ci: usize| &self.entries[self.offsets[ci] as usize..self.offsets[ci + 1] as usize];
+        let mut offsets = std::mem::take(&mut self.vector_offsets);
+        offsets.resize(self.len() * vectors + 1, 0);
+        offsets[0] = 0;
+        let rows = Scatter::new(&mut offsets);
+        par_shares(self.len(), |share| {
+            for ci in share {
+                for k in 0..vectors {
+                    let n = pairs(ci).iter().filter(|&&(_, _, pruned)| bits_of(pruned, k) != 0).count();
+                    // SAFETY: the shares of par_shares are disjoint, and so are their rows.
+                    unsafe { *rows.at(ci * vectors + k + 1) = n as u32 };
+                }
+            }
+        });
+        let mut total = 0;
+        for end in &mut offsets {
+            total += *end;
+            *end = total;
+        }
+        let mut entries = std::mem::take(&mut self.vector_entries);
+        entries.resize(total as usize, (0, 0));
+        let out = Scatter::new(&mut entries);
+        par_shares(self.len(), |share| {
+            for ci in share {
+                let rows = &offsets[ci * vectors..(ci + 1) * vectors + 1];
+                let mut next: [usize; CLUSTER * CLUSTER] = std::array::from_fn(|k| rows[k.min(vectors)] as usize);
+                for &(entry, _, pruned) in pairs(ci) {
+                    for k in 0..vectors {
+                        let bits = bits_of(pruned, k);
+                        if next[k] < rows[k + 1] as usize {
+                            // SAFETY: slot next[k] is in cluster ci's list k, and the shares
+                            // of par_shares are disjoint.
+                            unsafe { *out.at(next[k]) = (entry, bits) };
+                        }
+                        next[k] += usize::from(bits != 0);
+                    }
                 }
             }
         });
