@@ -57,7 +57,10 @@ impl Viscosity for Morris {
         // LAMMPS divides 2μ by ρ_i ρ_j; the product of the inverses differs in round-off.
         let fvisc = 2.0 * self.mu * (p.inv_rho_i * p.inv_rho_j) * p.mmw;
         let fpair = -p.pfac * p.mmw;
-        let f: [Lanes<S>; 3] = std::array::from_fn(|a| fpair * p.dx[a] + fvisc * p.dv[a]);
+        // Written out: a closure (std::array::from_fn) would not take the dispatch's target
+        // features if it were left out of line.
+        let f =
+            [fpair * p.dx[0] + fvisc * p.dv[0], fpair * p.dx[1] + fvisc * p.dv[1], fpair * p.dx[2] + fvisc * p.dv[2]];
         // f · dv = fpair s + fvisc |dv|², LAMMPS's form, with three products fewer.
         (f, f[0] * p.dv[0] + f[1] * p.dv[1] + f[2] * p.dv[2])
     }
@@ -78,6 +81,6 @@ impl Viscosity for Artificial {
         let mu = self.h * p.s / (p.rsq + 0.01 * self.h * self.h);
         let pi_ij = (-self.alpha * (self.c0 + self.c0) * mu / (p.rho_i + p.rho_j)).where_below(p.s, 0.0);
         let fpair = -(p.pfac + pi_ij) * p.mmw;
-        (p.dx.map(|d| fpair * d), fpair * p.s)
+        ([fpair * p.dx[0], fpair * p.dx[1], fpair * p.dx[2]], fpair * p.s)
     }
 }
