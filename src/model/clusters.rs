@@ -210,16 +210,20 @@ impl Clusters {
     pub(super) fn prune(&mut self, x: &[[f64; 3]], shifts: &[[f64; 3]; 32], reach: f64) {
         let pos = positions(&self.particle_of_slot, x);
         let reach_sq = reach * reach;
-        let (mut offsets, mut entries) =
-            (Vec::with_capacity(self.offsets.len()), Vec::with_capacity(self.entries.len()));
-        par_rows(self.len(), 256, &mut offsets, &mut entries, |ci, entries| {
-            for pair in self.pairs_of(ci) {
-                let d = distances(&pos[ci], &pos[pair.j], &shifts[pair.code as usize]);
-                let entry = pair.j as u32 | (pair.code << INDEX_BITS);
-                entries.push((entry, pair.listed, pair.listed & below(&d, reach_sq)));
+        let (clusters, offsets) = (self.len(), &self.offsets);
+        let entries = Scatter::new(&mut self.entries);
+        par_shares(clusters, |share| {
+            let first = offsets[share.start] as usize;
+            // SAFETY: the shares of par_shares are disjoint, and so are their clusters' rows.
+            let rows = unsafe { entries.slice(first..offsets[share.end] as usize) };
+            for ci in share {
+                for (entry, listed, pruned) in &mut rows[offsets[ci] as usize - first..offsets[ci + 1] as usize - first]
+                {
+                    let (j, code) = ((*entry & INDEX_MASK) as usize, *entry >> INDEX_BITS);
+                    *pruned = *listed & below(&distances(&pos[ci], &pos[j], &shifts[code as usize]), reach_sq);
+                }
             }
         });
-        (self.offsets, self.entries) = (offsets, entries);
         self.index_vectors();
     }
 
