@@ -99,8 +99,9 @@ pub struct Measurement {
     pub peak_flop_fraction: Option<f64>,
     /// rheolab: heap bytes per particle (particles, lists, scratch).
     pub bytes_per_particle: Option<f64>,
-    /// rheolab: the wall time of one neighbour-list build (particle lists and clusters, on
-    /// the run's threads) over that of one step: what a list rebuilt every step would add.
+    /// rheolab: the wall time of one neighbour-list build (the clusters and the pair pass's
+    /// lists, on the run's threads; the case's passes never ask for particle lists) over that
+    /// of one step: what a list rebuilt every step would add.
     pub rebuild_per_step: Option<f64>,
 }
 
@@ -176,6 +177,8 @@ pub struct PairWork {
 impl PairWork {
     fn of(system: &System) -> Self {
         let (list, x) = (system.list(), &system.particles.x);
+        // Before `useful` reads the particle lists, which the run itself never holds.
+        let bytes = system.heap_bytes();
         let lanes = list.clusters().width();
         let hsq = (paper::H_PER_DL * DL).powi(2);
         let (mut evaluated, mut useful) = (0, 0);
@@ -202,7 +205,7 @@ impl PairWork {
                 .collect(),
         )
         .median;
-        Self { evaluated, useful, lanes, bytes: system.heap_bytes(), rebuild_seconds }
+        Self { evaluated, useful, lanes, bytes, rebuild_seconds }
     }
 }
 

@@ -143,26 +143,44 @@ impl Clusters {
     }
 
     /// Fills the pair pass's lists from the cluster pairs' pruned masks, for vectors of the
-    /// width `pulp::Arch` dispatches to: counts each list's length, then places the entries
-    /// of each cluster. Placing writes every pair to the next slot of every list of its cluster
-    /// and moves on only where the pair has bits, since a test per list and pair is a branch
-    /// the CPU mispredicts half the time; the slot past a finished list is never written.
+    /// width `pulp::Arch` dispatches to.
     fn index_vectors(&mut self) {
         self.width = lanes::width();
-        let (width, vectors) = (self.width, CLUSTER * CLUSTER / self.width);
-        let bits_of = |pruned: u16, k: usize| (u32::from(pruned) >> (k * width) & ((1 << width) - 1)) as u8;
+        match self.width {
+            1 => self.index_vectors_of::<1>(),
+            2 => self.index_vectors_of::<2>(),
+            4 => self.index_vectors_of::<4>(),
+            8 => self.index_vectors_of::<8>(),
+            w => unreachable!("vectors of {w} lanes"),
+        }
+    }
+
+    /// [`Clusters::index_vectors`] for vectors of `W` lanes (a constant, so that the loops
+    /// over a cluster pair's vectors unroll): counts each cluster's lists in one sweep over its
+    /// pairs, then places the entries. Placing writes every pair to the next slot of every
+    /// list of its cluster and moves on only where the pair has bits, since a test per list
+    /// and pair is a branch the CPU mispredicts half the time; the slot past a finished list
+    /// is never written.
+    fn index_vectors_of<const W: usize>(&mut self) {
+        let vectors = CLUSTER * CLUSTER / W;
+        let bits_of = |pruned: u16, k: usize| (u32::from(pruned) >> (k * W) & ((1 << W) - 1)) as u8;
         let pairs = |ci: usize| &self.entries[self.offsets[ci] as usize..self.offsets[ci + 1] as usize];
         let mut offsets = std::mem::take(&mut self.vector_offsets);
         offsets.resize(self.len() * vectors + 1, 0);
         offsets[0] = 0;
-        let rows = Scatter::new(&mut offsets);
+        let rows = Scatter::new(&mut offsets[1..]);
         par_shares(self.len(), |share| {
+            // Within the closure, so that it is a constant there.
+            let vectors = CLUSTER * CLUSTER / W;
             for ci in share {
-                for k in 0..vectors {
-                    let n = pairs(ci).iter().filter(|&&(_, _, pruned)| bits_of(pruned, k) != 0).count();
-                    // SAFETY: the shares of par_shares are disjoint, and so are their rows.
-                    unsafe { *rows.at(ci * vectors + k + 1) = n as u32 };
+                let mut counts = [0u32; CLUSTER * CLUSTER];
+                for &(_, _, pruned) in pairs(ci) {
+                    for (k, count) in counts.iter_mut().enumerate().take(vectors) {
+                        *count += u32::from(bits_of(pruned, k) != 0);
+                    }
                 }
+                // SAFETY: the shares of par_shares are disjoint, and so are their rows.
+                unsafe { rows.slice(ci * vectors..(ci + 1) * vectors) }.copy_from_slice(&counts[..vectors]);
             }
         });
         let mut total = 0;
@@ -174,9 +192,13 @@ impl Clusters {
         entries.resize(total as usize, (0, 0));
         let out = Scatter::new(&mut entries);
         par_shares(self.len(), |share| {
+            let vectors = CLUSTER * CLUSTER / W;
             for ci in share {
                 let rows = &offsets[ci * vectors..(ci + 1) * vectors + 1];
-                let mut next: [usize; CLUSTER * CLUSTER] = std::array::from_fn(|k| rows[k.min(vectors)] as usize);
+                let mut next = [0usize; CLUSTER * CLUSTER];
+                for (k, next) in next.iter_mut().enumerate().take(vectors) {
+                    *next = rows[k] as usize;
+                }
                 for &(entry, _, pruned) in pairs(ci) {
                     for k in 0..vectors {
                         let bits = bits_of(pruned, k);
@@ -228,110 +250,220 @@ impl Clusters {
     }
 
     /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
-    /// `cell_start[r]..cell_start[r + 1]`, and lists the cluster pairs with a lane pair within
-    /// `reach` (m), with the mask of those lane pairs. `neighbour_cells(r, f)` calls `f(rank, shift code, forward)` for the
-    /// cells around cell r as [`NeighbourList`](super::NeighbourList)'s grid does; `shifts` is
-    /// its table of image shifts (m). Two walls never count (walls do not interact with walls).
-    /// The masks come pruned to `prune_reach` (m, at most `reach`): see [`Clusters::prune`].
-    pub(super) fn build(
+    /// `cell_start[r]..cell_start[r + 1]`, into the last build's buffers, and lists the
+    /// cluster pairs with a lane pair within `reach` (m), with the mask of those lane pairs.
+    /// `neighbour_cells(r, f)` calls `f(rank, shift code, forward)` for the cells around cell
+    /// r as [`NeighbourList`](super::NeighbourList)'s grid does; `shifts` is its table of image
+    /// shifts (m). Two walls never count (walls do not interact with walls). The masks come
+    /// pruned to `prune_reach` (m, at most `reach`): see [`Clusters::prune`].
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn rebuild(
+        &mut self,
         x: &[[f64; 3]],
         kind: &[Kind],
         cell_start: &[u32],
-        neighbour_cells: impl Fn(usize, &mut dyn FnMut(usize, u32, Option<bool>)) + Sync,
+        neighbour_cells: impl Fn(usize, &mut dyn FnMut(usize, u32, Option<bool>)),
         shifts: &[[f64; 3]; 32],
         reach: f64,
         prune_reach: f64,
-    ) -> Self {
+    ) {
         let cells = cell_start.len() - 1;
         let mut first_cluster = Vec::with_capacity(cells + 1);
-        first_cluster.push(0usize);
+        first_cluster.push(0u32);
         for r in 0..cells {
-            let len = (cell_start[r + 1] - cell_start[r]) as usize;
-            first_cluster.push(first_cluster[r] + len.div_ceil(CLUSTER));
+            let len = cell_start[r + 1] - cell_start[r];
+            first_cluster.push(first_cluster[r] + len.div_ceil(CLUSTER as u32));
         }
-        let clusters = first_cluster[cells];
-        let mut particle_of_slot = vec![EMPTY; clusters * CLUSTER];
-        let mut slot_of_particle = vec![0u32; x.len()];
+        let clusters = first_cluster[cells] as usize;
+        self.particle_of_slot.clear();
+        self.particle_of_slot.resize(clusters * CLUSTER, EMPTY);
+        self.slot_of_particle.resize(x.len(), 0);
         let mut cell_of_cluster = vec![0u32; clusters];
         for r in 0..cells {
+            let first = first_cluster[r] as usize;
             for (k, i) in (cell_start[r]..cell_start[r + 1]).enumerate() {
-                let slot = first_cluster[r] * CLUSTER + k;
-                particle_of_slot[slot] = i;
-                slot_of_particle[i as usize] = slot as u32;
+                self.particle_of_slot[first * CLUSTER + k] = i;
+                self.slot_of_particle[i as usize] = (first * CLUSTER + k) as u32;
             }
-            cell_of_cluster[first_cluster[r]..first_cluster[r + 1]].fill(r as u32);
+            cell_of_cluster[first..first_cluster[r + 1] as usize].fill(r as u32);
         }
-        // Each cluster's positions, the lanes that hold a particle, the lanes that hold a wall,
-        // and its bounding box.
-        let slots = particle_of_slot.as_slice();
-        let lanes = |c: usize| (0..CLUSTER).map(move |l| slots[c * CLUSTER + l]);
-        let pos = positions(slots, x);
-        let lane_bits = |c: usize, holds: &dyn Fn(u32) -> bool| -> u8 {
-            lanes(c).enumerate().map(|(l, i)| u8::from(holds(i)) << l).fold(0, |m, b| m | b)
-        };
-        let occupied: Vec<u8> = (0..clusters).map(|c| lane_bits(c, &|i| i != EMPTY)).collect();
-        let walls: Vec<u8> =
-            (0..clusters).map(|c| lane_bits(c, &|i| i != EMPTY && kind[i as usize].is_wall())).collect();
-        let boxes: Vec<([f64; 3], [f64; 3])> = (0..clusters)
-            .map(|c| {
-                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for l in (0..CLUSTER).filter(|l| occupied[c] >> l & 1 == 1) {
-                    for a in 0..3 {
-                        lo[a] = lo[a].min(pos[c][a][l]);
-                        hi[a] = hi[a].max(pos[c][a][l]);
-                    }
-                }
-                (lo, hi)
-            })
-            .collect();
-        let (reach_sq, prune_sq) = (reach * reach, prune_reach * prune_reach);
-        // The lane pairs of clusters i and j (j's image by shift code `code`) that count,
-        // whatever their distance.
-        let counts = |ci: usize, cj: usize, code: u32| -> u16 {
-            let mut counts = 0;
-            for a in (0..CLUSTER).filter(|a| occupied[ci] >> a & 1 == 1) {
-                let mut row = occupied[cj];
-                if walls[ci] >> a & 1 == 1 {
-                    row &= !walls[cj];
-                }
-                if ci == cj && code == NO_SHIFT {
-                    row &= !((2u8 << a) - 1);
-                }
-                counts |= u16::from(row) << (a * CLUSTER);
-            }
-            counts
-        };
-        let (mut offsets, mut entries) = (Vec::with_capacity(clusters + 1), Vec::new());
-        par_rows(clusters, 256, &mut offsets, &mut entries, |ci, entries| {
-            let (lo_i, hi_i) = boxes[ci];
-            neighbour_cells(cell_of_cluster[ci] as usize, &mut |r, code, forward| {
-                let s = &shifts[code as usize];
-                let from = match forward {
-                    Some(false) => return,
-                    Some(true) => first_cluster[r],
-                    None => ci,
-                };
-                for (cj, &(lo_j, hi_j)) in boxes.iter().enumerate().take(first_cluster[r + 1]).skip(from) {
-                    // The gap between the boxes along each axis, j's box at x_j + shift.
-                    let mut gap_sq = 0.0;
-                    for a in 0..3 {
-                        let gap = (lo_i[a] - hi_j[a] - s[a]).max(lo_j[a] + s[a] - hi_i[a]).max(0.0);
-                        gap_sq += gap * gap;
-                    }
-                    if gap_sq >= reach_sq {
-                        continue;
-                    }
-                    let d = distances(&pos[ci], &pos[cj], s);
-                    let listed = counts(ci, cj, code) & below(&d, reach_sq);
-                    if listed != 0 {
-                        entries.push((cj as u32 | (code << INDEX_BITS), listed, listed & below(&d, prune_sq)));
-                    }
-                }
+        // Each cell's stencil: the j clusters of its own cell and of its forward cells, with
+        // their image shift codes, in the grid's order.
+        let (mut stencil_start, mut stencil) = (Vec::with_capacity(cells + 1), Vec::with_capacity(14 * cells));
+        stencil_start.push(0u32);
+        for r in 0..cells {
+            neighbour_cells(r, &mut |n, code, forward| match forward {
+                Some(false) => {}
+                Some(true) => stencil.push(Stencil { from: first_cluster[n], to: first_cluster[n + 1], code }),
+                None => stencil.push(Stencil { from: OWN_CELL, to: first_cluster[n + 1], code }),
             });
+            stencil_start.push(stencil.len() as u32);
+        }
+        let search = Search::new(&self.particle_of_slot, x, kind, shifts, reach, prune_reach);
+        let arch = pulp::Arch::new();
+        par_rows(clusters, 256, &mut self.offsets, &mut self.entries, |ci, entries| {
+            let rank = cell_of_cluster[ci] as usize;
+            let stencil = &stencil[stencil_start[rank] as usize..stencil_start[rank + 1] as usize];
+            arch.dispatch(SearchCluster { search: &search, ci, stencil, entries });
         });
-        let mut built = Self { particle_of_slot, slot_of_particle, offsets, entries, ..Self::default() };
-        built.index_vectors();
-        built
+        self.index_vectors();
+    }
+}
+
+/// The first cluster of a cell's own stencil entry: the i cluster itself.
+const OWN_CELL: u32 = u32::MAX;
+
+/// One cell of a stencil: its clusters `from..to` (from the i cluster on if `from` is
+/// [`OWN_CELL`]) at the image of shift code `code`.
+#[derive(Clone, Copy, Debug)]
+struct Stencil {
+    from: u32,
+    to: u32,
+    code: u32,
+}
+
+/// What the pair search reads of the clusters, laid out for SIMD across the j clusters: the
+/// positions, the bounding boxes axis by axis, and the lane bits.
+struct Search<'a> {
+    /// Positions (m) of each cluster, by axis and lane ([`positions`]).
+    pos: Vec<[[f64; CLUSTER]; 3]>,
+    /// The lower and upper corners (m) of each cluster's bounding box by axis, with
+    /// [`CLUSTER`] empty boxes after the last cluster, so that any run of four from a
+    /// cluster on can be loaded whole.
+    lo: [Vec<f64>; 3],
+    hi: [Vec<f64>; 3],
+    /// For each cluster, the lane pairs (bit 4a + b) that hold a particle in lane a of it and
+    /// in lane b of the other, as the 16 bits: its occupied lanes spread over rows and
+    /// repeated over columns; and the same for its walls.
+    rows: Vec<u16>,
+    columns: Vec<u16>,
+    wall_rows: Vec<u16>,
+    wall_columns: Vec<u16>,
+    shifts: &'a [[f64; 3]; 32],
+    reach_sq: f64,
+    prune_sq: f64,
+}
+
+impl<'a> Search<'a> {
+    fn new(
+        particle_of_slot: &[u32],
+        x: &[[f64; 3]],
+        kind: &[Kind],
+        shifts: &'a [[f64; 3]; 32],
+        reach: f64,
+        prune_reach: f64,
+    ) -> Self {
+        let clusters = particle_of_slot.len() / CLUSTER;
+        let lane_bits = |c: usize, holds: &dyn Fn(u32) -> bool| -> u16 {
+            (0..CLUSTER).filter(|&l| holds(particle_of_slot[c * CLUSTER + l])).fold(0, |m, l| m | 1 << l)
+        };
+        let spread = |bits: u16| (0..CLUSTER).filter(|a| bits >> a & 1 == 1).fold(0, |m, a| m | 0xf << (CLUSTER * a));
+        let (mut rows, mut columns) = (Vec::with_capacity(clusters), Vec::with_capacity(clusters));
+        let (mut wall_rows, mut wall_columns) = (Vec::with_capacity(clusters), Vec::with_capacity(clusters));
+        for c in 0..clusters {
+            let occupied = lane_bits(c, &|i| i != EMPTY);
+            let walls = lane_bits(c, &|i| i != EMPTY && kind[i as usize].is_wall());
+            rows.push(spread(occupied));
+            columns.push(occupied * 0x1111);
+            wall_rows.push(spread(walls));
+            wall_columns.push(walls * 0x1111);
+        }
+        let pos = positions(particle_of_slot, x);
+        let empty = || vec![f64::NAN; clusters + CLUSTER];
+        let (mut lo, mut hi) = ([empty(), empty(), empty()], [empty(), empty(), empty()]);
+        for (c, p) in pos.iter().enumerate() {
+            for a in 0..3 {
+                let lanes = (0..CLUSTER).filter(|l| rows[c] >> (CLUSTER * l) & 1 == 1);
+                lo[a][c] = lanes.clone().map(|l| p[a][l]).fold(f64::INFINITY, f64::min);
+                hi[a][c] = lanes.map(|l| p[a][l]).fold(f64::NEG_INFINITY, f64::max);
+            }
+        }
+        let (reach_sq, prune_sq) = (reach * reach, prune_reach * prune_reach);
+        Self { pos, lo, hi, rows, columns, wall_rows, wall_columns, shifts, reach_sq, prune_sq }
+    }
+
+    /// The lane pairs of clusters ci and cj (cj's image by shift code `code`) that count,
+    /// whatever their distance: both lanes hold a particle, not both a wall, and b > a in a
+    /// cluster with itself.
+    #[inline(always)]
+    fn counts(&self, ci: usize, cj: usize, code: u32) -> u16 {
+        // Bit 4a + b for every b > a.
+        const ABOVE_DIAGONAL: u16 = {
+            let (mut bits, mut k) = (0, 0);
+            while k < CLUSTER * CLUSTER {
+                if k % CLUSTER > k / CLUSTER {
+                    bits |= 1 << k;
+                }
+                k += 1;
+            }
+            bits
+        };
+        let both = self.rows[ci] & self.columns[cj] & !(self.wall_rows[ci] & self.wall_columns[cj]);
+        if ci == cj && code == NO_SHIFT {
+            both & ABOVE_DIAGONAL
+        } else {
+            both
+        }
+    }
+}
+
+/// The pair search of one i cluster over its cell's stencil: pushes its listed cluster pairs
+/// to `entries`. A `pulp::WithSimd` body, so that the loops run on the CPU's vectors; written
+/// as plain loops, since a closure would not take the dispatch's target features.
+struct SearchCluster<'a, 'b> {
+    search: &'a Search<'b>,
+    ci: usize,
+    stencil: &'a [Stencil],
+    entries: &'a mut Vec<(u32, u16, u16)>,
+}
+
+impl pulp::WithSimd for SearchCluster<'_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) {
+        let Self { search: t, ci, stencil, entries } = self;
+        let pi = &t.pos[ci];
+        for cell in stencil {
+            let s = &t.shifts[cell.code as usize];
+            // The i box moved by −s rather than the j boxes by +s: the same gaps, to
+            // round-off, and a cluster pair that round-off could drop is beyond the skin.
+            let (mut lo_i, mut hi_i) = ([0.0; 3], [0.0; 3]);
+            for a in 0..3 {
+                lo_i[a] = t.lo[a][ci] - s[a];
+                hi_i[a] = t.hi[a][ci] - s[a];
+            }
+            let from = if cell.from == OWN_CELL { ci } else { cell.from as usize };
+            let to = cell.to as usize;
+            let mut run = from;
+            while run < to {
+                // The gaps between the i box and the boxes of four j clusters from `run` on.
+                let mut gap_sq = [0.0; CLUSTER];
+                for a in 0..3 {
+                    let lo: &[f64; CLUSTER] = t.lo[a][run..run + CLUSTER].try_into().expect("padded boxes");
+                    let hi: &[f64; CLUSTER] = t.hi[a][run..run + CLUSTER].try_into().expect("padded boxes");
+                    for l in 0..CLUSTER {
+                        let gap = (lo_i[a] - hi[l]).max(lo[l] - hi_i[a]).max(0.0);
+                        gap_sq[l] += gap * gap;
+                    }
+                }
+                let mut near = 0u32;
+                for (l, &g) in gap_sq.iter().enumerate() {
+                    near |= u32::from(g < t.reach_sq) << l;
+                }
+                near &= (1 << (to - run).min(CLUSTER)) - 1;
+                while near != 0 {
+                    let cj = run + near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    let d = distances(pi, &t.pos[cj], s);
+                    let listed = t.counts(ci, cj, cell.code) & below(&d, t.reach_sq);
+                    if listed != 0 {
+                        entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & below(&d, t.prune_sq)));
+                    }
+                }
+                run += CLUSTER;
+            }
+        }
     }
 }
 
@@ -353,17 +485,27 @@ fn positions(particle_of_slot: &[u32], x: &[[f64; 3]]) -> Vec<[[f64; CLUSTER]; 3
 }
 
 /// The squared distances (m²) of the lane pairs 4a + b of clusters at positions `pi` and
-/// `pj` (m, j's at x_j + `shift`).
+/// `pj` (m, j's at x_j + `shift`). Plain loops, no closure: see [`SearchCluster`].
 #[inline(always)]
 fn distances(pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], shift: &[f64; 3]) -> [f64; CLUSTER * CLUSTER] {
-    std::array::from_fn(|k| {
-        let d: [f64; 3] = std::array::from_fn(|c| pi[c][k / CLUSTER] - pj[c][k % CLUSTER] - shift[c]);
-        d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-    })
+    let mut rsq = [0.0; CLUSTER * CLUSTER];
+    for a in 0..CLUSTER {
+        for axis in 0..3 {
+            for b in 0..CLUSTER {
+                let d = pi[axis][a] - pj[axis][b] - shift[axis];
+                rsq[CLUSTER * a + b] += d * d;
+            }
+        }
+    }
+    rsq
 }
 
 /// The lane pairs (bit k) whose squared distance `d[k]` (m²) is below `limit` (m²).
 #[inline(always)]
 fn below(d: &[f64; CLUSTER * CLUSTER], limit: f64) -> u16 {
-    (0..CLUSTER * CLUSTER).fold(0, |bits, k| bits | u16::from(d[k] < limit) << k)
+    let mut bits = 0;
+    for (k, &rsq) in d.iter().enumerate() {
+        bits |= u16::from(rsq < limit) << k;
+    }
+    bits
 }

@@ -12,13 +12,15 @@
 //! no pair inside the cutoff is ever missed. At each build the particles are wrapped into the
 //! periodic box and sorted by cell, and within a cell along a Morton curve, so that neighbours
 //! are close in memory. The build searches pairs by [`Clusters`] of four, which the SPH pair
-//! pass runs on, and reads each particle's list off its cluster's masks.
+//! pass runs on; each particle's list is read off its cluster's masks when a pass first asks
+//! for it after a build (the density summation, the no-slip walls, the stability monitor).
 //!
 //! Wall–wall pairs are never listed (LAMMPS `neigh_modify exclude`): walls only need density,
 //! pressure and the force the fluid exerts on them.
 
 use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::OnceLock;
 
 use super::clusters::{Clusters, CLUSTER};
 use super::parallel::{par_rows, threads_for};
@@ -74,8 +76,9 @@ const INDEX_MASK: u32 = (1 << INDEX_BITS) - 1;
 #[derive(Clone, Debug)]
 pub struct NeighbourList {
     spec: ListSpec,
-    offsets: Vec<u32>,
-    entries: Vec<u32>,
+    /// The particle lists, read off the cluster masks the first time a pass asks for them
+    /// after a build: the SPH pair pass runs on the clusters alone.
+    particle_lists: OnceLock<ParticleLists>,
     /// Image shift (m) for each of the 27 shift codes (32 entries, so that any 5-bit code
     /// indexes it without a bounds check).
     shifts: [[f64; 3]; 32],
@@ -127,8 +130,7 @@ impl NeighbourList {
         });
         let mut list = Self {
             spec,
-            offsets: Vec::new(),
-            entries: Vec::new(),
+            particle_lists: OnceLock::new(),
             shifts,
             x_at_build: Vec::new(),
             x_at_prune: Vec::new(),
@@ -171,14 +173,15 @@ impl NeighbourList {
 
     /// Number of particles the lists were built for.
     pub fn particles(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.clusters.slots_of_particles().len()
     }
 
     /// The neighbours of particle `i` within cutoff + skin (entries to
     /// [`NeighbourList::decode`]).
     #[inline(always)]
     pub fn neighbours(&self, i: usize) -> &[u32] {
-        &self.entries[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let lists = self.particle_lists.get_or_init(|| ParticleLists::of(&self.clusters));
+        &lists.entries[lists.offsets[i] as usize..lists.offsets[i + 1] as usize]
     }
 
     /// The neighbour index and the periodic shift (m) to subtract from x_i − x_j.
@@ -198,11 +201,10 @@ impl NeighbourList {
         &self.clusters
     }
 
-    /// Heap bytes of the lists, the clusters, the positions at the last build and the block
-    /// schedule.
+    /// Heap bytes of the particle lists (if a pass has asked for them since the last build),
+    /// the clusters, the positions at the last build and the block schedule.
     pub fn heap_bytes(&self) -> usize {
-        heap_bytes(&self.offsets)
-            + heap_bytes(&self.entries)
+        self.particle_lists.get().map_or(0, |lists| heap_bytes(&lists.offsets) + heap_bytes(&lists.entries))
             + heap_bytes(&self.x_at_build)
             + heap_bytes(&self.x_at_prune)
             + self.schedule.heap_bytes()
@@ -212,7 +214,11 @@ impl NeighbourList {
     /// Listed pairs per particle: each pair once, within cutoff + skin (LAMMPS's "Ave
     /// neighs/atom" of a half list).
     pub fn pairs_per_particle(&self) -> f64 {
-        self.entries.len() as f64 / self.particles().max(1) as f64
+        let pairs: usize = (0..self.clusters.len())
+            .flat_map(|c| self.clusters.pairs_of(c))
+            .map(|pair| pair.listed.count_ones() as usize)
+            .sum();
+        pairs as f64 / self.particles().max(1) as f64
     }
 
     /// Wraps positions into the periodic box, sorts particles by block and cell and rebuilds
@@ -267,32 +273,17 @@ impl NeighbourList {
         self.schedule =
             BlockSchedule::new(blocks, |b| grid.colour_of_block(b), |b, f| grid.for_each_block_within_two(b, f));
 
-        self.clusters = Clusters::build(
+        let prune_reach = self.prune_reach();
+        self.clusters.rebuild(
             &p.x,
             &p.kind,
             &start,
             |r, f| grid.for_each_neighbour_cell(cells_by_rank[r], |nc, code, forward| f(rank[nc], code, forward)),
             &self.shifts,
             reach,
-            self.prune_reach(),
+            prune_reach,
         );
-        // The particle lists are the cluster pairs' masks row by row. A cluster's lanes are
-        // consecutive particles of its cell and its pairs come in stencil order, so each list
-        // runs as the cells do: the particle's own cell from the next index on (the same
-        // rule), then the forward cells, each in index order.
-        let clusters = &self.clusters;
-        let (slots, slot_of) = (clusters.particles_of_slots(), clusters.slots_of_particles());
-        par_rows(p.len(), 1024, &mut self.offsets, &mut self.entries, |i, entries| {
-            let (ci, a) = (slot_of[i] as usize / CLUSTER, slot_of[i] as usize % CLUSTER);
-            for pair in clusters.pairs_of(ci) {
-                let mut row = pair.listed >> (a * CLUSTER) & ((1 << CLUSTER) - 1);
-                while row != 0 {
-                    let b = row.trailing_zeros() as usize;
-                    entries.push(slots[pair.j * CLUSTER + b] | (pair.code << INDEX_BITS));
-                    row &= row - 1;
-                }
-            }
-        });
+        self.particle_lists = OnceLock::new();
         self.x_at_build.clone_from(&p.x);
         self.x_at_prune.clone_from(&p.x);
     }
@@ -306,6 +297,37 @@ impl NeighbourList {
     /// blocks share a particle: see [`BlockSchedule::par_blocks`].
     pub fn par_blocks(&self, body: impl Fn(Range<usize>) + Sync + Send) {
         self.schedule.par_blocks(body);
+    }
+}
+
+/// Every particle's list of the pairs within cutoff + skin at the last build, in
+/// compressed-row form.
+#[derive(Clone, Debug)]
+struct ParticleLists {
+    offsets: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl ParticleLists {
+    /// The lists the cluster pairs' masks hold, row by row. A cluster's lanes are consecutive
+    /// particles of its cell and its pairs come in stencil order, so each list runs as the
+    /// cells do: the particle's own cell from the next index on (the same rule), then the
+    /// forward cells, each in index order.
+    fn of(clusters: &Clusters) -> Self {
+        let (slots, slot_of) = (clusters.particles_of_slots(), clusters.slots_of_particles());
+        let (mut offsets, mut entries) = (Vec::new(), Vec::new());
+        par_rows(slot_of.len(), 1024, &mut offsets, &mut entries, |i, entries| {
+            let (ci, a) = (slot_of[i] as usize / CLUSTER, slot_of[i] as usize % CLUSTER);
+            for pair in clusters.pairs_of(ci) {
+                let mut row = pair.listed >> (a * CLUSTER) & ((1 << CLUSTER) - 1);
+                while row != 0 {
+                    let b = row.trailing_zeros() as usize;
+                    entries.push(slots[pair.j * CLUSTER + b] | (pair.code << INDEX_BITS));
+                    row &= row - 1;
+                }
+            }
+        });
+        Self { offsets, entries }
     }
 }
 
