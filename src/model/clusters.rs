@@ -15,7 +15,7 @@
 //! cluster that sees the other in a forward cell of the half stencil, or, within one cell,
 //! with the lower cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
-use super::lanes;
+use super::lanes::{self, Lanes};
 use super::parallel::{par_rows, par_shares, Scatter};
 use super::particles::{heap_bytes, Kind};
 
@@ -231,20 +231,13 @@ impl Clusters {
     /// shifts (m).
     pub(super) fn prune(&mut self, x: &[[f64; 3]], shifts: &[[f64; 3]; 32], reach: f64) {
         let pos = positions(&self.particle_of_slot, x);
-        let reach_sq = reach * reach;
-        let (clusters, offsets) = (self.len(), &self.offsets);
+        let (clusters, offsets, arch) = (self.len(), &self.offsets, pulp::Arch::new());
         let entries = Scatter::new(&mut self.entries);
         par_shares(clusters, |share| {
             let first = offsets[share.start] as usize;
             // SAFETY: the shares of par_shares are disjoint, and so are their clusters' rows.
             let rows = unsafe { entries.slice(first..offsets[share.end] as usize) };
-            for ci in share {
-                for (entry, listed, pruned) in &mut rows[offsets[ci] as usize - first..offsets[ci + 1] as usize - first]
-                {
-                    let (j, code) = ((*entry & INDEX_MASK) as usize, *entry >> INDEX_BITS);
-                    *pruned = *listed & below(&distances(&pos[ci], &pos[j], &shifts[code as usize]), reach_sq);
-                }
-            }
+            arch.dispatch(Prune { pos: &pos, offsets, shifts, reach_sq: reach * reach, clusters: share, rows });
         });
         self.index_vectors();
     }
@@ -328,8 +321,8 @@ struct Search<'a> {
     /// Positions (m) of each cluster, by axis and lane ([`positions`]).
     pos: Vec<[[f64; CLUSTER]; 3]>,
     /// The lower and upper corners (m) of each cluster's bounding box by axis, with
-    /// [`CLUSTER`] empty boxes after the last cluster, so that any run of four from a
-    /// cluster on can be loaded whole.
+    /// [`lanes::MAX_LANES`] NaN boxes after the last cluster, so that a vector of them can be
+    /// loaded from any cluster on.
     lo: [Vec<f64>; 3],
     hi: [Vec<f64>; 3],
     /// For each cluster, the lane pairs (bit 4a + b) that hold a particle in lane a of it and
@@ -369,7 +362,7 @@ impl<'a> Search<'a> {
             wall_columns.push(walls * 0x1111);
         }
         let pos = positions(particle_of_slot, x);
-        let empty = || vec![f64::NAN; clusters + CLUSTER];
+        let empty = || vec![f64::NAN; clusters + lanes::MAX_LANES];
         let (mut lo, mut hi) = ([empty(), empty(), empty()], [empty(), empty(), empty()]);
         for (c, p) in pos.iter().enumerate() {
             for a in 0..3 {
@@ -421,9 +414,9 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { search: t, ci, stencil, entries } = self;
-        let pi = &t.pos[ci];
+        let (pi, width, zero) = (&t.pos[ci], S::F64_LANES, Lanes::splat(simd, 0.0));
         for cell in stencil {
             let s = &t.shifts[cell.code as usize];
             // The i box moved by −s rather than the j boxes by +s: the same gaps, to
@@ -437,31 +430,53 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
             let to = cell.to as usize;
             let mut run = from;
             while run < to {
-                // The gaps between the i box and the boxes of four j clusters from `run` on.
-                let mut gap_sq = [0.0; CLUSTER];
+                // The gaps between the i box and the boxes of `width` j clusters from `run`
+                // on, the ones past `to` masked off.
+                let mut gap_sq = zero;
                 for a in 0..3 {
-                    let lo: &[f64; CLUSTER] = t.lo[a][run..run + CLUSTER].try_into().expect("padded boxes");
-                    let hi: &[f64; CLUSTER] = t.hi[a][run..run + CLUSTER].try_into().expect("padded boxes");
-                    for l in 0..CLUSTER {
-                        let gap = (lo_i[a] - hi[l]).max(lo[l] - hi_i[a]).max(0.0);
-                        gap_sq[l] += gap * gap;
-                    }
+                    let (lo, hi) = (Lanes::load_at(simd, &t.lo[a], run), Lanes::load_at(simd, &t.hi[a], run));
+                    let gap = (lo_i[a] - hi).max(lo - hi_i[a]).max(zero);
+                    gap_sq = gap_sq + gap * gap;
                 }
-                let mut near = 0u32;
-                for (l, &g) in gap_sq.iter().enumerate() {
-                    near |= u32::from(g < t.reach_sq) << l;
-                }
-                near &= (1 << (to - run).min(CLUSTER)) - 1;
+                let mut near = gap_sq.bits_below(t.reach_sq) & ((1 << (to - run).min(width)) - 1);
                 while near != 0 {
                     let cj = run + near.trailing_zeros() as usize;
                     near &= near - 1;
-                    let d = distances(pi, &t.pos[cj], s);
-                    let listed = t.counts(ci, cj, cell.code) & below(&d, t.reach_sq);
+                    let [within, pruned] = within(simd, pi, &t.pos[cj], s, [t.reach_sq, t.prune_sq]);
+                    let listed = t.counts(ci, cj, cell.code) & within;
                     if listed != 0 {
-                        entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & below(&d, t.prune_sq)));
+                        entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & pruned));
                     }
                 }
-                run += CLUSTER;
+                run += width;
+            }
+        }
+    }
+}
+
+/// The pruning of the cluster pairs of `clusters`, whose entries are `rows`: see
+/// [`Clusters::prune`]. A `pulp::WithSimd` body, as [`SearchCluster`].
+struct Prune<'a> {
+    pos: &'a [[[f64; CLUSTER]; 3]],
+    offsets: &'a [u32],
+    shifts: &'a [[f64; 3]; 32],
+    reach_sq: f64,
+    clusters: std::ops::Range<usize>,
+    rows: &'a mut [(u32, u16, u16)],
+}
+
+impl pulp::WithSimd for Prune<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let first = self.offsets[self.clusters.start] as usize;
+        for ci in self.clusters {
+            let (start, end) = (self.offsets[ci] as usize - first, self.offsets[ci + 1] as usize - first);
+            for (entry, listed, pruned) in &mut self.rows[start..end] {
+                let (j, code) = ((*entry & INDEX_MASK) as usize, *entry >> INDEX_BITS);
+                let limits = [self.reach_sq; 2];
+                *pruned = *listed & within(simd, &self.pos[ci], &self.pos[j], &self.shifts[code as usize], limits)[0];
             }
         }
     }
@@ -484,28 +499,29 @@ fn positions(particle_of_slot: &[u32], x: &[[f64; 3]]) -> Vec<[[f64; CLUSTER]; 3
         .collect()
 }
 
-/// The squared distances (m²) of the lane pairs 4a + b of clusters at positions `pi` and
-/// `pj` (m, j's at x_j + `shift`). Plain loops, no closure: see [`SearchCluster`].
+/// The lane pairs (bit 4a + b) of clusters at positions `pi` and `pj` (m, j's at x_j +
+/// `shift`) whose squared distance is below each of `limits` (m²), computed a vector at a
+/// time. Plain loops, no closure: see [`SearchCluster`].
 #[inline(always)]
-fn distances(pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], shift: &[f64; 3]) -> [f64; CLUSTER * CLUSTER] {
-    let mut rsq = [0.0; CLUSTER * CLUSTER];
-    for a in 0..CLUSTER {
-        for axis in 0..3 {
-            for b in 0..CLUSTER {
-                let d = pi[axis][a] - pj[axis][b] - shift[axis];
-                rsq[CLUSTER * a + b] += d * d;
-            }
+fn within<S: pulp::Simd>(
+    simd: S,
+    pi: &[[f64; CLUSTER]; 3],
+    pj: &[[f64; CLUSTER]; 3],
+    shift: &[f64; 3],
+    limits: [f64; 2],
+) -> [u16; 2] {
+    let mut bits = [0u32; 2];
+    for k in 0..CLUSTER * CLUSTER / S::F64_LANES {
+        let offset = k * S::F64_LANES;
+        let mut rsq = Lanes::splat(simd, 0.0);
+        for a in 0..3 {
+            let d = Lanes::load_repeated(simd, &pi[a], offset)
+                - Lanes::load_tiled(simd, &pj[a], offset % CLUSTER)
+                - shift[a];
+            rsq = rsq + d * d;
         }
+        bits[0] |= rsq.bits_below(limits[0]) << offset;
+        bits[1] |= rsq.bits_below(limits[1]) << offset;
     }
-    rsq
-}
-
-/// The lane pairs (bit k) whose squared distance `d[k]` (m²) is below `limit` (m²).
-#[inline(always)]
-fn below(d: &[f64; CLUSTER * CLUSTER], limit: f64) -> u16 {
-    let mut bits = 0;
-    for (k, &rsq) in d.iter().enumerate() {
-        bits |= u16::from(rsq < limit) << k;
-    }
-    bits
+    [bits[0] as u16, bits[1] as u16]
 }

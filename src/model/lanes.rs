@@ -167,6 +167,37 @@ impl<S: Simd> Lanes<S> {
         self.simd.first_true_m64s(self.simd.less_than_f64s(self.v, self.simd.splat_f64s(bound))) < S::F64_LANES
     }
 
+    /// The lanes below `bound`, as bits: bit l for lane l.
+    #[inline(always)]
+    pub fn bits_below(self, bound: f64) -> u32 {
+        let mask = self.simd.less_than_f64s(self.v, self.simd.splat_f64s(bound));
+        // AVX2 has an instruction for it; LLVM does not see it in the sign bits read below.
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = (&self.simd as &dyn std::any::Any).downcast_ref::<pulp::x86::V3>() {
+            return v3.avx._mm256_movemask_pd(bytemuck::cast(mask)) as u32;
+        }
+        // A mask is a vector of all-ones or zero u64 words (AVX2, NEON), a bit per lane
+        // (AVX-512) or a bool (scalar), as pulp's own first_true_m64s reads it.
+        if const { std::mem::size_of::<S::m64s>() == std::mem::size_of::<S::u64s>() } {
+            let words: S::u64s = bytemuck::cast(mask);
+            let mut bits = 0;
+            for (l, &word) in bytemuck::cast_slice::<S::u64s, u64>(std::slice::from_ref(&words)).iter().enumerate() {
+                bits |= ((word >> 63) as u32) << l;
+            }
+            bits
+        } else if const { std::mem::size_of::<S::m64s>() == 1 } {
+            u32::from(bytemuck::cast::<S::m64s, u8>(mask))
+        } else {
+            u32::from(bytemuck::cast::<S::m64s, u16>(mask))
+        }
+    }
+
+    /// The larger of each lane of `self` and `other`.
+    #[inline(always)]
+    pub fn max(self, other: Self) -> Self {
+        Self { simd: self.simd, v: self.simd.max_f64s(self.v, other.v) }
+    }
+
     /// Lane by lane: `self` where `value > bound`, else 0.
     #[inline(always)]
     pub fn where_above(self, value: Self, bound: f64) -> Self {
@@ -241,13 +272,14 @@ mod tests {
     struct Check([f64; MAX_LANES], [f64; MAX_LANES]);
 
     impl WithSimd for Check {
-        type Output = (usize, [f64; MAX_LANES]);
+        type Output = (usize, [f64; MAX_LANES], [f64; MAX_LANES], u32);
         #[inline(always)]
         fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
             let (a, b) = (Lanes::load(simd, &self.0), Lanes::load(simd, &self.1));
-            let mut out = [0.0; MAX_LANES];
+            let (mut out, mut larger) = ([0.0; MAX_LANES], [0.0; MAX_LANES]);
             formula(a, b).sqrt().where_below(a, 0.5).store(&mut out);
-            (S::F64_LANES, out)
+            a.max(b * 0.5).store(&mut larger);
+            (S::F64_LANES, out, larger, a.bits_below(0.4))
         }
     }
 
@@ -270,11 +302,28 @@ mod tests {
     fn lanes_compute_bitwise_what_one_f64_does() {
         let a = [0.1, 0.7, 0.3, 0.45, 0.2, 0.9, 0.05, 0.33];
         let b = [1.3, 0.2, 2.5, 0.71, 1e-3, 3.0, 0.6, 0.125];
-        let (lanes, out) = Arch::new().dispatch(Check(a, b));
+        // The CPU's widest vectors, then one lane (the fallback of a CPU without them).
+        for (lanes, out, larger, below) in [Arch::new().dispatch(Check(a, b)), Check(a, b).with_simd(Scalar::new())] {
+            check_lanes(a, b, lanes, out, larger, below);
+        }
+    }
+
+    /// Checks the results of [`Check`] on `lanes` lanes against one f64 at a time.
+    fn check_lanes(
+        a: [f64; MAX_LANES],
+        b: [f64; MAX_LANES],
+        lanes: usize,
+        out: [f64; MAX_LANES],
+        larger: [f64; MAX_LANES],
+        below: u32,
+    ) {
         assert!((1..=MAX_LANES).contains(&lanes));
         for l in 0..lanes {
             let scalar = if a[l] < 0.5 { formula(a[l], b[l]).sqrt() } else { 0.0 };
             assert_eq!(out[l].to_bits(), scalar.to_bits(), "lane {l}");
+            assert_eq!(larger[l], a[l].max(0.5 * b[l]), "lane {l}");
         }
+        // The lanes of `a` below 0.4 are 0, 2, 4, 6 and 7; bits beyond the lanes stay 0.
+        assert_eq!(below, 0b1101_0101 & ((1 << lanes) - 1));
     }
 }
