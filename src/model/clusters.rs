@@ -419,9 +419,10 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
         let (pi, width, zero) = (&t.pos[ci], S::F64_LANES, Lanes::splat(simd, 0.0));
         for cell in stencil {
             let s = &t.shifts[cell.code as usize];
-            // The i box moved by −s rather than the j boxes by +s: the same gaps, to
-            // round-off, and a cluster pair that round-off could drop is beyond the skin.
-            let (mut lo_i, mut hi_i) = ([0.0; 3], [0.0; 3]);
+            // The i cluster (box and lanes) moved by −s rather than the j clusters by +s: the
+            // same gaps and distances, to round-off, and a cluster pair that round-off could
+            // drop is beyond the skin.
+            let (mut lo_i, mut hi_i, pi) = ([0.0; 3], [0.0; 3], shifted(pi, s));
             for a in 0..3 {
                 lo_i[a] = t.lo[a][ci] - s[a];
                 hi_i[a] = t.hi[a][ci] - s[a];
@@ -442,7 +443,7 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
                 while near != 0 {
                     let cj = run + near.trailing_zeros() as usize;
                     near &= near - 1;
-                    let [within, pruned] = within(simd, pi, &t.pos[cj], s, [t.reach_sq, t.prune_sq]);
+                    let [within, pruned] = within(simd, &pi, &t.pos[cj], [t.reach_sq, t.prune_sq]);
                     let listed = t.counts(ci, cj, cell.code) & within;
                     if listed != 0 {
                         entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & pruned));
@@ -476,7 +477,8 @@ impl pulp::WithSimd for Prune<'_> {
             for (entry, listed, pruned) in &mut self.rows[start..end] {
                 let (j, code) = ((*entry & INDEX_MASK) as usize, *entry >> INDEX_BITS);
                 let limits = [self.reach_sq; 2];
-                *pruned = *listed & within(simd, &self.pos[ci], &self.pos[j], &self.shifts[code as usize], limits)[0];
+                let pi = shifted(&self.pos[ci], &self.shifts[code as usize]);
+                *pruned = *listed & within(simd, &pi, &self.pos[j], limits)[0];
             }
         }
     }
@@ -499,25 +501,32 @@ fn positions(particle_of_slot: &[u32], x: &[[f64; 3]]) -> Vec<[[f64; CLUSTER]; 3
         .collect()
 }
 
-/// The lane pairs (bit 4a + b) of clusters at positions `pi` and `pj` (m, j's at x_j +
-/// `shift`) whose squared distance is below each of `limits` (m²), computed a vector at a
-/// time. Plain loops, no closure: see [`SearchCluster`].
+/// A cluster's positions `pos` (m) moved by −`shift` (m): where it sees a j cluster's image
+/// at x_j + shift as the j cluster itself. Lane-pair distances from them differ from those
+/// of x_i − x_j − shift by round-off, which matters only for a pair at the very reach of a
+/// list, beyond the cutoff by the skin.
 #[inline(always)]
-fn within<S: pulp::Simd>(
-    simd: S,
-    pi: &[[f64; CLUSTER]; 3],
-    pj: &[[f64; CLUSTER]; 3],
-    shift: &[f64; 3],
-    limits: [f64; 2],
-) -> [u16; 2] {
+fn shifted(pos: &[[f64; CLUSTER]; 3], shift: &[f64; 3]) -> [[f64; CLUSTER]; 3] {
+    let mut moved = *pos;
+    for a in 0..3 {
+        for x in &mut moved[a] {
+            *x -= shift[a];
+        }
+    }
+    moved
+}
+
+/// The lane pairs (bit 4a + b) of clusters at positions `pi` and `pj` (m) whose squared
+/// distance is below each of `limits` (m²), computed a vector at a time. Plain loops, no
+/// closure: see [`SearchCluster`].
+#[inline(always)]
+fn within<S: pulp::Simd>(simd: S, pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], limits: [f64; 2]) -> [u16; 2] {
     let mut bits = [0u32; 2];
     for k in 0..CLUSTER * CLUSTER / S::F64_LANES {
         let offset = k * S::F64_LANES;
         let mut rsq = Lanes::splat(simd, 0.0);
         for a in 0..3 {
-            let d = Lanes::load_repeated(simd, &pi[a], offset)
-                - Lanes::load_tiled(simd, &pj[a], offset % CLUSTER)
-                - shift[a];
+            let d = Lanes::load_repeated(simd, &pi[a], offset) - Lanes::load_tiled(simd, &pj[a], offset % CLUSTER);
             rsq = rsq + d * d;
         }
         bits[0] |= rsq.bits_below(limits[0]) << offset;

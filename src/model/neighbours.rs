@@ -235,32 +235,39 @@ impl NeighbourList {
         for (r, &c) in cells_by_rank.iter().enumerate() {
             rank[c] = r;
         }
-        let cell: Vec<usize> = p.x.iter().map(|x| grid.cell_of(x)).collect();
+        // Each particle's cell rank, and its key within the cell: where it lies along the
+        // Morton curve of the cell's eighths, then its index (ties in index order).
+        let placed: Vec<(u32, u64)> =
+            p.x.iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    let (cell, key) = grid.place(x);
+                    (rank[cell] as u32, u64::from(key) << 32 | i as u64)
+                })
+                .collect();
         let mut start = vec![0u32; grid.cells() + 1];
-        for &c in &cell {
-            start[rank[c] + 1] += 1;
+        for &(r, _) in &placed {
+            start[r as usize + 1] += 1;
         }
         for r in 0..grid.cells() {
             start[r + 1] += start[r];
         }
         let mut fill = start.clone();
-        let mut order = vec![0u32; p.len()];
-        for (i, &c) in cell.iter().enumerate() {
-            order[fill[rank[c]] as usize] = i as u32;
-            fill[rank[c]] += 1;
+        let mut keys = vec![0u64; p.len()];
+        for &(r, key) in &placed {
+            keys[fill[r as usize] as usize] = key;
+            fill[r as usize] += 1;
         }
-        // Within a cell, along the Morton curve of its eighths (ties in index order), so that
-        // each run of four particles is a compact cluster.
-        let mut cell_order: Vec<&mut [u32]> = Vec::with_capacity(grid.cells());
-        let mut rest = order.as_mut_slice();
+        // Within a cell by key, so that each run of four particles is a compact cluster.
+        let mut cells: Vec<&mut [u64]> = Vec::with_capacity(grid.cells());
+        let mut rest = keys.as_mut_slice();
         for r in 0..grid.cells() {
             let (this, next) = rest.split_at_mut((start[r + 1] - start[r]) as usize);
-            cell_order.push(this);
+            cells.push(this);
             rest = next;
         }
-        cell_order
-            .par_iter_mut()
-            .for_each(|cell| cell.sort_unstable_by_key(|&i| (grid.morton_key(&p.x[i as usize]), i)));
+        cells.par_iter_mut().for_each(|cell| cell.sort_unstable());
+        let order: Vec<u32> = keys.iter().map(|&key| key as u32).collect();
         p.permute(&order);
         // Every block has a cell, so blocks[b] is the index range of the grid's block b.
         let mut blocks: Vec<Range<usize>> = Vec::new();
@@ -336,7 +343,8 @@ fn wrap(domain: &Domain, p: &mut Particles) {
     let l = domain.length();
     for (x, image) in p.x.iter_mut().zip(p.image.iter_mut()) {
         for a in 0..3 {
-            if domain.periodic[a] {
+            // Most particles are inside: floor is a libm call on baseline x86-64.
+            if domain.periodic[a] && !(domain.lo[a]..domain.hi[a]).contains(&x[a]) {
                 let k = ((x[a] - domain.lo[a]) / l[a]).floor();
                 if k != 0.0 {
                     x[a] -= k * l[a];
@@ -465,31 +473,27 @@ impl Grid {
         }
     }
 
-    /// Where `x` lies within its cell, in eighths along each axis, as a Morton key: the three
-    /// bits of each axis interleaved.
-    fn morton_key(&self, x: &[f64; 3]) -> u32 {
-        let mut key = 0;
+    /// The cell of `x`, and where `x` lies within it in eighths along each axis, as a Morton
+    /// key: the three bits of each axis interleaved.
+    fn place(&self, x: &[f64; 3]) -> (usize, u32) {
+        let (mut c, mut key) = ([0; 3], 0);
         for a in 0..3 {
+            // Positions are wrapped into the box or bound it, so t ≥ 0 and the cast floors
+            // (floor itself is a libm call on baseline x86-64). A non-finite position gives
+            // cell 0: any cell and key will do, the stability monitor reports it.
             let t = (x[a] - self.lo[a]) * self.inv_size[a];
-            // A non-finite position gives 0: any key will do, the stability monitor reports it.
-            let eighth = (((t - t.floor()) * 8.0) as u32).min(7);
+            let k = t.max(0.0) as usize;
+            c[a] = k.min(self.n[a] - 1);
+            let eighth = (((t - k as f64) * 8.0) as u32).min(7);
             for bit in 0..3 {
                 key |= ((eighth >> bit) & 1) << (3 * bit + a);
             }
         }
-        key
+        (c[0] + self.n[0] * (c[1] + self.n[1] * c[2]), key)
     }
 
     fn cells(&self) -> usize {
         self.n[0] * self.n[1] * self.n[2]
-    }
-
-    fn cell_of(&self, x: &[f64; 3]) -> usize {
-        let c: [usize; 3] = std::array::from_fn(|a| {
-            let k = ((x[a] - self.lo[a]) * self.inv_size[a]).floor();
-            (k.max(0.0) as usize).min(self.n[a] - 1)
-        });
-        c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
     }
 
     /// Calls `f(cell, shift code, forward)` for the 27 cells around `cell`, with the periodic
