@@ -170,7 +170,8 @@ pub struct PairWork {
     pub lanes: usize,
     /// Heap bytes of the system ([`System::heap_bytes`]).
     pub bytes: usize,
-    /// Wall time of one list build at the end of the run (s), the median of three.
+    /// Wall time of one list build at the end of the run (s), the median of three after one
+    /// untimed.
     pub rebuild_seconds: f64,
 }
 
@@ -194,12 +195,16 @@ impl PairWork {
                 })
                 .count();
         }
+        // Rebuilt on a copy, once untimed and then three times, as a list rebuilt every step
+        // is: into the buffers of the last build (a copy's buffers hold only what it holds,
+        // and the first rebuild may grow them).
+        let (mut copy, mut particles) = (list.clone(), system.particles.clone());
+        copy.rebuild(&system.domain, &mut particles);
         let rebuild_seconds = Spread::of(
             (0..3)
                 .map(|_| {
-                    let (mut list, mut particles) = (list.clone(), system.particles.clone());
                     let clock = Instant::now();
-                    list.rebuild(&system.domain, &mut particles);
+                    copy.rebuild(&system.domain, &mut particles);
                     clock.elapsed().as_secs_f64()
                 })
                 .collect(),

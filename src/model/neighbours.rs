@@ -22,8 +22,8 @@ use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::OnceLock;
 
-use super::clusters::{Clusters, CLUSTER};
-use super::parallel::{par_rows, threads_for};
+use super::clusters::{Clusters, CLUSTER, EMPTY};
+use super::parallel::threads_for;
 use super::particles::{heap_bytes, Particles};
 use super::schedule::BlockSchedule;
 
@@ -319,21 +319,46 @@ impl ParticleLists {
     /// The lists the cluster pairs' masks hold, row by row. A cluster's lanes are consecutive
     /// particles of its cell and its pairs come in stencil order, so each list runs as the
     /// cells do: the particle's own cell from the next index on (the same rule), then the
-    /// forward cells, each in index order.
+    /// forward cells, each in index order. Serial, with no rayon task: a pass's threads may
+    /// ask for the lists at once, and the one that fills them must not take up another
+    /// thread's task of that pass, which would ask again on the same thread.
     fn of(clusters: &Clusters) -> Self {
         let (slots, slot_of) = (clusters.particles_of_slots(), clusters.slots_of_particles());
-        let (mut offsets, mut entries) = (Vec::new(), Vec::new());
-        par_rows(slot_of.len(), 1024, &mut offsets, &mut entries, |i, entries| {
-            let (ci, a) = (slot_of[i] as usize / CLUSTER, slot_of[i] as usize % CLUSTER);
+        let row = |listed: u16, a: usize| listed >> (a * CLUSTER) & ((1 << CLUSTER) - 1);
+        let mut offsets = vec![0u32; slot_of.len() + 1];
+        for ci in 0..clusters.len() {
+            let mut counts = [0; CLUSTER];
             for pair in clusters.pairs_of(ci) {
-                let mut row = pair.listed >> (a * CLUSTER) & ((1 << CLUSTER) - 1);
-                while row != 0 {
-                    let b = row.trailing_zeros() as usize;
-                    entries.push(slots[pair.j * CLUSTER + b] | (pair.code << INDEX_BITS));
-                    row &= row - 1;
+                for (a, count) in counts.iter_mut().enumerate() {
+                    *count += row(pair.listed, a).count_ones();
                 }
             }
-        });
+            for (a, &count) in counts.iter().enumerate() {
+                let i = slots[ci * CLUSTER + a];
+                if i != EMPTY {
+                    offsets[i as usize + 1] = count;
+                }
+            }
+        }
+        for i in 0..slot_of.len() {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut entries = vec![0; offsets[slot_of.len()] as usize];
+        let mut next = offsets.clone();
+        for ci in 0..clusters.len() {
+            for pair in clusters.pairs_of(ci) {
+                for a in (0..CLUSTER).filter(|&a| slots[ci * CLUSTER + a] != EMPTY) {
+                    let next = &mut next[slots[ci * CLUSTER + a] as usize];
+                    let mut row = row(pair.listed, a);
+                    while row != 0 {
+                        let b = row.trailing_zeros() as usize;
+                        entries[*next as usize] = slots[pair.j * CLUSTER + b] | (pair.code << INDEX_BITS);
+                        *next += 1;
+                        row &= row - 1;
+                    }
+                }
+            }
+        }
         Self { offsets, entries }
     }
 }
