@@ -238,7 +238,7 @@ impl NeighbourList {
         // Each particle's cell rank, and its key within the cell: where it lies along the
         // Morton curve of the cell's eighths, then its index (ties in index order).
         let placed: Vec<(u32, u64)> =
-            p.x.iter()
+            p.x.par_iter()
                 .enumerate()
                 .map(|(i, x)| {
                     let (cell, key) = grid.place(x);

@@ -93,23 +93,27 @@ impl Particles {
     }
 
     /// Reorders every array so that new index k holds the particle that was at `order[k]`.
+    /// The arrays are gathered side by side on the pool's threads.
     pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+        fn apply<T: Copy + Send>(v: &mut Vec<T>, order: &[u32]) {
             *v = order.iter().map(|&i| v[i as usize]).collect();
         }
-        apply(&mut self.id, order);
-        apply(&mut self.kind, order);
-        apply(&mut self.mass, order);
-        apply(&mut self.x, order);
-        apply(&mut self.image, order);
-        apply(&mut self.v, order);
-        apply(&mut self.vest, order);
-        apply(&mut self.f, order);
-        apply(&mut self.rho, order);
-        apply(&mut self.drho, order);
-        apply(&mut self.e, order);
-        apply(&mut self.de, order);
-        apply(&mut self.x_ref, order);
+        let Particles { id, kind, mass, x, image, v, vest, f, rho, drho, e, de, x_ref } = self;
+        rayon::scope(|s| {
+            s.spawn(|_| apply(id, order));
+            s.spawn(|_| apply(kind, order));
+            s.spawn(|_| apply(mass, order));
+            s.spawn(|_| apply(x, order));
+            s.spawn(|_| apply(image, order));
+            s.spawn(|_| apply(v, order));
+            s.spawn(|_| apply(vest, order));
+            s.spawn(|_| apply(f, order));
+            s.spawn(|_| apply(rho, order));
+            s.spawn(|_| apply(drho, order));
+            s.spawn(|_| apply(e, order));
+            s.spawn(|_| apply(de, order));
+            s.spawn(|_| apply(x_ref, order));
+        });
     }
 
     /// Indices of the particles of one kind.
