@@ -176,8 +176,9 @@ impl<S: Simd> Lanes<S> {
         if let Some(v3) = (&self.simd as &dyn std::any::Any).downcast_ref::<pulp::x86::V3>() {
             return v3.avx._mm256_movemask_pd(bytemuck::cast(mask)) as u32;
         }
-        // A mask is a vector of all-ones or zero u64 words (AVX2, NEON), a bit per lane
-        // (AVX-512) or a bool (scalar), as pulp's own first_true_m64s reads it.
+        // A mask is a vector of all-ones or zero u64 words (AVX2, NEON), or else a byte: a
+        // bit per lane (AVX-512, at most 8 f64 lanes) or a bool (scalar), as pulp's own
+        // first_true_m64s reads it.
         if const { std::mem::size_of::<S::m64s>() == std::mem::size_of::<S::u64s>() } {
             let words: S::u64s = bytemuck::cast(mask);
             let mut bits = 0;
@@ -185,10 +186,8 @@ impl<S: Simd> Lanes<S> {
                 bits |= ((word >> 63) as u32) << l;
             }
             bits
-        } else if const { std::mem::size_of::<S::m64s>() == 1 } {
-            u32::from(bytemuck::cast::<S::m64s, u8>(mask))
         } else {
-            u32::from(bytemuck::cast::<S::m64s, u16>(mask))
+            u32::from(bytemuck::cast::<S::m64s, u8>(mask))
         }
     }
 
