@@ -170,7 +170,7 @@ pub struct PairWork {
     pub lanes: usize,
     /// Heap bytes of the system ([`System::heap_bytes`]).
     pub bytes: usize,
-    /// Wall time of one list build at the end of the run (s), the median of three after one
+    /// Wall time of one list build at the end of the run (s), the median of five after one
     /// untimed.
     pub rebuild_seconds: f64,
 }
@@ -195,13 +195,14 @@ impl PairWork {
                 })
                 .count();
         }
-        // Rebuilt on a copy, once untimed and then three times, as a list rebuilt every step
+        // Rebuilt on a copy, once untimed and then five times, as a list rebuilt every step
         // is: into the buffers of the last build (a copy's buffers hold only what it holds,
-        // and the first rebuild may grow them).
+        // and the first rebuild may grow them). Five, since a build is short and one burst
+        // of the machine's other load moves a median of three.
         let (mut copy, mut particles) = (list.clone(), system.particles.clone());
         copy.rebuild(&system.domain, &mut particles);
         let rebuild_seconds = Spread::of(
-            (0..3)
+            (0..5)
                 .map(|_| {
                     let clock = Instant::now();
                     copy.rebuild(&system.domain, &mut particles);
