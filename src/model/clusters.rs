@@ -2,21 +2,21 @@
 //! scheme of Páll & Hess (2013), "A flexible algorithm for calculating pair interactions on
 //! SIMD architectures" (GROMACS's nbnxm), on the cells of [`NeighbourList`](super::NeighbourList).
 //!
-//! At every list build the particles of a cell are sorted along a Morton curve of its
-//! eighths, so that four consecutive particles of a cell lie close together; each run of four
-//! is a cluster (a cell's last cluster may have empty lanes). A cluster pair whose bounding
-//! boxes come within cutoff + skin is listed if any of its 16 lane pairs is within cutoff +
-//! skin, with a mask of those lane pairs: so the masks hold exactly the pairs the particle
-//! lists hold. The search runs on the pass's SIMD lanes ([`Lanes`]): the boxes of a vector of
-//! j clusters are tested against the i cluster's at once, then the lane pairs of each j
-//! cluster in reach a vector at a time, the tests read as bits. Between builds the masks are pruned ([`Clusters::prune`]) to the lane pairs
-//! within a shorter reach, as GROMACS's dynamic pruning does. After every build and pruning
-//! each cluster's pairs are indexed by vector (the pass's SIMD width of lane pairs), so that
-//! the pass runs down one list per vector of an i cluster, without a test per vector: it
-//! computes each listed vector whole and zeroes the lanes beyond the cutoff. Pairs are listed
-//! once: with the cluster that sees the other in a forward cell of the half stencil, or,
-//! within one cell, with the lower cluster (a cluster with itself takes only its lane pairs
-//! (a, b) with b > a).
+//! At every list build the particles of a cell are sorted along a Morton curve of its eighths,
+//! so that four consecutive particles of a cell lie close together; each run of four is a
+//! cluster (a cell's last cluster may have empty lanes). A cluster pair whose bounding boxes
+//! come within cutoff + skin is listed if any of its 16 lane pairs is within cutoff + skin,
+//! with a mask of those lane pairs: so the masks hold exactly the pairs the particle lists
+//! hold. The search runs on the pass's SIMD lanes ([`Lanes`]): the boxes of a vector of j
+//! clusters are tested against the i cluster's at once, then the lane pairs of each j cluster
+//! in reach a vector at a time, the tests read as bits. Between builds the masks are pruned
+//! (`Clusters::prune`) to the lane pairs within a shorter reach, as GROMACS's dynamic pruning
+//! does. After every build and pruning each cluster's pairs are indexed by vector (the pass's
+//! SIMD width of lane pairs), so that the pass runs down one list per vector of an i cluster,
+//! without a test per vector: it computes each listed vector whole and zeroes the lanes beyond
+//! the cutoff. Pairs are listed once: with the cluster that sees the other in a forward cell of
+//! the half stencil, or, within one cell, with the lower cluster (a cluster with itself takes
+//! only its lane pairs (a, b) with b > a).
 
 use super::lanes::{self, Lanes};
 use super::parallel::{par_rows, par_shares, Scatter};

@@ -1,7 +1,7 @@
 //! The pair pass: SPH pressure and viscous forces, continuity (paper eq. 14) and the
 //! internal-energy rate (`docs/lammps.md` §3–5), plus the elastic pair forces when the
 //! model has them, in one loop over the cluster pairs of the neighbour list
-//! ([`Clusters`](super::clusters::Clusters)).
+//! ([`Clusters`]).
 
 use std::ops::Range;
 
@@ -26,7 +26,7 @@ const EXCLUDED: f64 = 1e300;
 const FAR: f64 = 1e100;
 
 /// What the pair loop reads of the four particles of a cluster, lane by lane. An empty lane
-/// sits [`FAR`] away, with no mass and unit density.
+/// sits `FAR` away, with no mass and unit density.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(64))]
 pub struct ClusterHot {
