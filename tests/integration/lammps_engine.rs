@@ -383,10 +383,12 @@ fn progress_is_reported_while_lammps_runs() {
 }
 
 /// `rheolab worker --until-empty` on `db` with `extra` arguments, to its end; the ids of the
-/// runs it claimed (its log's `claimed run=N` lines).
+/// runs it claimed (its log's `claimed run=N` lines), in the order it claimed them: one
+/// simulation at a time, since two claimers of one worker log their claims in either order
+/// (and on PostgreSQL the second skips the row the first holds).
 fn drain(db: &str, extra: &[&str]) -> Vec<i64> {
     let out = Command::new(env!("CARGO_BIN_EXE_rheolab"))
-        .args(["worker", "--db", db, "--threads", "1", "--until-empty"])
+        .args(["worker", "--db", db, "--threads", "1", "--workers", "1", "--until-empty"])
         .args(extra)
         .env("NO_COLOR", "1")
         .output()
