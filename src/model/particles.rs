@@ -102,17 +102,13 @@ impl Particles {
         rayon::scope(|s| {
             s.spawn(|_| apply(id, order));
             s.spawn(|_| apply(kind, order));
-            s.spawn(|_| apply(mass, order));
-            s.spawn(|_| apply(x, order));
             s.spawn(|_| apply(image, order));
-            s.spawn(|_| apply(v, order));
-            s.spawn(|_| apply(vest, order));
-            s.spawn(|_| apply(f, order));
-            s.spawn(|_| apply(rho, order));
-            s.spawn(|_| apply(drho, order));
-            s.spawn(|_| apply(e, order));
-            s.spawn(|_| apply(de, order));
-            s.spawn(|_| apply(x_ref, order));
+            for values in [mass, rho, drho, e, de] {
+                s.spawn(move |_| apply(values, order));
+            }
+            for vectors in [x, v, vest, f, x_ref] {
+                s.spawn(move |_| apply(vectors, order));
+            }
         });
     }
 
