@@ -7,19 +7,24 @@
 //! cluster (a cell's last cluster may have empty lanes). A cluster pair whose bounding boxes
 //! come within cutoff + skin is listed if any of its 16 lane pairs is within cutoff + skin,
 //! with a mask of those lane pairs: so the masks hold exactly the pairs the particle lists
-//! hold. The search runs on the pass's SIMD lanes ([`Lanes`]): the boxes of a vector of j
-//! clusters are tested against the i cluster's at once, then the lane pairs of each j cluster
-//! in reach a vector at a time, the tests read as bits. Between builds the masks are pruned
-//! (`Clusters::prune`) to the lane pairs within a shorter reach, as GROMACS's dynamic pruning
-//! does. After every build and pruning each cluster's pairs are indexed by vector (the pass's
+//! hold. The search runs on f32 SIMD lanes ([`Lanes32`], twice as many as the pass's f64
+//! ones): the boxes of a vector of j clusters are tested against the i cluster's at once,
+//! then the lane pairs of each j cluster in reach a vector at a time, the tests read as bits.
+//! Its reach is widened by a bound on the f32 round-off ([`limit_sq`]), so that it lists
+//! every pair within cutoff + skin, and may list a few beyond it by that bound (about 1e-6 of
+//! the box), which the pass zeroes as it zeroes every pair beyond the cutoff. Between builds
+//! the masks are pruned (`Clusters::prune`) to the lane pairs within a shorter reach, as
+//! GROMACS's dynamic pruning does. After every build and pruning each cluster's pairs are indexed by vector (the pass's
 //! SIMD width of lane pairs), so that the pass runs down one list per vector of an i cluster,
 //! without a test per vector: it computes each listed vector whole and zeroes the lanes beyond
 //! the cutoff. Pairs are listed once: with the cluster that sees the other in a forward cell of
 //! the half stencil, or, within one cell, with the lower cluster (a cluster with itself takes
 //! only its lane pairs (a, b) with b > a).
 
-use super::lanes::{self, Lanes};
-use super::parallel::{par_rows, par_shares, Scatter};
+use rayon::prelude::*;
+
+use super::lanes::{self, Lanes32};
+use super::parallel::{par_shares, Rows, Scatter};
 use super::particles::{heap_bytes, Kind};
 
 /// Particles per cluster: the SIMD width the pair pass takes the j cluster at (AVX2's 4 × f64).
@@ -39,12 +44,11 @@ pub struct Clusters {
     particle_of_slot: Vec<u32>,
     /// For each particle, its slot.
     slot_of_particle: Vec<u32>,
-    offsets: Vec<u32>,
-    /// The j cluster and shift code of each listed pair; the lane pairs (bit 4a + b) that
-    /// count: within cutoff + skin at the build, not two walls, not an empty lane, and b > a
-    /// in a cluster with itself; and those of them within the pruning reach at the last build
-    /// or [`Clusters::prune`].
-    entries: Vec<(u32, u16, u16)>,
+    /// For each cluster, the j cluster and shift code of each listed pair; the lane pairs
+    /// (bit 4a + b) that count: within cutoff + skin at the build, not two walls, not an
+    /// empty lane, and b > a in a cluster with itself; and those of them within the pruning
+    /// reach at the last build or [`Clusters::prune`].
+    pairs: Rows<(u32, u16, u16)>,
     /// The f64 lanes of the pair pass's vectors ([`lanes::width`]); a cluster pair's 16 lane
     /// pairs are `CLUSTER * CLUSTER / width` vectors.
     width: usize,
@@ -113,8 +117,7 @@ impl Clusters {
     /// The cluster pairs listed with cluster `i`.
     #[inline(always)]
     pub fn pairs_of(&self, i: usize) -> impl Iterator<Item = ClusterPair> + '_ {
-        let range = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-        self.entries[range].iter().map(|&(entry, listed, _)| ClusterPair {
+        self.pairs.row(i).iter().map(|&(entry, listed, _)| ClusterPair {
             j: (entry & INDEX_MASK) as usize,
             code: entry >> INDEX_BITS,
             listed,
@@ -167,7 +170,7 @@ impl Clusters {
     fn index_vectors_of<const W: usize>(&mut self) {
         let vectors = CLUSTER * CLUSTER / W;
         let bits_of = |pruned: u16, k: usize| (u32::from(pruned) >> (k * W) & ((1 << W) - 1)) as u8;
-        let pairs = |ci: usize| &self.entries[self.offsets[ci] as usize..self.offsets[ci + 1] as usize];
+        let pairs = |ci: usize| self.pairs.row(ci);
         let mut offsets = std::mem::take(&mut self.vector_offsets);
         offsets.resize(self.len() * vectors + 1, 0);
         offsets[0] = 0;
@@ -222,8 +225,7 @@ impl Clusters {
     pub fn heap_bytes(&self) -> usize {
         heap_bytes(&self.particle_of_slot)
             + heap_bytes(&self.slot_of_particle)
-            + heap_bytes(&self.offsets)
-            + heap_bytes(&self.entries)
+            + self.pairs.heap_bytes()
             + heap_bytes(&self.vector_offsets)
             + heap_bytes(&self.vector_entries)
     }
@@ -233,15 +235,10 @@ impl Clusters {
     /// particle has moved half of `reach` − cutoff. `shifts` is the list's table of image
     /// shifts (m).
     pub(super) fn prune(&mut self, x: &[[f64; 3]], shifts: &[[f64; 3]; 32], reach: f64) {
-        let pos = positions(&self.particle_of_slot, x);
-        let (clusters, offsets, arch) = (self.len(), &self.offsets, pulp::Arch::new());
-        let entries = Scatter::new(&mut self.entries);
-        par_shares(clusters, |share| {
-            let first = offsets[share.start] as usize;
-            // SAFETY: the shares of par_shares are disjoint, and so are their clusters' rows.
-            let rows = unsafe { entries.slice(first..offsets[share.end] as usize) };
-            arch.dispatch(Prune { pos: &pos, offsets, shifts, reach_sq: reach * reach, clusters: share, rows });
-        });
+        let pos = LanePositions::of(&self.particle_of_slot, x, shifts);
+        let (limit_sq, arch) = (limit_sq(reach, pos.extent), pulp::Arch::new());
+        let shifts = in_f32(shifts);
+        self.pairs.par_rows_mut(|ci, pairs| arch.dispatch(Prune { pos: &pos, shifts: &shifts, limit_sq, ci, pairs }));
         self.index_vectors();
     }
 
@@ -297,7 +294,7 @@ impl Clusters {
         }
         let search = Search::new(&self.particle_of_slot, x, kind, shifts, reach, prune_reach);
         let arch = pulp::Arch::new();
-        par_rows(clusters, 256, &mut self.offsets, &mut self.entries, |ci, entries| {
+        self.pairs.fill(clusters, |ci, entries| {
             let rank = cell_of_cluster[ci] as usize;
             let stencil = &stencil[stencil_start[rank] as usize..stencil_start[rank + 1] as usize];
             arch.dispatch(SearchCluster { search: &search, ci, stencil, entries });
@@ -318,16 +315,22 @@ struct Stencil {
     code: u32,
 }
 
+/// Lane pairs of a cluster pair: bit 4a + b pairs lane a of the i cluster with lane b of the
+/// j cluster.
+const LANE_PAIRS: usize = CLUSTER * CLUSTER;
+
+/// The most f32 lanes of any instruction set pulp dispatches to (AVX-512's 16).
+const MAX_F32_LANES: usize = 2 * lanes::MAX_LANES;
+
 /// What the pair search reads of the clusters, laid out for SIMD across the j clusters: the
 /// positions, the bounding boxes axis by axis, and the lane bits.
-struct Search<'a> {
-    /// Positions (m) of each cluster, by axis and lane ([`positions`]).
-    pos: Vec<[[f64; CLUSTER]; 3]>,
-    /// The lower and upper corners (m) of each cluster's bounding box by axis, with
-    /// [`lanes::MAX_LANES`] NaN boxes after the last cluster, so that a vector of them can be
+struct Search {
+    pos: LanePositions,
+    /// The lower and upper corners (m) of each cluster's bounding box by axis, in f32, with
+    /// [`MAX_F32_LANES`] NaN boxes after the last cluster, so that a vector of them can be
     /// loaded from any cluster on.
-    lo: [Vec<f64>; 3],
-    hi: [Vec<f64>; 3],
+    lo: [Vec<f32>; 3],
+    hi: [Vec<f32>; 3],
     /// For each cluster, the lane pairs (bit 4a + b) that hold a particle in lane a of it and
     /// in lane b of the other, as the 16 bits: its occupied lanes spread over rows and
     /// repeated over columns; and the same for its walls.
@@ -335,17 +338,20 @@ struct Search<'a> {
     columns: Vec<u16>,
     wall_rows: Vec<u16>,
     wall_columns: Vec<u16>,
-    shifts: &'a [[f64; 3]; 32],
-    reach_sq: f64,
-    prune_sq: f64,
+    /// The list's image shifts (m), in f32.
+    shifts: [[f32; 3]; 32],
+    /// The f32 squared distances (m²) the search tests the reach and the pruning reach by
+    /// ([`limit_sq`]).
+    reach_sq: f32,
+    prune_sq: f32,
 }
 
-impl<'a> Search<'a> {
+impl Search {
     fn new(
         particle_of_slot: &[u32],
         x: &[[f64; 3]],
         kind: &[Kind],
-        shifts: &'a [[f64; 3]; 32],
+        shifts: &[[f64; 3]; 32],
         reach: f64,
         prune_reach: f64,
     ) -> Self {
@@ -356,6 +362,8 @@ impl<'a> Search<'a> {
         let spread = |bits: u16| (0..CLUSTER).filter(|a| bits >> a & 1 == 1).fold(0, |m, a| m | 0xf << (CLUSTER * a));
         let (mut rows, mut columns) = (Vec::with_capacity(clusters), Vec::with_capacity(clusters));
         let (mut wall_rows, mut wall_columns) = (Vec::with_capacity(clusters), Vec::with_capacity(clusters));
+        let empty = || vec![f32::NAN; clusters + MAX_F32_LANES];
+        let (mut lo, mut hi) = ([empty(), empty(), empty()], [empty(), empty(), empty()]);
         for c in 0..clusters {
             let occupied = lane_bits(c, &|i| i != EMPTY);
             let walls = lane_bits(c, &|i| i != EMPTY && kind[i as usize].is_wall());
@@ -363,18 +371,16 @@ impl<'a> Search<'a> {
             columns.push(occupied * 0x1111);
             wall_rows.push(spread(walls));
             wall_columns.push(walls * 0x1111);
-        }
-        let pos = positions(particle_of_slot, x);
-        let empty = || vec![f64::NAN; clusters + lanes::MAX_LANES];
-        let (mut lo, mut hi) = ([empty(), empty(), empty()], [empty(), empty(), empty()]);
-        for (c, p) in pos.iter().enumerate() {
+            let lanes = particle_of_slot[c * CLUSTER..(c + 1) * CLUSTER].iter().filter(|&&i| i != EMPTY);
             for a in 0..3 {
-                let lanes = (0..CLUSTER).filter(|l| rows[c] >> (CLUSTER * l) & 1 == 1);
-                lo[a][c] = lanes.clone().map(|l| p[a][l]).fold(f64::INFINITY, f64::min);
-                hi[a][c] = lanes.map(|l| p[a][l]).fold(f64::NEG_INFINITY, f64::max);
+                let coords = lanes.clone().map(|&i| x[i as usize][a]);
+                lo[a][c] = coords.clone().fold(f64::INFINITY, f64::min) as f32;
+                hi[a][c] = coords.fold(f64::NEG_INFINITY, f64::max) as f32;
             }
         }
-        let (reach_sq, prune_sq) = (reach * reach, prune_reach * prune_reach);
+        let pos = LanePositions::of(particle_of_slot, x, shifts);
+        let (reach_sq, prune_sq) = (limit_sq(reach, pos.extent), limit_sq(prune_reach, pos.extent));
+        let shifts = in_f32(shifts);
         Self { pos, lo, hi, rows, columns, wall_rows, wall_columns, shifts, reach_sq, prune_sq }
     }
 
@@ -386,7 +392,7 @@ impl<'a> Search<'a> {
         // Bit 4a + b for every b > a.
         const ABOVE_DIAGONAL: u16 = {
             let (mut bits, mut k) = (0, 0);
-            while k < CLUSTER * CLUSTER {
+            while k < LANE_PAIRS {
                 if k % CLUSTER > k / CLUSTER {
                     bits |= 1 << k;
                 }
@@ -406,30 +412,31 @@ impl<'a> Search<'a> {
 /// The pair search of one i cluster over its cell's stencil: pushes its listed cluster pairs
 /// to `entries`. A `pulp::WithSimd` body, so that the loops run on the CPU's vectors; written
 /// as plain loops, since a closure would not take the dispatch's target features.
-struct SearchCluster<'a, 'b> {
-    search: &'a Search<'b>,
+struct SearchCluster<'a> {
+    search: &'a Search,
     ci: usize,
     stencil: &'a [Stencil],
     entries: &'a mut Vec<(u32, u16, u16)>,
 }
 
-impl pulp::WithSimd for SearchCluster<'_, '_> {
+impl pulp::WithSimd for SearchCluster<'_> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { search: t, ci, stencil, entries } = self;
-        let (pi, width, zero) = (&t.pos[ci], S::F64_LANES, Lanes::splat(simd, 0.0));
+        let (width, zero) = (S::F32_LANES, Lanes32::splat(simd, 0.0));
+        let pi_at_origin = t.pos.as_i(ci);
         for cell in stencil {
             let s = &t.shifts[cell.code as usize];
             // The i cluster (box and lanes) moved by −s rather than the j clusters by +s: the
-            // same gaps and distances, to round-off, and a cluster pair that round-off could
-            // drop is beyond the skin.
-            let (mut lo_i, mut hi_i, pi) = ([0.0; 3], [0.0; 3], shifted(pi, s));
+            // same gaps and distances, to round-off, which limit_sq bounds.
+            let (mut lo_i, mut hi_i) = ([0.0; 3], [0.0; 3]);
             for a in 0..3 {
                 lo_i[a] = t.lo[a][ci] - s[a];
                 hi_i[a] = t.hi[a][ci] - s[a];
             }
+            let pi = shifted(&pi_at_origin, s);
             let from = if cell.from == OWN_CELL { ci } else { cell.from as usize };
             let to = cell.to as usize;
             let mut run = from;
@@ -438,7 +445,7 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
                 // on, the ones past `to` masked off.
                 let mut gap_sq = zero;
                 for a in 0..3 {
-                    let (lo, hi) = (Lanes::load_at(simd, &t.lo[a], run), Lanes::load_at(simd, &t.hi[a], run));
+                    let (lo, hi) = (Lanes32::load_at(simd, &t.lo[a], run), Lanes32::load_at(simd, &t.hi[a], run));
                     let gap = (lo_i[a] - hi).max(lo - hi_i[a]).max(zero);
                     gap_sq = gap_sq + gap * gap;
                 }
@@ -446,7 +453,7 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
                 while near != 0 {
                     let cj = run + near.trailing_zeros() as usize;
                     near &= near - 1;
-                    let [within, pruned] = within(simd, &pi, &t.pos[cj], [t.reach_sq, t.prune_sq]);
+                    let [within, pruned] = within(simd, &pi, &t.pos.of[cj], [t.reach_sq, t.prune_sq]);
                     let listed = t.counts(ci, cj, cell.code) & within;
                     if listed != 0 {
                         entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & pruned));
@@ -458,15 +465,16 @@ impl pulp::WithSimd for SearchCluster<'_, '_> {
     }
 }
 
-/// The pruning of the cluster pairs of `clusters`, whose entries are `rows`: see
-/// [`Clusters::prune`]. A `pulp::WithSimd` body, as [`SearchCluster`].
+/// The pruning of cluster ci's pairs `pairs`: see [`Clusters::prune`]. A `pulp::WithSimd`
+/// body, as [`SearchCluster`].
 struct Prune<'a> {
-    pos: &'a [[[f64; CLUSTER]; 3]],
-    offsets: &'a [u32],
-    shifts: &'a [[f64; 3]; 32],
-    reach_sq: f64,
-    clusters: std::ops::Range<usize>,
-    rows: &'a mut [(u32, u16, u16)],
+    pos: &'a LanePositions,
+    /// The list's image shifts (m), in f32.
+    shifts: &'a [[f32; 3]; 32],
+    /// The f32 squared distance (m²) the pruning reach is tested by ([`limit_sq`]).
+    limit_sq: f32,
+    ci: usize,
+    pairs: &'a mut [(u32, u16, u16)],
 }
 
 impl pulp::WithSimd for Prune<'_> {
@@ -474,42 +482,76 @@ impl pulp::WithSimd for Prune<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
-        let first = self.offsets[self.clusters.start] as usize;
-        for ci in self.clusters {
-            let (start, end) = (self.offsets[ci] as usize - first, self.offsets[ci + 1] as usize - first);
-            for (entry, listed, pruned) in &mut self.rows[start..end] {
-                let (j, code) = ((*entry & INDEX_MASK) as usize, *entry >> INDEX_BITS);
-                let limits = [self.reach_sq; 2];
-                let pi = shifted(&self.pos[ci], &self.shifts[code as usize]);
-                *pruned = *listed & within(simd, &pi, &self.pos[j], limits)[0];
-            }
+        let pi_at_origin = self.pos.as_i(self.ci);
+        for (entry, listed, pruned) in self.pairs {
+            let (j, code) = ((*entry & INDEX_MASK) as usize, *entry >> INDEX_BITS);
+            let pi = shifted(&pi_at_origin, &self.shifts[code as usize]);
+            *pruned = *listed & within(simd, &pi, &self.pos.of[j], [self.limit_sq; 2])[0];
         }
     }
 }
 
-/// Each cluster's positions (m) by axis and lane, from the particles' `x` (m); an empty lane
-/// at the origin.
-fn positions(particle_of_slot: &[u32], x: &[[f64; 3]]) -> Vec<[[f64; CLUSTER]; 3]> {
-    particle_of_slot
-        .chunks(CLUSTER)
-        .map(|slots| {
-            let mut pos = [[0.0; CLUSTER]; 3];
-            for (l, &i) in slots.iter().enumerate().filter(|&(_, &i)| i != EMPTY) {
-                for (axis, p) in pos.iter_mut().enumerate() {
-                    p[l] = x[i as usize][axis];
-                }
-            }
-            pos
-        })
-        .collect()
+/// Each cluster's positions (m) in f32, by axis and lane; an empty lane at the origin.
+struct LanePositions {
+    of: Vec<[[f32; CLUSTER]; 3]>,
+    /// A bound (m) on the magnitude of every coordinate and image shift.
+    extent: f64,
 }
 
-/// A cluster's positions `pos` (m) moved by −`shift` (m): where it sees a j cluster's image
-/// at x_j + shift as the j cluster itself. Lane-pair distances from them differ from those
-/// of x_i − x_j − shift by round-off, which matters only for a pair at the very reach of a
-/// list, beyond the cutoff by the skin.
+impl LanePositions {
+    /// The positions of the particles at `x` (m) in the clusters' slots, for the list's image
+    /// shifts `shifts` (m).
+    fn of(particle_of_slot: &[u32], x: &[[f64; 3]], shifts: &[[f64; 3]; 32]) -> Self {
+        let of = particle_of_slot
+            .par_chunks(CLUSTER)
+            .map(|slots| {
+                let mut pos = [[0.0; CLUSTER]; 3];
+                for (l, &i) in slots.iter().enumerate().filter(|&(_, &i)| i != EMPTY) {
+                    for (a, p) in pos.iter_mut().enumerate() {
+                        p[l] = x[i as usize][a] as f32;
+                    }
+                }
+                pos
+            })
+            .collect();
+        let largest = |v: &[f64; 3]| v.iter().fold(0.0, |m: f64, c| m.max(c.abs()));
+        let extent =
+            x.par_iter().map(largest).reduce(|| 0.0, f64::max) + shifts.iter().map(largest).fold(0.0, f64::max);
+        Self { of, extent }
+    }
+
+    /// Cluster c's positions over the 16 lane pairs of a cluster pair, as its i cluster: lane
+    /// pair 4a + b holds lane a's coordinate.
+    #[inline(always)]
+    fn as_i(&self, c: usize) -> [[f32; LANE_PAIRS]; 3] {
+        self.of[c].map(|lanes| std::array::from_fn(|k| lanes[k / CLUSTER]))
+    }
+}
+
+/// The f32 squared distance (m²) that every lane pair within `reach` (m) tests below, when its
+/// coordinates and image shift are at most `extent` (m) in magnitude: (reach + ε)² and then
+/// some, where ε bounds the f32 round-off of a distance. The coordinates and the shift are
+/// each rounded to f32 (by u·extent, u = 2⁻²⁴ the unit round-off) and two subtractions round
+/// again, so each component of a distance is off by at most 5u·extent + u·reach, and the
+/// distance by √3 times that; the squares and their sum add 3u relative. ε = 16u(extent +
+/// reach) and the factor 1 + 8u bound these with room, and cover the limit's own rounding to
+/// f32. The same ε bounds a gap between two bounding boxes, which is at most the distance of
+/// any of their lane pairs.
+fn limit_sq(reach: f64, extent: f64) -> f32 {
+    let u = f64::from(f32::EPSILON) / 2.0;
+    let eps = 16.0 * u * (extent + reach);
+    ((reach + eps).powi(2) * (1.0 + 8.0 * u)) as f32
+}
+
+/// The list's image shifts `shifts` (m) in f32.
+fn in_f32(shifts: &[[f64; 3]; 32]) -> [[f32; 3]; 32] {
+    shifts.map(|s| s.map(|v| v as f32))
+}
+
+/// A cluster's lane positions `pos` (m) moved by −`shift` (m): where it sees a j cluster's
+/// image at x_j + shift as the j cluster itself.
 #[inline(always)]
-fn shifted(pos: &[[f64; CLUSTER]; 3], shift: &[f64; 3]) -> [[f64; CLUSTER]; 3] {
+fn shifted(pos: &[[f32; LANE_PAIRS]; 3], shift: &[f32; 3]) -> [[f32; LANE_PAIRS]; 3] {
     let mut moved = *pos;
     for a in 0..3 {
         for x in &mut moved[a] {
@@ -519,17 +561,17 @@ fn shifted(pos: &[[f64; CLUSTER]; 3], shift: &[f64; 3]) -> [[f64; CLUSTER]; 3] {
     moved
 }
 
-/// The lane pairs (bit 4a + b) of clusters at positions `pi` and `pj` (m) whose squared
-/// distance is below each of `limits` (m²), computed a vector at a time. Plain loops, no
-/// closure: see [`SearchCluster`].
+/// The lane pairs (bit 4a + b) of an i cluster at lane positions `pi` ([`LanePositions::as_i`])
+/// and a j cluster at positions `pj` (m) whose f32 squared distance is below each of `limits`
+/// (m²), computed a vector at a time. Plain loops, no closure: see [`SearchCluster`].
 #[inline(always)]
-fn within<S: pulp::Simd>(simd: S, pi: &[[f64; CLUSTER]; 3], pj: &[[f64; CLUSTER]; 3], limits: [f64; 2]) -> [u16; 2] {
+fn within<S: pulp::Simd>(simd: S, pi: &[[f32; LANE_PAIRS]; 3], pj: &[[f32; CLUSTER]; 3], limits: [f32; 2]) -> [u16; 2] {
     let mut bits = [0u32; 2];
-    for k in 0..CLUSTER * CLUSTER / S::F64_LANES {
-        let offset = k * S::F64_LANES;
-        let mut rsq = Lanes::splat(simd, 0.0);
+    for k in 0..LANE_PAIRS / S::F32_LANES {
+        let offset = k * S::F32_LANES;
+        let mut rsq = Lanes32::splat(simd, 0.0);
         for a in 0..3 {
-            let d = Lanes::load_repeated(simd, &pi[a], offset) - Lanes::load_tiled(simd, &pj[a], offset % CLUSTER);
+            let d = Lanes32::load_at(simd, &pi[a], offset) - Lanes32::load_tiled(simd, &pj[a], offset % CLUSTER);
             rsq = rsq + d * d;
         }
         bits[0] |= rsq.bits_below(limits[0]) << offset;

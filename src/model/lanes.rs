@@ -4,6 +4,9 @@
 //!
 //! Every operation is the IEEE one of each lane (no fused multiply–add, no reassociation), so a
 //! lane computes bitwise what the same formula computes on one f64 ([`on_one`]).
+//!
+//! [`Lanes32`] are the f32 lanes of the same vectors, twice as many: the pair search tests
+//! distances on them, with a margin for their round-off.
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -171,24 +174,13 @@ impl<S: Simd> Lanes<S> {
     #[inline(always)]
     pub fn bits_below(self, bound: f64) -> u32 {
         let mask = self.simd.less_than_f64s(self.v, self.simd.splat_f64s(bound));
-        // AVX2 has an instruction for it; LLVM does not see it in the sign bits read below.
+        // AVX2 has an instruction for it; LLVM does not see it in the sign bits read by
+        // mask_bits.
         #[cfg(target_arch = "x86_64")]
         if let Some(v3) = (&self.simd as &dyn std::any::Any).downcast_ref::<pulp::x86::V3>() {
             return v3.avx._mm256_movemask_pd(bytemuck::cast(mask)) as u32;
         }
-        // A mask is a vector of all-ones or zero u64 words (AVX2, NEON), or else a byte: a
-        // bit per lane (AVX-512, at most 8 f64 lanes) or a bool (scalar), as pulp's own
-        // first_true_m64s reads it.
-        if const { std::mem::size_of::<S::m64s>() == std::mem::size_of::<S::u64s>() } {
-            let words: S::u64s = bytemuck::cast(mask);
-            let mut bits = 0;
-            for (l, &word) in bytemuck::cast_slice::<S::u64s, u64>(std::slice::from_ref(&words)).iter().enumerate() {
-                bits |= ((word >> 63) as u32) << l;
-            }
-            bits
-        } else {
-            u32::from(bytemuck::cast::<S::m64s, u8>(mask))
-        }
+        mask_bits::<S::m64s, S::u64s, u64>(mask)
     }
 
     /// The larger of each lane of `self` and `other`.
@@ -212,9 +204,79 @@ impl<S: Simd> Lanes<S> {
     }
 }
 
+/// The bits of a lane mask (bit l for lane l) of a vector of words `W` (`V`, as pulp's own
+/// first_true_m64s reads it): a vector of all-ones or zero words (AVX2, NEON), or else a bit
+/// per lane in a byte or two (AVX-512) or a bool (scalar).
+#[inline(always)]
+fn mask_bits<M: bytemuck::NoUninit, V: bytemuck::Pod, W: bytemuck::Pod + Into<u64>>(mask: M) -> u32 {
+    if const { std::mem::size_of::<M>() == std::mem::size_of::<V>() } {
+        let words: V = bytemuck::cast(mask);
+        let sign = 8 * std::mem::size_of::<W>() - 1;
+        let mut bits = 0;
+        for (l, &word) in bytemuck::cast_slice::<V, W>(std::slice::from_ref(&words)).iter().enumerate() {
+            bits |= ((word.into() >> sign) as u32) << l;
+        }
+        bits
+    } else if const { std::mem::size_of::<M>() == 2 } {
+        u32::from(bytemuck::cast::<M, u16>(mask))
+    } else {
+        u32::from(bytemuck::cast::<M, u8>(mask))
+    }
+}
+
+/// One vector of `S::F32_LANES` f32 values.
+#[derive(Clone, Copy, Debug)]
+pub struct Lanes32<S: Simd> {
+    simd: S,
+    v: S::f32s,
+}
+
+impl<S: Simd> Lanes32<S> {
+    /// Every lane `x`.
+    #[inline(always)]
+    pub fn splat(simd: S, x: f32) -> Self {
+        Self { simd, v: simd.splat_f32s(x) }
+    }
+
+    /// The `S::F32_LANES` values of `values` from `offset` on.
+    #[inline(always)]
+    pub fn load_at(simd: S, values: &[f32], offset: usize) -> Self {
+        Self { simd, v: S::as_simd_f32s(&values[offset..offset + S::F32_LANES]).0[0] }
+    }
+
+    /// Four values repeated over the lanes, from value `offset` on, as [`Lanes::load_tiled`].
+    #[inline(always)]
+    pub fn load_tiled(simd: S, values: &[f32; 4], offset: usize) -> Self {
+        if S::F32_LANES <= 4 {
+            Self::load_at(simd, values, offset)
+        } else {
+            let tiled: [f32; 2 * MAX_LANES] = std::array::from_fn(|l| values[(offset + l) % 4]);
+            Self::load_at(simd, &tiled, 0)
+        }
+    }
+
+    /// The lanes below `bound`, as bits: bit l for lane l.
+    #[inline(always)]
+    pub fn bits_below(self, bound: f32) -> u32 {
+        let mask = self.simd.less_than_f32s(self.v, self.simd.splat_f32s(bound));
+        // As Lanes::bits_below.
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = (&self.simd as &dyn std::any::Any).downcast_ref::<pulp::x86::V3>() {
+            return v3.avx._mm256_movemask_ps(bytemuck::cast(mask)) as u32;
+        }
+        mask_bits::<S::m32s, S::u32s, u32>(mask)
+    }
+
+    /// The larger of each lane of `self` and `other`.
+    #[inline(always)]
+    pub fn max(self, other: Self) -> Self {
+        Self { simd: self.simd, v: self.simd.max_f32s(self.v, other.v) }
+    }
+}
+
 macro_rules! binary {
-    ($trait:ident, $method:ident, $op:ident) => {
-        impl<S: Simd> $trait for Lanes<S> {
+    ($lanes:ident, $float:ty, $splat:ident, $trait:ident, $method:ident, $op:ident) => {
+        impl<S: Simd> $trait for $lanes<S> {
             type Output = Self;
             #[inline(always)]
             fn $method(self, b: Self) -> Self {
@@ -222,28 +284,31 @@ macro_rules! binary {
             }
         }
 
-        impl<S: Simd> $trait<f64> for Lanes<S> {
+        impl<S: Simd> $trait<$float> for $lanes<S> {
             type Output = Self;
             #[inline(always)]
-            fn $method(self, b: f64) -> Self {
-                Self { simd: self.simd, v: self.simd.$op(self.v, self.simd.splat_f64s(b)) }
+            fn $method(self, b: $float) -> Self {
+                Self { simd: self.simd, v: self.simd.$op(self.v, self.simd.$splat(b)) }
             }
         }
 
-        impl<S: Simd> $trait<Lanes<S>> for f64 {
-            type Output = Lanes<S>;
+        impl<S: Simd> $trait<$lanes<S>> for $float {
+            type Output = $lanes<S>;
             #[inline(always)]
-            fn $method(self, b: Lanes<S>) -> Lanes<S> {
-                Lanes { simd: b.simd, v: b.simd.$op(b.simd.splat_f64s(self), b.v) }
+            fn $method(self, b: $lanes<S>) -> $lanes<S> {
+                $lanes { simd: b.simd, v: b.simd.$op(b.simd.$splat(self), b.v) }
             }
         }
     };
 }
 
-binary!(Add, add, add_f64s);
-binary!(Sub, sub, sub_f64s);
-binary!(Mul, mul, mul_f64s);
-binary!(Div, div, div_f64s);
+binary!(Lanes, f64, splat_f64s, Add, add, add_f64s);
+binary!(Lanes, f64, splat_f64s, Sub, sub, sub_f64s);
+binary!(Lanes, f64, splat_f64s, Mul, mul, mul_f64s);
+binary!(Lanes, f64, splat_f64s, Div, div, div_f64s);
+binary!(Lanes32, f32, splat_f32s, Add, add, add_f32s);
+binary!(Lanes32, f32, splat_f32s, Sub, sub, sub_f32s);
+binary!(Lanes32, f32, splat_f32s, Mul, mul, mul_f32s);
 
 impl<S: Simd> Neg for Lanes<S> {
     type Output = Self;
@@ -279,6 +344,40 @@ mod tests {
             formula(a, b).sqrt().where_below(a, 0.5).store(&mut out);
             a.max(b * 0.5).store(&mut larger);
             (S::F64_LANES, out, larger, a.bits_below(0.4))
+        }
+    }
+
+    /// Sixteen f32 values, and four to tile over the lanes.
+    struct Check32([f32; 2 * MAX_LANES], [f32; 4]);
+
+    impl WithSimd for Check32 {
+        type Output = (usize, [f32; 2 * MAX_LANES], [f32; 2 * MAX_LANES], u32);
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+            let (a, b) = (Lanes32::load_at(simd, &self.0, 0), Lanes32::load_tiled(simd, &self.1, 1));
+            let (mut out, mut larger) = ([0.0; 2 * MAX_LANES], [0.0; 2 * MAX_LANES]);
+            let store = |v: Lanes32<S>, out: &mut [f32]| S::as_mut_simd_f32s(&mut out[..S::F32_LANES]).0[0] = v.v;
+            store((a - b) * a + 0.5, &mut out);
+            store(a.max(b * 0.5), &mut larger);
+            (S::F32_LANES, out, larger, a.bits_below(0.4))
+        }
+    }
+
+    #[test]
+    fn f32_lanes_compute_what_one_f32_does() {
+        let a = [0.1, 0.7, 0.3, 0.45, 0.2, 0.9, 0.05, 0.33, 0.5, 0.35, 0.8, 0.39, 0.41, 0.0, 0.6, 0.25];
+        let tile = [1.3, 0.2, 2.5, 0.71];
+        for (lanes, out, larger, below) in
+            [Arch::new().dispatch(Check32(a, tile)), Check32(a, tile).with_simd(Scalar::new())]
+        {
+            assert!((1..=2 * MAX_LANES).contains(&lanes));
+            for l in 0..lanes {
+                let b = tile[(1 + l) % 4];
+                assert_eq!(out[l].to_bits(), ((a[l] - b) * a[l] + 0.5).to_bits(), "lane {l}");
+                assert_eq!(larger[l], a[l].max(0.5 * b), "lane {l}");
+            }
+            // The lanes of `a` below 0.4 are 0, 2, 4, 6, 7, 9, 11, 13 and 15.
+            assert_eq!(below, 0b1010_1010_1101_0101 & ((1 << lanes) - 1));
         }
     }
 

@@ -212,7 +212,8 @@ impl NeighbourList {
     }
 
     /// Listed pairs per particle: each pair once, within cutoff + skin (LAMMPS's "Ave
-    /// neighs/atom" of a half list).
+    /// neighs/atom" of a half list), and the few the search lists beyond it by its f32 margin
+    /// (a relative 1e-4 of the pairs in the bench's sph+elastic box).
     pub fn pairs_per_particle(&self) -> f64 {
         let pairs: usize = (0..self.clusters.len())
             .flat_map(|c| self.clusters.pairs_of(c))
@@ -654,6 +655,35 @@ mod tests {
             }
         }
         set
+    }
+
+    /// The search tests distances in f32 with a margin for its round-off: pairs at the very
+    /// reach of the lists and of the pruning, among coordinates near 1000 m (where an f32 ulp
+    /// is 6e-5 m, so that without the margin about half of them would be missed), are listed.
+    #[test]
+    fn lists_hold_the_pairs_at_their_very_reach_far_from_the_origin() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let domain = Domain { lo: [1e3; 3], hi: [1e3 + 4.0; 3], periodic: [true, false, true] };
+        let spec = ListSpec { cutoff: 0.5, skin: 0.1 };
+        let (reach, prune_reach) = (spec.cutoff + spec.skin, spec.cutoff + PRUNE_MARGIN * spec.skin);
+        let mut p = Particles::default();
+        for k in 0..300 {
+            let x: [f64; 3] = std::array::from_fn(|a| domain.lo[a] + rng.random_range(0.0..4.0));
+            let n: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let norm = n.iter().map(|v| v * v).sum::<f64>().sqrt();
+            // Within by a relative 1e-9: far beyond f64's round-off, far below f32's.
+            let r = if k % 2 == 0 { reach } else { prune_reach } * (1.0 - 1e-9);
+            p.push(Kind::Fluid, x, 1.0, 1.0);
+            p.push(Kind::Fluid, std::array::from_fn(|a| x[a] + r * n[a] / norm), 1.0, 1.0);
+        }
+        let list = NeighbourList::new(spec, &domain, &mut p).unwrap();
+        for (cut, held) in
+            [(reach, listed(&list, &domain, &p, reach)), (prune_reach, clustered(&list, &domain, &p, prune_reach))]
+        {
+            let missing: Vec<_> = brute_force(&domain, &p, cut).difference(&held).copied().collect();
+            assert!(missing.is_empty(), "pairs within {cut} m left out: {missing:?}");
+        }
     }
 
     proptest! {

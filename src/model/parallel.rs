@@ -1,7 +1,7 @@
 //! Parallel helpers. [`par_shares`] gives each thread of the rayon pool the same contiguous
 //! share of the particles in every pass, so per-particle arrays stay in one core's cache;
-//! [`Scatter`] gives the passes their disjoint writes; [`par_rows`] builds compressed-row
-//! lists in parallel.
+//! [`Scatter`] gives the passes their disjoint writes; [`Rows`] are compressed-row lists
+//! filled in parallel.
 
 use std::marker::PhantomData;
 use std::ops::Range;
@@ -37,35 +37,76 @@ pub fn par_shares(n: usize, body: impl Fn(Range<usize>) + Sync) {
     });
 }
 
-/// Fills the compressed-row lists `offsets` and `entries` (cleared first) with `rows` rows,
-/// `fill_row(r, entries)` pushing row r's entries. Rows are filled in parallel, `chunk` rows
-/// to a task, and joined in row order.
-pub fn par_rows<T: Copy + Send>(
-    rows: usize,
-    chunk: usize,
-    offsets: &mut Vec<u32>,
-    entries: &mut Vec<T>,
-    fill_row: impl Fn(usize, &mut Vec<T>) + Sync,
-) {
-    use rayon::prelude::*;
-    let parts: Vec<(Vec<u32>, Vec<T>)> = (0..rows.div_ceil(chunk))
-        .into_par_iter()
-        .map(|c| {
-            let (mut ends, mut part) = (Vec::new(), Vec::new());
-            for r in c * chunk..((c + 1) * chunk).min(rows) {
-                fill_row(r, &mut part);
-                ends.push(part.len() as u32);
+/// Rows a task of [`Rows::fill`] fills, and a chunk holds.
+const ROWS_PER_CHUNK: usize = 256;
+
+/// The rows of chunk `c` of `rows` rows.
+fn chunk_rows(c: usize, rows: usize) -> Range<usize> {
+    c * ROWS_PER_CHUNK..((c + 1) * ROWS_PER_CHUNK).min(rows)
+}
+
+/// Lists in rows (compressed-row form), filled in parallel: each chunk of [`ROWS_PER_CHUNK`]
+/// rows in its own buffer, which the next fill reuses. So a rebuild neither joins the chunks
+/// into one array (a serial copy of every entry) nor pages in new memory.
+#[derive(Clone, Debug, Default)]
+pub struct Rows<T> {
+    /// Where each row starts in its chunk's buffer.
+    starts: Vec<u32>,
+    chunks: Vec<Vec<T>>,
+}
+
+impl<T: Copy + Send + Sync> Rows<T> {
+    /// Refills the lists with `rows` rows, `fill_row(r, entries)` pushing row r's entries.
+    /// Rows are filled in parallel, a chunk to a task.
+    pub fn fill(&mut self, rows: usize, fill_row: impl Fn(usize, &mut Vec<T>) + Sync) {
+        use rayon::prelude::*;
+        self.chunks.resize_with(rows.div_ceil(ROWS_PER_CHUNK), Vec::new);
+        self.starts.resize(rows, 0);
+        let starts = Scatter::new(&mut self.starts);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, entries)| {
+            entries.clear();
+            let range = chunk_rows(c, rows);
+            // SAFETY: the chunks' rows are disjoint.
+            for (r, start) in range.clone().zip(unsafe { starts.slice(range) }) {
+                *start = entries.len() as u32;
+                fill_row(r, entries);
             }
-            (ends, part)
-        })
-        .collect();
-    offsets.clear();
-    entries.clear();
-    offsets.push(0);
-    for (ends, part) in parts {
-        let base = entries.len() as u32;
-        offsets.extend(ends.iter().map(|e| base + e));
-        entries.extend_from_slice(&part);
+        });
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.starts.len()
+    }
+
+    /// Row `r`'s entries.
+    #[inline(always)]
+    pub fn row(&self, r: usize) -> &[T] {
+        let entries = &self.chunks[r / ROWS_PER_CHUNK];
+        let last = r + 1 == chunk_rows(r / ROWS_PER_CHUNK, self.rows()).end;
+        &entries[self.starts[r] as usize..if last { entries.len() } else { self.starts[r + 1] as usize }]
+    }
+
+    /// Runs `body(r, entries)` on every row r and its entries, in parallel, a chunk to a task.
+    pub fn par_rows_mut(&mut self, body: impl Fn(usize, &mut [T]) + Sync) {
+        use rayon::prelude::*;
+        let (starts, rows) = (&self.starts, self.starts.len());
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, entries)| {
+            let (range, len) = (chunk_rows(c, rows), entries.len());
+            let mut rest = entries.as_mut_slice();
+            for r in range.clone() {
+                let end = if r + 1 < range.end { starts[r + 1] as usize } else { len };
+                let (row, tail) = rest.split_at_mut(end - starts[r] as usize);
+                body(r, row);
+                rest = tail;
+            }
+        });
+    }
+
+    /// Heap bytes of the lists and their buffers.
+    pub fn heap_bytes(&self) -> usize {
+        let bytes = |capacity: usize| capacity * std::mem::size_of::<T>();
+        self.starts.capacity() * 4 + self.chunks.iter().map(|c| bytes(c.capacity())).sum::<usize>()
     }
 }
 
