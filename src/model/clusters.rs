@@ -281,14 +281,25 @@ impl Clusters {
             cell_of_cluster[first..first_cluster[r + 1] as usize].fill(r as u32);
         }
         // Each cell's stencil: the j clusters of its own cell and of its forward cells, with
-        // their image shift codes, in the grid's order.
-        let (mut stencil_start, mut stencil) = (Vec::with_capacity(cells + 1), Vec::with_capacity(14 * cells));
+        // their image shift codes, in the grid's order. A cell that follows the last one in
+        // cluster order, at the same shift, extends its run: the same clusters in the same
+        // order, in longer runs of vectors.
+        let (mut stencil_start, mut stencil) =
+            (Vec::with_capacity(cells + 1), Vec::<Stencil>::with_capacity(14 * cells));
         stencil_start.push(0u32);
         for r in 0..cells {
-            neighbour_cells(r, &mut |n, code, forward| match forward {
-                Some(false) => {}
-                Some(true) => stencil.push(Stencil { from: first_cluster[n], to: first_cluster[n + 1], code }),
-                None => stencil.push(Stencil { from: OWN_CELL, to: first_cluster[n + 1], code }),
+            let first = stencil.len();
+            neighbour_cells(r, &mut |n, code, forward| {
+                let from = match forward {
+                    Some(false) => return,
+                    Some(true) => first_cluster[n],
+                    None => OWN_CELL,
+                };
+                let (to, len) = (first_cluster[n + 1], stencil.len());
+                match stencil.last_mut() {
+                    Some(last) if len > first && last.to == from && last.code == code => last.to = to,
+                    _ => stencil.push(Stencil { from, to, code }),
+                }
             });
             stencil_start.push(stencil.len() as u32);
         }

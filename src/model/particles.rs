@@ -92,22 +92,50 @@ impl Particles {
         self.x_ref.push(x);
     }
 
-    /// Reorders every array so that new index k holds the particle that was at `order[k]`.
-    /// The arrays are gathered side by side on the pool's threads.
+    /// Reorders every array so that new index k holds the particle that was at `order[k]` (a
+    /// permutation of the indices). In place, cycle by cycle, the arrays side by side on the
+    /// pool's threads: no memory is allocated, and a particle that keeps its index (every one,
+    /// when the lists are rebuilt before any particle has left its place in its cell) costs
+    /// nothing.
     pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy + Send>(v: &mut Vec<T>, order: &[u32]) {
-            *v = order.iter().map(|&i| v[i as usize]).collect();
+        // The first index of each cycle of two or more.
+        let mut placed = vec![false; order.len()];
+        let mut cycles = Vec::new();
+        for first in 0..order.len() {
+            if !placed[first] && order[first] as usize != first {
+                cycles.push(first);
+                let mut k = first;
+                while !placed[k] {
+                    placed[k] = true;
+                    k = order[k] as usize;
+                }
+            }
+        }
+        let cycles = cycles.as_slice();
+        fn apply<T: Copy + Send>(v: &mut [T], order: &[u32], cycles: &[usize]) {
+            for &first in cycles {
+                let (held, mut k) = (v[first], first);
+                loop {
+                    let next = order[k] as usize;
+                    if next == first {
+                        v[k] = held;
+                        break;
+                    }
+                    v[k] = v[next];
+                    k = next;
+                }
+            }
         }
         let Particles { id, kind, mass, x, image, v, vest, f, rho, drho, e, de, x_ref } = self;
         rayon::scope(|s| {
-            s.spawn(|_| apply(id, order));
-            s.spawn(|_| apply(kind, order));
-            s.spawn(|_| apply(image, order));
+            s.spawn(|_| apply(id, order, cycles));
+            s.spawn(|_| apply(kind, order, cycles));
+            s.spawn(|_| apply(image, order, cycles));
             for values in [mass, rho, drho, e, de] {
-                s.spawn(move |_| apply(values, order));
+                s.spawn(move |_| apply(values, order, cycles));
             }
             for vectors in [x, v, vest, f, x_ref] {
-                s.spawn(move |_| apply(vectors, order));
+                s.spawn(move |_| apply(vectors, order, cycles));
             }
         });
     }
@@ -124,5 +152,38 @@ impl Particles {
             index[id as usize] = i;
         }
         index
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::seq::SliceRandom;
+    use rand::SeedableRng;
+
+    #[test]
+    fn permute_moves_every_array_as_the_order_says() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut p = Particles::default();
+        for i in 0..500 {
+            p.push(if i % 3 == 0 { Kind::Wall } else { Kind::Fluid }, [i as f64, 0.5, -1.0], 1.0 + i as f64, 2.0);
+        }
+        // Mostly fixed points, as after a rebuild, then a full shuffle.
+        let mut near: Vec<u32> = (0..500).collect();
+        near.swap(3, 7);
+        near[10..14].rotate_left(1);
+        let mut shuffled = near.clone();
+        shuffled.shuffle(&mut rng);
+        for order in [near, shuffled] {
+            let before = p.clone();
+            p.permute(&order);
+            for (k, &i) in order.iter().enumerate() {
+                let i = i as usize;
+                assert_eq!(
+                    (p.id[k], p.kind[k], p.x[k], p.mass[k]),
+                    (before.id[i], before.kind[i], before.x[i], before.mass[i])
+                );
+            }
+        }
     }
 }
