@@ -342,13 +342,7 @@ struct Search {
     /// loaded from any cluster on.
     lo: [Vec<f32>; 3],
     hi: [Vec<f32>; 3],
-    /// For each cluster, the lane pairs (bit 4a + b) that hold a particle in lane a of it and
-    /// in lane b of the other, as the 16 bits: its occupied lanes spread over rows and
-    /// repeated over columns; and the same for its walls.
-    rows: Vec<u16>,
-    columns: Vec<u16>,
-    wall_rows: Vec<u16>,
-    wall_columns: Vec<u16>,
+    occupancy: Vec<Occupancy>,
     /// The list's image shifts (m), in f32.
     shifts: [[f32; 3]; 32],
     /// The f32 squared distances (m²) the search tests the reach and the pruning reach by
@@ -371,17 +365,18 @@ impl Search {
             (0..CLUSTER).filter(|&l| holds(particle_of_slot[c * CLUSTER + l])).fold(0, |m, l| m | 1 << l)
         };
         let spread = |bits: u16| (0..CLUSTER).filter(|a| bits >> a & 1 == 1).fold(0, |m, a| m | 0xf << (CLUSTER * a));
-        let (mut rows, mut columns) = (Vec::with_capacity(clusters), Vec::with_capacity(clusters));
-        let (mut wall_rows, mut wall_columns) = (Vec::with_capacity(clusters), Vec::with_capacity(clusters));
+        let mut occupancy = Vec::with_capacity(clusters);
         let empty = || vec![f32::NAN; clusters + MAX_F32_LANES];
         let (mut lo, mut hi) = ([empty(), empty(), empty()], [empty(), empty(), empty()]);
         for c in 0..clusters {
             let occupied = lane_bits(c, &|i| i != EMPTY);
             let walls = lane_bits(c, &|i| i != EMPTY && kind[i as usize].is_wall());
-            rows.push(spread(occupied));
-            columns.push(occupied * 0x1111);
-            wall_rows.push(spread(walls));
-            wall_columns.push(walls * 0x1111);
+            occupancy.push(Occupancy {
+                rows: spread(occupied),
+                columns: occupied * 0x1111,
+                wall_rows: spread(walls),
+                wall_columns: walls * 0x1111,
+            });
             let lanes = particle_of_slot[c * CLUSTER..(c + 1) * CLUSTER].iter().filter(|&&i| i != EMPTY);
             for a in 0..3 {
                 let coords = lanes.clone().map(|&i| x[i as usize][a]);
@@ -392,14 +387,27 @@ impl Search {
         let pos = LanePositions::of(particle_of_slot, x, shifts);
         let (reach_sq, prune_sq) = (limit_sq(reach, pos.extent), limit_sq(prune_reach, pos.extent));
         let shifts = in_f32(shifts);
-        Self { pos, lo, hi, rows, columns, wall_rows, wall_columns, shifts, reach_sq, prune_sq }
+        Self { pos, lo, hi, occupancy, shifts, reach_sq, prune_sq }
     }
+}
 
-    /// The lane pairs of clusters ci and cj (cj's image by shift code `code`) that count,
-    /// whatever their distance: both lanes hold a particle, not both a wall, and b > a in a
-    /// cluster with itself.
+/// Which lane pairs (bit 4a + b) a cluster holds a particle in, as either cluster of a pair:
+/// its occupied lanes spread over rows (lane a, as the i cluster) and repeated over columns
+/// (lane b, as the j cluster); and the same for its walls.
+#[derive(Clone, Copy, Debug)]
+struct Occupancy {
+    rows: u16,
+    columns: u16,
+    wall_rows: u16,
+    wall_columns: u16,
+}
+
+impl Occupancy {
+    /// The lane pairs of this cluster, as the i cluster, and `j` that count, whatever their
+    /// distance: both lanes hold a particle, not both a wall, and b > a if `j` is this
+    /// cluster itself (unshifted).
     #[inline(always)]
-    fn counts(&self, ci: usize, cj: usize, code: u32) -> u16 {
+    fn counts(self, j: Occupancy, itself: bool) -> u16 {
         // Bit 4a + b for every b > a.
         const ABOVE_DIAGONAL: u16 = {
             let (mut bits, mut k) = (0, 0);
@@ -411,8 +419,8 @@ impl Search {
             }
             bits
         };
-        let both = self.rows[ci] & self.columns[cj] & !(self.wall_rows[ci] & self.wall_columns[cj]);
-        if ci == cj && code == NO_SHIFT {
+        let both = self.rows & j.columns & !(self.wall_rows & j.wall_columns);
+        if itself {
             both & ABOVE_DIAGONAL
         } else {
             both
@@ -437,7 +445,7 @@ impl pulp::WithSimd for SearchCluster<'_> {
     fn with_simd<S: pulp::Simd>(self, simd: S) {
         let Self { search: t, ci, stencil, entries } = self;
         let (width, zero) = (S::F32_LANES, Lanes32::splat(simd, 0.0));
-        let pi_at_origin = t.pos.as_i(ci);
+        let (pi_at_origin, own) = (t.pos.as_i(ci), t.occupancy[ci]);
         for cell in stencil {
             let s = &t.shifts[cell.code as usize];
             // The i cluster (box and lanes) moved by −s rather than the j clusters by +s: the
@@ -465,7 +473,7 @@ impl pulp::WithSimd for SearchCluster<'_> {
                     let cj = run + near.trailing_zeros() as usize;
                     near &= near - 1;
                     let [within, pruned] = within(simd, &pi, &t.pos.of[cj], [t.reach_sq, t.prune_sq]);
-                    let listed = t.counts(ci, cj, cell.code) & within;
+                    let listed = own.counts(t.occupancy[cj], cj == ci && cell.code == NO_SHIFT) & within;
                     if listed != 0 {
                         entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & pruned));
                     }
