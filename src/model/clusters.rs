@@ -458,6 +458,12 @@ impl pulp::WithSimd for SearchCluster<'_> {
             let pi = shifted(&pi_at_origin, s);
             let from = if cell.from == OWN_CELL { ci } else { cell.from as usize };
             let to = cell.to as usize;
+            // Room for every j cluster of the run, so that each is written to the next slot
+            // and kept only if listed: a test per cluster pair is a branch the CPU
+            // mispredicts, as a fifth of the pairs in reach are not listed.
+            entries.reserve(to - from);
+            let (len, mut kept) = (entries.len(), 0);
+            let spare = entries.spare_capacity_mut();
             let mut run = from;
             while run < to {
                 // The gaps between the i box and the boxes of `width` j clusters from `run`
@@ -474,12 +480,14 @@ impl pulp::WithSimd for SearchCluster<'_> {
                     near &= near - 1;
                     let [within, pruned] = within(simd, &pi, &t.pos.of[cj], [t.reach_sq, t.prune_sq]);
                     let listed = own.counts(t.occupancy[cj], cj == ci && cell.code == NO_SHIFT) & within;
-                    if listed != 0 {
-                        entries.push((cj as u32 | (cell.code << INDEX_BITS), listed, listed & pruned));
-                    }
+                    spare[kept].write((cj as u32 | (cell.code << INDEX_BITS), listed, listed & pruned));
+                    kept += usize::from(listed != 0);
                 }
                 run += width;
             }
+            // SAFETY: the `kept` slots past the length were written, each j cluster of the
+            // run at most once.
+            unsafe { entries.set_len(len + kept) };
         }
     }
 }
