@@ -485,8 +485,8 @@ impl pulp::WithSimd for SearchCluster<'_> {
                 }
                 run += width;
             }
-            // SAFETY: the `kept` slots past the length were written, each j cluster of the
-            // run at most once.
+            // SAFETY: each of the `kept` slots past the length was written before `kept`
+            // passed it.
             unsafe { entries.set_len(len + kept) };
         }
     }
