@@ -6,6 +6,8 @@
 use std::marker::PhantomData;
 use std::ops::Range;
 
+use super::particles::heap_bytes;
+
 /// Particles below which a pass runs on the calling thread alone. A parallel pass waits for
 /// every thread of the pool to be scheduled, several times a step; a small system's pass is
 /// shorter than that wait on a busy machine. A 288-particle creep ran 2.1 s on one thread and
@@ -105,8 +107,7 @@ impl<T: Copy + Send + Sync> Rows<T> {
 
     /// Heap bytes of the lists and their buffers.
     pub fn heap_bytes(&self) -> usize {
-        let bytes = |capacity: usize| capacity * std::mem::size_of::<T>();
-        self.starts.capacity() * 4 + self.chunks.iter().map(|c| bytes(c.capacity())).sum::<usize>()
+        heap_bytes(&self.starts) + heap_bytes(&self.chunks) + self.chunks.iter().map(heap_bytes).sum::<usize>()
     }
 }
 
