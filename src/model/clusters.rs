@@ -14,12 +14,12 @@
 //! every pair within cutoff + skin, and may list a few beyond it by that bound (about 1e-6 of
 //! the box), which the pass zeroes as it zeroes every pair beyond the cutoff. Between builds
 //! the masks are pruned (`Clusters::prune`) to the lane pairs within a shorter reach, as
-//! GROMACS's dynamic pruning does. After every build and pruning each cluster's pairs are indexed by vector (the pass's
-//! SIMD width of lane pairs), so that the pass runs down one list per vector of an i cluster,
-//! without a test per vector: it computes each listed vector whole and zeroes the lanes beyond
-//! the cutoff. Pairs are listed once: with the cluster that sees the other in a forward cell of
-//! the half stencil, or, within one cell, with the lower cluster (a cluster with itself takes
-//! only its lane pairs (a, b) with b > a).
+//! GROMACS's dynamic pruning does. After every build and pruning each cluster's pairs are
+//! indexed by vector (the pass's SIMD width of lane pairs), so that the pass runs down one
+//! list per vector of an i cluster, without a test per vector: it computes each listed vector
+//! whole and zeroes the lanes beyond the cutoff. Pairs are listed once: with the cluster that
+//! sees the other in a forward cell of the half stencil, or, within one cell, with the lower
+//! cluster (a cluster with itself takes only its lane pairs (a, b) with b > a).
 
 use rayon::prelude::*;
 
@@ -365,6 +365,7 @@ impl Search {
             (0..CLUSTER).filter(|&l| holds(particle_of_slot[c * CLUSTER + l])).fold(0, |m, l| m | 1 << l)
         };
         let spread = |bits: u16| (0..CLUSTER).filter(|a| bits >> a & 1 == 1).fold(0, |m, a| m | 0xf << (CLUSTER * a));
+        let pos = LanePositions::of(particle_of_slot, x, shifts);
         let mut occupancy = Vec::with_capacity(clusters);
         let empty = || vec![f32::NAN; clusters + MAX_F32_LANES];
         let (mut lo, mut hi) = ([empty(), empty(), empty()], [empty(), empty(), empty()]);
@@ -377,14 +378,14 @@ impl Search {
                 wall_rows: spread(walls),
                 wall_columns: walls * 0x1111,
             });
-            let lanes = particle_of_slot[c * CLUSTER..(c + 1) * CLUSTER].iter().filter(|&&i| i != EMPTY);
+            // From the f32 positions: rounding to f32 keeps the order, so their extremes are
+            // those of the f64 positions, rounded.
             for a in 0..3 {
-                let coords = lanes.clone().map(|&i| x[i as usize][a]);
-                lo[a][c] = coords.clone().fold(f64::INFINITY, f64::min) as f32;
-                hi[a][c] = coords.fold(f64::NEG_INFINITY, f64::max) as f32;
+                let coords = (0..CLUSTER).filter(|l| occupied >> l & 1 == 1).map(|l| pos.of[c][a][l]);
+                lo[a][c] = coords.clone().fold(f32::INFINITY, f32::min);
+                hi[a][c] = coords.fold(f32::NEG_INFINITY, f32::max);
             }
         }
-        let pos = LanePositions::of(particle_of_slot, x, shifts);
         let (reach_sq, prune_sq) = (limit_sq(reach, pos.extent), limit_sq(prune_reach, pos.extent));
         let shifts = in_f32(shifts);
         Self { pos, lo, hi, occupancy, shifts, reach_sq, prune_sq }
