@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 use super::lanes::{self, Lanes32};
 use super::parallel::{par_shares, Rows, Scatter};
-use super::particles::{heap_bytes, Kind};
+use super::particles::{heap_bytes, Kind, Particles};
 
 /// Particles per cluster: the SIMD width the pair pass takes the j cluster at (AVX2's 4 × f64).
 pub const CLUSTER: usize = 4;
@@ -242,18 +242,16 @@ impl Clusters {
         self.index_vectors();
     }
 
-    /// Builds the clusters of particles sorted by cell, cell of rank r holding the particles
-    /// `cell_start[r]..cell_start[r + 1]`, into the last build's buffers, and lists the
-    /// cluster pairs with a lane pair within `reach` (m), with the mask of those lane pairs.
+    /// Builds the clusters of the particles `p`, sorted by cell, cell of rank r holding the
+    /// particles `cell_start[r]..cell_start[r + 1]`, into the last build's buffers, and lists
+    /// the cluster pairs with a lane pair within `reach` (m), with the mask of those lane pairs.
     /// `neighbour_cells(r, f)` calls `f(rank, shift code, forward)` for the cells around cell
     /// r as [`NeighbourList`](super::NeighbourList)'s grid does; `shifts` is its table of image
     /// shifts (m). Two walls never count (walls do not interact with walls). The masks come
     /// pruned to `prune_reach` (m, at most `reach`): see [`Clusters::prune`].
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn rebuild(
         &mut self,
-        x: &[[f64; 3]],
-        kind: &[Kind],
+        p: &Particles,
         cell_start: &[u32],
         neighbour_cells: impl Fn(usize, &mut dyn FnMut(usize, u32, Option<bool>)),
         shifts: &[[f64; 3]; 32],
@@ -270,7 +268,7 @@ impl Clusters {
         let clusters = first_cluster[cells] as usize;
         self.particle_of_slot.clear();
         self.particle_of_slot.resize(clusters * CLUSTER, EMPTY);
-        self.slot_of_particle.resize(x.len(), 0);
+        self.slot_of_particle.resize(p.len(), 0);
         let mut cell_of_cluster = vec![0u32; clusters];
         for r in 0..cells {
             let first = first_cluster[r] as usize;
@@ -303,7 +301,7 @@ impl Clusters {
             });
             stencil_start.push(stencil.len() as u32);
         }
-        let search = Search::new(&self.particle_of_slot, x, kind, shifts, reach, prune_reach);
+        let search = Search::new(&self.particle_of_slot, &p.x, &p.kind, shifts, reach, prune_reach);
         let arch = pulp::Arch::new();
         self.pairs.fill(clusters, |ci, entries| {
             let rank = cell_of_cluster[ci] as usize;

@@ -283,8 +283,7 @@ impl NeighbourList {
 
         let prune_reach = self.prune_reach();
         self.clusters.rebuild(
-            &p.x,
-            &p.kind,
+            p,
             &start,
             |r, f| grid.for_each_neighbour_cell(cells_by_rank[r], |nc, code, forward| f(rank[nc], code, forward)),
             &self.shifts,
