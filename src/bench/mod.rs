@@ -100,8 +100,9 @@ pub struct Measurement {
     /// rheolab: heap bytes per particle (particles, lists, scratch).
     pub bytes_per_particle: Option<f64>,
     /// rheolab: the wall time of one neighbour-list build (the clusters and the pair pass's
-    /// lists, on the run's threads; the case's passes never ask for particle lists) over that
-    /// of one step: what a list rebuilt every step would add.
+    /// lists, on the run's threads; the case's passes never ask for particle lists; the
+    /// median over the repeats) over that of one step: what a list rebuilt every step would
+    /// add.
     pub rebuild_per_step: Option<f64>,
 }
 
@@ -336,8 +337,16 @@ pub fn measurement(case: Case, code: Code, threads: usize, timings: &[Timing]) -
             pairs_per_s * FLOPS_PER_PAIR / (threads as f64 * hz * PEAK_FLOPS_PER_CYCLE)
         }),
         bytes_per_particle: last.work.map(|w| w.bytes as f64 / PARTICLES as f64),
-        rebuild_per_step: last.work.map(|w| w.rebuild_seconds / (seconds.median / STEPS as f64)),
+        rebuild_per_step: rebuild_seconds(timings).map(|build| build / (seconds.median / STEPS as f64)),
     }
+}
+
+/// The wall time of one list build (s): the median over the timings of each one's
+/// [`PairWork::rebuild_seconds`], so that a burst of the machine's other load during one
+/// timing's builds does not set it; none without rheolab timings.
+fn rebuild_seconds(timings: &[Timing]) -> Option<f64> {
+    let builds: Vec<f64> = timings.iter().filter_map(|t| t.work.map(|w| w.rebuild_seconds)).collect();
+    (!builds.is_empty()).then(|| Spread::of(builds).median)
 }
 
 /// The median, least and greatest of some values.
@@ -493,5 +502,21 @@ mod tests {
         // Twice the particles in the same time is twice the rate.
         let two = |seconds| Timing { seconds, particles: 2, neighbours: 0.0, work: None };
         assert_eq!(Spread::round_speedups(&[two(4.0)], &[timing(4.0)]).median, 2.0);
+    }
+
+    #[test]
+    fn a_build_timed_in_a_slow_spell_does_not_set_the_rebuild_figure() {
+        let timing = |rebuild_seconds| Timing {
+            seconds: 2.0,
+            particles: PARTICLES,
+            neighbours: 1.0,
+            work: Some(PairWork { evaluated: 1, useful: 1, lanes: 4, bytes: 0, rebuild_seconds }),
+        };
+        // Steps of 2 s / STEPS; the last timing's builds ran in a spell 10 times slower.
+        let m = measurement(Case::Sph, Code::Rheolab, 1, &[timing(0.001), timing(0.002), timing(0.02)]);
+        let step = 2.0 / STEPS as f64;
+        assert_eq!(m.rebuild_per_step, Some(0.002 / step));
+        let lammps = Timing { seconds: 2.0, particles: PARTICLES, neighbours: 1.0, work: None };
+        assert_eq!(measurement(Case::Sph, Code::Lammps, 1, &[lammps]).rebuild_per_step, None);
     }
 }
