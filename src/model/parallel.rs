@@ -47,6 +47,17 @@ fn chunk_rows(c: usize, rows: usize) -> Range<usize> {
     c * ROWS_PER_CHUNK..((c + 1) * ROWS_PER_CHUNK).min(rows)
 }
 
+/// Where row `r` of rows starting at `starts` ends in its chunk's buffer of `len` entries:
+/// where the next row starts, or the buffer's end for the chunk's last row.
+#[inline(always)]
+fn row_end(starts: &[u32], r: usize, len: usize) -> usize {
+    if r + 1 == chunk_rows(r / ROWS_PER_CHUNK, starts.len()).end {
+        len
+    } else {
+        starts[r + 1] as usize
+    }
+}
+
 /// Lists in rows (compressed-row form), filled in parallel: each chunk of [`ROWS_PER_CHUNK`]
 /// rows in its own buffer, which the next fill reuses. So a rebuild neither joins the chunks
 /// into one array (a serial copy of every entry) nor pages in new memory.
@@ -85,20 +96,18 @@ impl<T: Copy + Send + Sync> Rows<T> {
     #[inline(always)]
     pub fn row(&self, r: usize) -> &[T] {
         let entries = &self.chunks[r / ROWS_PER_CHUNK];
-        let last = r + 1 == chunk_rows(r / ROWS_PER_CHUNK, self.rows()).end;
-        &entries[self.starts[r] as usize..if last { entries.len() } else { self.starts[r + 1] as usize }]
+        &entries[self.starts[r] as usize..row_end(&self.starts, r, entries.len())]
     }
 
     /// Runs `body(r, entries)` on every row r and its entries, in parallel, a chunk to a task.
     pub fn par_rows_mut(&mut self, body: impl Fn(usize, &mut [T]) + Sync) {
         use rayon::prelude::*;
-        let (starts, rows) = (&self.starts, self.starts.len());
+        let starts = &self.starts;
         self.chunks.par_iter_mut().enumerate().for_each(|(c, entries)| {
-            let (range, len) = (chunk_rows(c, rows), entries.len());
+            let len = entries.len();
             let mut rest = entries.as_mut_slice();
-            for r in range.clone() {
-                let end = if r + 1 < range.end { starts[r + 1] as usize } else { len };
-                let (row, tail) = rest.split_at_mut(end - starts[r] as usize);
+            for r in chunk_rows(c, starts.len()) {
+                let (row, tail) = rest.split_at_mut(row_end(starts, r, len) - starts[r] as usize);
                 body(r, row);
                 rest = tail;
             }
