@@ -94,9 +94,9 @@ impl Particles {
 
     /// Reorders every array so that new index k holds the particle that was at `order[k]` (a
     /// permutation of the indices). In place, cycle by cycle, the arrays side by side on the
-    /// pool's threads: no memory is allocated, and a particle that keeps its index (every one,
-    /// when the lists are rebuilt before any particle has left its place in its cell) costs
-    /// nothing.
+    /// pool's threads: no array is copied (only a flag per particle and the cycles' starts
+    /// are allocated), and a particle that keeps its index (every one, when the lists are
+    /// rebuilt before any particle has left its place in its cell) moves no value.
     pub fn permute(&mut self, order: &[u32]) {
         // The first index of each cycle of two or more.
         let mut placed = vec![false; order.len()];
