@@ -87,11 +87,6 @@ impl<T: Copy + Send + Sync> Rows<T> {
         });
     }
 
-    /// Number of rows.
-    pub fn rows(&self) -> usize {
-        self.starts.len()
-    }
-
     /// Row `r`'s entries.
     #[inline(always)]
     pub fn row(&self, r: usize) -> &[T] {
