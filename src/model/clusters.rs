@@ -54,9 +54,12 @@ pub struct Clusters {
     width: usize,
     /// The pair pass's lists, in compressed-row form, row `ci * vectors + k` for vector k of
     /// cluster ci: the cluster pairs whose pruned mask holds any lane pair of that vector, as
-    /// their entry (j cluster and shift code) and the vector's bits of the mask.
+    /// their entry (j cluster and shift code) and, at the same index of `vector_bits`, the
+    /// vector's bits of the mask (two arrays, since a pair of them would pad to 8 bytes). Each
+    /// row ends in one spare slot, which is not the row's ([`Clusters::index_vectors_of`]).
     vector_offsets: Vec<u32>,
-    vector_entries: Vec<(u32, u8)>,
+    vector_entries: Vec<u32>,
+    vector_bits: Vec<u8>,
 }
 
 /// A j cluster of one vector of lane pairs of the pair pass.
@@ -134,8 +137,10 @@ impl Clusters {
     #[inline(always)]
     pub fn vector_pairs(&self, i: usize, k: usize) -> impl Iterator<Item = VectorPair> + '_ {
         let row = i * (CLUSTER * CLUSTER / self.width) + k;
-        let range = self.vector_offsets[row] as usize..self.vector_offsets[row + 1] as usize;
-        self.vector_entries[range].iter().map(|&(entry, bits)| VectorPair {
+        // Less the row's spare slot.
+        let range = self.vector_offsets[row] as usize..self.vector_offsets[row + 1] as usize - 1;
+        let (entries, bits) = (&self.vector_entries[range.clone()], &self.vector_bits[range]);
+        entries.iter().zip(bits).map(|(&entry, &bits)| VectorPair {
             j: (entry & INDEX_MASK) as usize,
             code: entry >> INDEX_BITS,
             bits,
@@ -145,7 +150,8 @@ impl Clusters {
     /// Lane pairs the pair pass evaluates: the vectors of lane pairs the pruned masks hold any
     /// of, [`Clusters::width`] lanes each.
     pub fn lane_pairs_evaluated(&self) -> usize {
-        self.vector_entries.len() * self.width
+        // Less a spare slot per list.
+        (self.vector_entries.len() - self.vector_offsets.len().saturating_sub(1)) * self.width
     }
 
     /// Fills the pair pass's lists from the cluster pairs' pruned masks, for vectors of the
@@ -165,8 +171,8 @@ impl Clusters {
     /// over a cluster pair's vectors unroll): counts each cluster's lists in one sweep over its
     /// pairs, then places the entries. Placing writes every pair to the next slot of every
     /// list of its cluster and moves on only where the pair has bits, since a test per list
-    /// and pair is a branch the CPU mispredicts half the time; the slot past a finished list
-    /// is never written.
+    /// and pair is a branch the CPU mispredicts half the time; so each list is given one slot
+    /// more than it holds, which the pairs after its last are written to.
     fn index_vectors_of<const W: usize>(&mut self) {
         let vectors = CLUSTER * CLUSTER / W;
         let bits_of = |pruned: u16, k: usize| (u32::from(pruned) >> (k * W) & ((1 << W) - 1)) as u8;
@@ -179,7 +185,8 @@ impl Clusters {
             // Within the closure, so that it is a constant there.
             let vectors = CLUSTER * CLUSTER / W;
             for ci in share {
-                let mut counts = [0u32; CLUSTER * CLUSTER];
+                // Each list's spare slot.
+                let mut counts = [1u32; CLUSTER * CLUSTER];
                 for &(_, _, pruned) in pairs(ci) {
                     for (k, count) in counts.iter_mut().enumerate().take(vectors) {
                         *count += u32::from(bits_of(pruned, k) != 0);
@@ -194,31 +201,31 @@ impl Clusters {
             total += *end;
             *end = total;
         }
-        let mut entries = std::mem::take(&mut self.vector_entries);
-        entries.resize(total as usize, (0, 0));
-        let out = Scatter::new(&mut entries);
+        let (mut entries, mut vector_bits) =
+            (std::mem::take(&mut self.vector_entries), std::mem::take(&mut self.vector_bits));
+        entries.resize(total as usize, 0);
+        vector_bits.resize(total as usize, 0);
+        let (out, out_bits) = (Scatter::new(&mut entries), Scatter::new(&mut vector_bits));
         par_shares(self.len(), |share| {
             let vectors = CLUSTER * CLUSTER / W;
             for ci in share {
-                let rows = &offsets[ci * vectors..(ci + 1) * vectors + 1];
+                let starts = &offsets[ci * vectors..(ci + 1) * vectors];
                 let mut next = [0usize; CLUSTER * CLUSTER];
-                for (k, next) in next.iter_mut().enumerate().take(vectors) {
-                    *next = rows[k] as usize;
+                for (next, &start) in next.iter_mut().zip(starts) {
+                    *next = start as usize;
                 }
                 for &(entry, _, pruned) in pairs(ci) {
                     for k in 0..vectors {
                         let bits = bits_of(pruned, k);
-                        if next[k] < rows[k + 1] as usize {
-                            // SAFETY: slot next[k] is in cluster ci's list k, and the shares
-                            // of par_shares are disjoint.
-                            unsafe { *out.at(next[k]) = (entry, bits) };
-                        }
+                        // SAFETY: slot next[k] is in cluster ci's list k or is its spare slot,
+                        // and the shares of par_shares are disjoint.
+                        unsafe { (*out.at(next[k]), *out_bits.at(next[k])) = (entry, bits) };
                         next[k] += usize::from(bits != 0);
                     }
                 }
             }
         });
-        (self.vector_offsets, self.vector_entries) = (offsets, entries);
+        (self.vector_offsets, self.vector_entries, self.vector_bits) = (offsets, entries, vector_bits);
     }
 
     /// Heap bytes of the clusters and their lists.
@@ -228,6 +235,7 @@ impl Clusters {
             + self.pairs.heap_bytes()
             + heap_bytes(&self.vector_offsets)
             + heap_bytes(&self.vector_entries)
+            + heap_bytes(&self.vector_bits)
     }
 
     /// Prunes the masks to the lane pairs within `reach` (m) at positions `x` (m): the pair
