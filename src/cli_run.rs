@@ -301,7 +301,8 @@ pub fn plot(report: &Path, out: &Path) -> Result<()> {
 /// what it wrote, and what it changed.
 pub fn export_lammps(path: &Path, out: &Path, dump_every: u64, steps: Option<u64>) -> Result<()> {
     let spec = load_spec(path)?;
-    let e = rheolab::lammps::export::export(&spec, out, dump_every, steps)?;
+    let max_steps = rheolab::service::Limits::default().max_steps;
+    let e = rheolab::lammps::export::export(&spec, out, dump_every, steps, max_steps)?;
     for note in &e.notes {
         eprintln!("note: {note}");
     }

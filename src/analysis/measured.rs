@@ -16,6 +16,11 @@ use super::fit::Point;
 /// Most data rows a file may have.
 pub const MAX_ROWS: usize = 10_000;
 
+/// Most lines a file may have: the data rows, and room for an export's preamble, units row
+/// and blank lines. Counted before anything is split, so that a file of many short lines
+/// costs a scan, not a record each.
+pub const MAX_LINES: usize = MAX_ROWS + 1_000;
+
 /// One measured point of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
 pub struct Measured {
@@ -173,6 +178,10 @@ fn records(text: &str, delimiter: u8) -> Vec<(usize, Vec<String>)> {
 /// line) and the column.
 pub fn parse(text: &str) -> Result<Vec<Measured>, CsvError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if let Some((at, _)) = text.match_indices('\n').nth(MAX_LINES) {
+        let line = text[..at].bytes().filter(|b| *b == b'\n').count() + 1;
+        return Err(CsvError { line: Some(line), column: None, detail: format!("at most {MAX_LINES} lines") });
+    }
     let found = [b'\t', b';', b','].into_iter().find_map(|d| {
         let records = records(text, d);
         let at = records.iter().position(|(_, cells)| header_columns(cells).is_some())?;
@@ -205,6 +214,7 @@ pub fn parse(text: &str) -> Result<Vec<Measured>, CsvError> {
         }
     }
     let header_line = records[at].0;
+    let header_cells = records[at].1.len();
     let factors = columns
         .iter()
         .map(|c| {
@@ -223,6 +233,20 @@ pub fn parse(text: &str) -> Result<Vec<Measured>, CsvError> {
         if rows.len() == MAX_ROWS {
             return Err(CsvError { line: Some(*line), column: None, detail: format!("at most {MAX_ROWS} rows") });
         }
+        // A cell past the header's last column belongs to no column: the row is not of this
+        // table (a misplaced delimiter, a row of another table), not something to drop.
+        if let Some(extra) = cells.iter().skip(header_cells).position(|c| !c.trim().is_empty()) {
+            return Err(CsvError {
+                line: Some(*line),
+                column: None,
+                detail: format!(
+                    "{} cells where the header has {header_cells} columns (cell {} {:?} has no column)",
+                    cells.len(),
+                    header_cells + extra + 1,
+                    cells[header_cells + extra]
+                ),
+            });
+        }
         let mut row = Measured { omega: None, gamma0: None, g_storage: f64::NAN, g_loss: f64::NAN };
         for (c, f) in columns.iter().zip(&factors) {
             let cell = cells.get(c.index).map_or("", String::as_str);
@@ -231,7 +255,9 @@ pub fn parse(text: &str) -> Result<Vec<Measured>, CsvError> {
             let (ok, allowed) = match c.quantity {
                 Quantity::Frequency => (v > 0.0 && v.is_finite(), "a finite number above 0"),
                 Quantity::Strain => (v >= 0.0 && v.is_finite(), "a finite number ≥ 0"),
-                Quantity::Storage | Quantity::Loss => (v.is_finite(), "a finite number"),
+                // A passive material stores and dissipates: G′, G″ ≥ 0 (the second law), and the
+                // fits and figures read them on log axes, where 0 has no place.
+                Quantity::Storage | Quantity::Loss => (v > 0.0 && v.is_finite(), "a finite number above 0 Pa"),
             };
             if !ok {
                 return Err(bad(format!("{cell} is out of range; allowed: {allowed}")));
@@ -309,5 +335,21 @@ mod tests {
         assert!(e.to_string().contains("row 1, column \"frequency (rpm)\"") && e.detail.contains("Hz"), "{e}");
         assert!(parse("a,b,c\n1,2,3\n").unwrap_err().detail.contains("no header row"));
         assert!(parse("omega (rad/s),G' (Pa),G'' (Pa)\n").unwrap_err().detail.contains("no data row"));
+    }
+
+    #[test]
+    fn extra_cells_non_positive_moduli_and_too_many_lines_are_refused() {
+        let head = "omega (rad/s),G' (Pa),G'' (Pa)\n";
+        let e = parse(&format!("{head}1,2,3\n8,1,5,0,4\n")).unwrap_err();
+        assert_eq!(e.line, Some(3), "{e}");
+        assert!(e.detail.contains("5 cells where the header has 3 columns"), "{e}");
+        // Trailing empty cells (a spreadsheet's trailing delimiters) are no data.
+        assert_eq!(parse(&format!("{head}1,2,3,,\n")).unwrap().len(), 1);
+        for row in ["1,0,3", "1,-2,3", "1,2,0", "1,2,-3"] {
+            let e = parse(&format!("{head}{row}\n")).unwrap_err();
+            assert!(e.detail.contains("above 0 Pa"), "{row}: {e}");
+        }
+        let e = parse(&format!("{head}{}", "1\n".repeat(500_000))).unwrap_err();
+        assert_eq!(e.line, Some(MAX_LINES + 1), "{e}");
     }
 }

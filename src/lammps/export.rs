@@ -61,10 +61,24 @@ pub fn lammps_spec(spec: &Spec) -> (Spec, Option<&'static str>) {
 
 /// Builds the spec's system as rheolab does (with [`lammps_spec`]) and writes its data file
 /// and input into `dir`, dumping every `dump_every` steps, for the plan's steps or the first
-/// `steps` of them.
-pub fn export(spec: &Spec, dir: &Path, dump_every: u64, steps: Option<u64>) -> anyhow::Result<Exported> {
+/// `steps` of them. A run of more than `max_steps` steps is refused, as the service refuses it.
+pub fn export(
+    spec: &Spec,
+    dir: &Path,
+    dump_every: u64,
+    steps: Option<u64>,
+    max_steps: u64,
+) -> anyhow::Result<Exported> {
     let (spec, note) = lammps_spec(spec);
     let (system, _, verdict) = run::prepare(&spec).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if verdict.cost.steps > max_steps {
+        bail!(
+            "run.t_end = {:e} s: {} time steps at dt = {:e} s; at most {max_steps} (the service's --max-steps): use a shorter run",
+            spec.run.t_end,
+            verdict.cost.steps,
+            system.dt
+        );
+    }
     let steps = steps.map_or(verdict.cost.steps, |n| n.min(verdict.cost.steps));
     let mut header = vec![
         format!("scene {}, spec hash {}", spec.scene.name(), spec.canonical_hash()),
@@ -111,10 +125,34 @@ pub fn write(system: &System, steps: u64, dump_every: u64, header: &[String], di
     }
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let masses = masses(system)?;
-    std::fs::write(dir.join(DATA), data(system, &masses)).with_context(|| format!("writing {DATA}"))?;
-    std::fs::write(dir.join(INPUT), input(system, steps, dump_every, &masses, header))
-        .with_context(|| format!("writing {INPUT}"))?;
+    write_new(&dir.join(DATA), &data(system, &masses))?;
+    write_new(&dir.join(INPUT), &input(system, steps, dump_every, &masses, header))?;
     Ok(())
+}
+
+/// Writes `text` to a new file at `path`, replacing a regular file there but refusing a
+/// symbolic link: a link planted in the output directory would otherwise have the export
+/// overwrite whatever it points at. The file is created exclusively (`O_CREAT | O_EXCL`,
+/// which follows no link), so a link put in its place after the check fails the write too.
+fn write_new(path: &Path, text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => {
+            bail!(
+                "{} is a symbolic link: the export writes no file through one (remove it, or choose another --out)",
+                path.display()
+            )
+        }
+        Ok(m) if m.is_file() => std::fs::remove_file(path).with_context(|| format!("replacing {}", path.display()))?,
+        Ok(_) => bail!("{} exists and is not a regular file", path.display()),
+        Err(_) => {}
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .with_context(|| format!("creating {}", path.display()))?;
+    file.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))
 }
 
 /// The mass (kg) of each LAMMPS type (`atom_style sph` has per-type masses): the fluid's for a

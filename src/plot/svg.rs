@@ -11,6 +11,10 @@ const AREA_WIDTH: f64 = 560.0;
 const HEIGHT: f64 = 430.0;
 /// Plot area margins (px): left, top, bottom (the right one holds the legend).
 const MARGIN: [f64; 3] = [78.0, 36.0, 54.0];
+/// The most points a figure draws: past it every k-th point of each series is drawn (and
+/// the figure says so), which bounds a figure's SVG near 10 MB (a marker with its data is
+/// a few hundred bytes) and its drawing time whatever the data.
+const MAX_DRAWN_POINTS: usize = 20_000;
 /// Series colours (Okabe–Ito, readable by colour-blind viewers).
 const PALETTE: [&str; 7] = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"];
 
@@ -189,6 +193,8 @@ struct Plot<'a> {
     values: Option<(f64, f64)>,
     /// Left edge of the legend (px).
     legend_x: f64,
+    /// Every how many points of a series one is drawn (1 up to [`MAX_DRAWN_POINTS`]).
+    stride: usize,
 }
 
 impl<'a> Plot<'a> {
@@ -202,6 +208,7 @@ impl<'a> Plot<'a> {
         let xr = range(xs.chain(mark_x), figure.x.scale)?;
         let side = |right: bool| figure.series.iter().filter(move |s| s.right == right);
         let ys = side(false).flat_map(|s| s.points.iter().map(|p| p.y));
+        // With nothing to draw on it, an axis spans 0 to 1 in its units (1 to 10 on a log axis).
         let yr = range(ys.chain(mark_y), figure.y.scale).unwrap_or((0.0, 1.0));
         let y2map = figure.y2.as_ref().map(|axis| {
             let r = range(side(true).flat_map(|s| s.points.iter().map(|p| p.y)), axis.scale).unwrap_or((0.0, 1.0));
@@ -224,6 +231,7 @@ impl<'a> Plot<'a> {
             y2map,
             values,
             legend_x: x1 + axis2,
+            stride: figure.series.iter().map(|s| s.points.len()).sum::<usize>().div_ceil(MAX_DRAWN_POINTS).max(1),
         })
     }
 
@@ -245,7 +253,8 @@ impl<'a> Plot<'a> {
             x1 - x0,
             y1 - y0
         );
-        for t in ticks(self.xmap.lo, self.xmap.hi, self.xmap.scale) {
+        let (xt, yt) = (self.xmap.ticks(), self.ymap.ticks());
+        for &t in &xt.at {
             let px = self.xmap.px(t);
             let _ = write!(
                 out,
@@ -254,7 +263,7 @@ impl<'a> Plot<'a> {
                 number(t)
             );
         }
-        for t in ticks(self.ymap.lo, self.ymap.hi, self.ymap.scale) {
+        for &t in &yt.at {
             let py = self.ymap.px(t);
             let _ = write!(
                 out,
@@ -277,8 +286,13 @@ impl<'a> Plot<'a> {
             (y0 + y1) / 2.0,
             escape(&self.figure.y.label)
         );
+        let mut sparse: Vec<String> = [("x", xt.every_decades), ("y", yt.every_decades)]
+            .into_iter()
+            .filter_map(|(axis, every)| every.map(|k| format!("{axis} axis: a tick every {k} decades")))
+            .collect();
         if let (Some(axis), Some(map)) = (&self.figure.y2, &self.y2map) {
-            for t in ticks(map.lo, map.hi, map.scale) {
+            let y2t = map.ticks();
+            for &t in &y2t.at {
                 let py = map.px(t);
                 let _ =
                     write!(out, r#"<text class="tick-y2" x="{}" y="{:.1}">{}</text>"#, x1 + 5.0, py + 4.0, number(t));
@@ -289,6 +303,15 @@ impl<'a> Plot<'a> {
                 x1 + 52.0,
                 (y0 + y1) / 2.0,
                 escape(&axis.label)
+            );
+            sparse.extend(y2t.every_decades.map(|k| format!("right axis: a tick every {k} decades")));
+        }
+        if !sparse.is_empty() {
+            let _ = write!(
+                out,
+                r##"<text class="tick-note" x="{x0}" y="{}" fill="#9a4d00">{}</text>"##,
+                HEIGHT - 2.0,
+                escape(&sparse.join("; "))
             );
         }
     }
@@ -324,8 +347,18 @@ impl<'a> Plot<'a> {
         }
     }
 
-    /// A note of how many finite points a log axis cannot show.
+    /// A note of how many finite points a log axis cannot show, and of the points left out
+    /// past [`MAX_DRAWN_POINTS`].
     fn hidden_note(&self, out: &mut String) {
+        if self.stride > 1 {
+            let _ = write!(
+                out,
+                r##"<text class="thinned-note" x="{}" y="{}" fill="#9a4d00">every {}th point drawn (over {MAX_DRAWN_POINTS} points)</text>"##,
+                self.x0,
+                self.y0 - 4.0,
+                self.stride
+            );
+        }
         let hidden = self
             .figure
             .series
@@ -363,7 +396,7 @@ impl<'a> Plot<'a> {
             let _ = write!(out, r#"<g class="series" data-name="{}">"#, escape(&s.name));
             if matches!(s.style, Style::Line | Style::Dashed | Style::LineAndMarkers) {
                 let mut d = String::new();
-                for (j, p) in s.points.iter().filter(inside).enumerate() {
+                for (j, p) in s.points.iter().step_by(self.stride).filter(inside).enumerate() {
                     let _ = write!(d, "{}{:.1},{:.1}", if j == 0 { "M" } else { " L" }, xmap.px(p.x), map.px(p.y));
                 }
                 let dash = if s.style == Style::Dashed { r#" stroke-dasharray="7 4""# } else { "" };
@@ -371,7 +404,7 @@ impl<'a> Plot<'a> {
             }
             if matches!(s.style, Style::Markers | Style::LineAndMarkers) {
                 let radius = if s.points.len() > 400 { 1.6 } else { 4.5 };
-                for p in s.points.iter().filter(inside) {
+                for p in s.points.iter().step_by(self.stride).filter(inside) {
                     let circle = self.marker(p, (xmap.px(p.x), map.px(p.y)), radius, colour);
                     match &p.href {
                         Some(href) => {
@@ -389,7 +422,9 @@ impl<'a> Plot<'a> {
     /// One marker at pixel `at`, `radius` px, filled by its value on the ramp or else `colour`.
     fn marker(&self, p: &Point, at: (f64, f64), radius: f64, colour: &str) -> String {
         let fill = match (p.value, self.values) {
-            (Some(v), Some((lo, hi))) if v.is_finite() => ramp(if hi > lo { (v - lo) / (hi - lo) } else { 0.5 }),
+            (Some(v), Some((lo, hi))) if v.is_finite() => {
+                ramp(if hi > lo { (v / 2.0 - lo / 2.0) / (hi / 2.0 - lo / 2.0) } else { 0.5 })
+            }
             _ => colour.to_string(),
         };
         let mut attrs = format!(r#"data-x="{}" data-y="{}""#, p.x, p.y);
@@ -460,7 +495,25 @@ impl<'a> Plot<'a> {
     }
 }
 
-/// A data-to-pixel map of one axis.
+/// The most ticks an axis draws. An axis over more decades than this ticks every k-th
+/// decade (and the figure says so); a linear axis is laid out to need at most about 8.
+const MAX_TICKS: i64 = 12;
+
+/// The least half-span of a linear axis, relative to the magnitude of its middle: below it
+/// the span is no longer resolved by f64 (2.2e-16 relative) well enough to place ticks, so
+/// an axis over one value, or over values equal to nine digits, is widened to this.
+const MIN_RELATIVE_HALF_SPAN: f64 = 1e-9;
+
+/// The least half-span of a linear axis (data units): a normal f64 (subnormals carry fewer
+/// digits), so that an axis over subnormal values or around zero still has a span to divide.
+const MIN_HALF_SPAN: f64 = 1e-300;
+
+/// Pixels beyond the plot area past which a coordinate is clamped: the clip path hides it
+/// anyway, and a coordinate of 1e300 px would print 300 digits.
+const PX_CLAMP: f64 = 1e5;
+
+/// A data-to-pixel map of one axis. `lo` and `hi` are in axis units: the value on a linear
+/// axis, its log10 on a log axis; both finite with `lo < hi`.
 struct Map {
     lo: f64,
     hi: f64,
@@ -477,16 +530,20 @@ impl Map {
         }
     }
     fn px(&self, v: f64) -> f64 {
-        let (lo, hi) = (self.t(self.lo), self.t(self.hi));
-        self.a + (self.t(v) - lo) / (hi - lo) * (self.b - self.a)
+        // Halves, so that a span from -f64::MAX to f64::MAX does not overflow.
+        let f = (self.t(v) / 2.0 - self.lo / 2.0) / (self.hi / 2.0 - self.lo / 2.0);
+        (self.a + f * (self.b - self.a)).clamp(-PX_CLAMP, PX_CLAMP)
     }
     fn shows(&self, v: f64) -> bool {
         self.scale == Scale::Linear || v > 0.0
     }
+    fn ticks(&self) -> Ticks {
+        ticks(self.lo, self.hi, self.scale)
+    }
 }
 
-/// The range of finite (and, on a log axis, positive) values, widened a little and never
-/// empty.
+/// The range, in axis units (see [`Map`]), of the finite (and, on a log axis, positive)
+/// values, widened a little and never empty; None if there is no such value.
 fn range(values: impl Iterator<Item = f64>, scale: Scale) -> Option<(f64, f64)> {
     let ok = |v: &f64| v.is_finite() && (scale == Scale::Linear || *v > 0.0);
     let (lo, hi) = values.filter(ok).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
@@ -495,48 +552,72 @@ fn range(values: impl Iterator<Item = f64>, scale: Scale) -> Option<(f64, f64)> 
     }
     Some(match scale {
         Scale::Linear => {
-            let pad = if hi > lo { 0.05 * (hi - lo) } else { lo.abs().max(1e-300) * 0.1 };
-            (lo - pad, hi + pad)
+            let (mid, half) = (lo / 2.0 + hi / 2.0, hi / 2.0 - lo / 2.0);
+            let half = if half > 0.0 { 1.05 * half } else { 0.1 * mid.abs() };
+            let half = half.max(MIN_RELATIVE_HALF_SPAN * mid.abs()).max(MIN_HALF_SPAN);
+            ((mid - half).max(-f64::MAX), (mid + half).min(f64::MAX))
         }
         Scale::Log => {
+            // log10 of a positive finite f64 lies in [-323.3, 308.3]: finite.
             let (a, b) = (lo.log10(), hi.log10());
             let pad = if b > a { 0.05 * (b - a) } else { 0.5 };
-            (10f64.powf(a - pad), 10f64.powf(b + pad))
+            (a - pad, b + pad)
         }
     })
 }
 
-/// Tick positions: 1-2-5 steps on a linear axis, decades (or 1-2-5 within a narrow decade
-/// span) on a log axis.
-fn ticks(lo: f64, hi: f64, scale: Scale) -> Vec<f64> {
+/// An axis's ticks: their values, and the decades between two of them when a log axis spans
+/// too many decades to tick each.
+struct Ticks {
+    at: Vec<f64>,
+    every_decades: Option<i64>,
+}
+
+/// Ticks over `lo..hi` (axis units, finite, `lo < hi`): 1-2-5 steps on a linear axis,
+/// decades (every k-th past [`MAX_TICKS`] of them, or 1-2-5 within a narrow decade span) on a
+/// log axis. At most [`MAX_TICKS`] (27 within one or two decades) whatever the range.
+fn ticks(lo: f64, hi: f64, scale: Scale) -> Ticks {
     match scale {
         Scale::Linear => {
-            let raw = (hi - lo) / 6.0;
+            // A sixth of the span, in halves so that it cannot overflow; range() keeps it a
+            // normal number and at least 3e-10 of the middle, so lo/step and hi/step are
+            // below about 1e10 and their difference about 7.
+            let raw = (hi / 2.0 - lo / 2.0) / 3.0;
             let mag = 10f64.powf(raw.log10().floor());
             let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag);
-            let first = (lo / step).ceil() as i64;
-            let last = (hi / step).floor() as i64;
-            (first..=last).map(|k| if k == 0 { 0.0 } else { k as f64 * step }).collect()
+            let (first, last) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+            let stride = (last.saturating_sub(first) / MAX_TICKS).saturating_add(1);
+            let at = (0..=MAX_TICKS)
+                .map(|j| first.saturating_add(j * stride))
+                .take_while(|k| *k <= last)
+                .map(|k| if k == 0 { 0.0 } else { k as f64 * step })
+                .collect();
+            Ticks { at, every_decades: None }
         }
         Scale::Log => {
-            let (a, b) = (lo.log10().ceil() as i32, hi.log10().floor() as i32);
-            let decades: Vec<f64> = (a..=b).map(|e| 10f64.powi(e)).collect();
-            if decades.len() >= 2 {
-                return decades;
+            let (a, b) = (lo.ceil() as i64, hi.floor() as i64);
+            let decades = b - a + 1;
+            if decades >= 2 {
+                let stride = (decades + MAX_TICKS - 1) / MAX_TICKS;
+                let at = (0..MAX_TICKS)
+                    .map(|j| a + j * stride)
+                    .take_while(|e| *e <= b)
+                    .map(|e| 10f64.powi(e as i32))
+                    .filter(|t| *t > 0.0 && t.is_finite())
+                    .collect();
+                return Ticks { at, every_decades: (stride > 1).then_some(stride) };
             }
-            let (e0, e1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+            let (e0, e1) = (lo.floor() as i32, hi.ceil() as i32);
+            let (vlo, vhi) = (10f64.powf(lo), 10f64.powf(hi));
             let within = |mantissas: &[f64]| -> Vec<f64> {
                 (e0..=e1)
                     .flat_map(|e| mantissas.iter().map(move |m| m * 10f64.powi(e)))
-                    .filter(|t| *t >= lo && *t <= hi)
+                    .filter(|t| *t >= vlo && *t <= vhi && *t > 0.0 && t.is_finite())
                     .collect()
             };
             let coarse = within(&[1.0, 2.0, 5.0]);
-            if coarse.len() >= 3 {
-                coarse
-            } else {
-                within(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
-            }
+            let at = if coarse.len() >= 3 { coarse } else { within(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]) };
+            Ticks { at, every_decades: None }
         }
     }
 }
@@ -593,9 +674,9 @@ mod tests {
 
     #[test]
     fn ticks_are_round_and_inside() {
-        let labels: Vec<String> = ticks(0.0, 1.0, Scale::Linear).into_iter().map(number).collect();
+        let labels: Vec<String> = ticks(0.0, 1.0, Scale::Linear).at.into_iter().map(number).collect();
         assert_eq!(labels, ["0", "0.2", "0.4", "0.6", "0.8", "1"]);
-        assert_eq!(ticks(0.05, 20.0, Scale::Log), vec![0.1, 1.0, 10.0]);
+        assert_eq!(ticks(0.05f64.log10(), 20f64.log10(), Scale::Log).at, vec![0.1, 1.0, 10.0]);
         assert_eq!(number(0.25), "0.25");
         assert_eq!(number(1.5e-5), "1.5e-5");
     }
@@ -604,5 +685,62 @@ mod tests {
     fn an_empty_figure_says_so() {
         let f = Figure::new("none", "nothing", Axis::linear("x (m)"), Axis::linear("y (m)"));
         assert!(f.to_svg().contains("no data"));
+    }
+
+    /// Every range of values a spec or dataset can carry, f64's extremes included: each gives
+    /// a finite, capped set of finite ticks inside its axis.
+    #[test]
+    fn ticks_over_any_range_are_few_finite_and_inside() {
+        let tiny = f64::from_bits(1); // 5e-324, the least subnormal
+        let cases: [&[f64]; 9] = [
+            &[0.0, tiny],
+            &[tiny],
+            &[tiny, 2.0 * tiny],
+            &[1e-300, 1e300],
+            &[-f64::MAX, f64::MAX],
+            &[f64::MAX],
+            &[1e5, 1e5 + 1e-10],
+            &[0.0],
+            &[-3.0, -3.0],
+        ];
+        for values in cases {
+            for scale in [Scale::Linear, Scale::Log] {
+                let Some((lo, hi)) = range(values.iter().copied(), scale) else {
+                    assert!(scale == Scale::Log && values.iter().all(|v| *v <= 0.0), "{values:?}");
+                    continue;
+                };
+                assert!(lo.is_finite() && hi.is_finite() && lo < hi, "{values:?} {scale:?}: {lo} {hi}");
+                let t = ticks(lo, hi, scale);
+                assert!(t.at.len() as i64 <= 27, "{values:?} {scale:?}: {} ticks", t.at.len());
+                let map = Map { lo, hi, scale, a: 0.0, b: 100.0 };
+                for &v in &t.at {
+                    let px = map.px(v);
+                    // A tick lies on its axis: inside the area, to round-off.
+                    assert!(v.is_finite() && (-1e-6..=100.0 + 1e-6).contains(&px), "{values:?} {scale:?}: {v} at {px}");
+                }
+            }
+        }
+        let wide = ticks(-330.0, 330.0, Scale::Log);
+        // 661 decades in ticks of ⌈661/12⌉ = 56.
+        assert_eq!(wide.every_decades, Some(56));
+        assert!(wide.at.len() as i64 <= MAX_TICKS);
+    }
+
+    #[test]
+    fn a_figure_over_600_decades_draws_few_ticks_and_says_so() {
+        let mut f = Figure::new("wide", "wide", Axis::log("ω (rad/s)"), Axis::log("G (Pa)"));
+        f.series.push(Series::xy("G′", Style::Markers, [(1e-300, 1.0), (1e300, 2.0)]));
+        let svg = f.to_svg();
+        assert!(svg.matches("class=\"tick-x\"").count() as i64 <= MAX_TICKS, "{svg}");
+        assert!(svg.contains("x axis: a tick every"), "{svg}");
+    }
+
+    #[test]
+    fn a_figure_of_a_million_points_draws_at_most_its_budget() {
+        let mut f = Figure::new("many", "many", Axis::linear("t (s)"), Axis::linear("τ (Pa)"));
+        f.series.push(Series::xy("τ", Style::Markers, (0..1_000_000).map(|k| (k as f64, (k % 7) as f64))));
+        let svg = f.to_svg();
+        assert!(svg.matches("<circle class=\"point\"").count() <= MAX_DRAWN_POINTS, "drew too many");
+        assert!(svg.contains("every 50th point drawn"));
     }
 }

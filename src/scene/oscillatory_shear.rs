@@ -63,6 +63,7 @@ pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Ch
     let geometry = Plates::parse(geometry, lattice, ck);
     let mut d: Drive = ck.part("drive", drive)?;
     ck.range("drive.strain_amplitude", d.strain_amplitude, 0.0, false, 10.0);
+    super::setup::resolvable_strain("drive.strain_amplitude", d.strain_amplitude, ck);
     ck.positive("drive.angular_frequency", d.angular_frequency);
     let periods = *d.periods.get_or_insert(PERIODS);
     let discard = *d.discard_periods.get_or_insert(DISCARD_PERIODS);

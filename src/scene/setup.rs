@@ -69,6 +69,25 @@ pub fn check_periodic(ck: &mut Checker, field: &str, v: f64, lattice: &LatticeSp
     }
 }
 
+/// The least strain a drive may impose (–). Neighbours a lattice constant dL apart move
+/// γ dL relative to each other, while their positions carry round-off of 1.1e-16 of the
+/// coordinates', which reach 1000 dL in the largest box the particle limit allows: at
+/// 1e-10 the relative displacement is still about 450 ulps of a position, at 1e-13 it is
+/// lost in them. (Researchers probe the linear regime at 1e-9.)
+pub const MIN_STRAIN: f64 = 1e-10;
+
+/// Checks that a strain `v` (–) at `field`, already range-checked, is at least
+/// [`MIN_STRAIN`].
+pub fn resolvable_strain(field: &str, v: f64, ck: &mut Checker) {
+    if v > 0.0 && v < MIN_STRAIN {
+        ck.fail(
+            field,
+            v,
+            format!("must be ≥ {MIN_STRAIN:e}: a smaller strain moves neighbours by less than the round-off of their positions in a large box"),
+        );
+    }
+}
+
 /// The system of `particles` in `domain` with `model` and wall `motion`, stepping at the
 /// plan's dt, with the paper's neighbour skin.
 pub fn system(particles: Particles, domain: Domain, model: Model, motion: Motion, plan: &Plan) -> System {

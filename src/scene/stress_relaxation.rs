@@ -61,6 +61,7 @@ pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Ch
     let geometry = Plates::parse(geometry, lattice, ck);
     let d: Drive = ck.part("drive", drive)?;
     ck.range("drive.strain", d.strain, 0.0, false, 10.0);
+    super::setup::resolvable_strain("drive.strain", d.strain, ck);
     ck.positive("drive.rise_time", d.rise_time);
     ck.positive("drive.hold", d.hold);
     Some(Box::new(StressRelaxation { geometry: geometry?, drive: d }))

@@ -14,6 +14,10 @@ use super::sweeps::Page;
 use super::{id, AppState};
 use crate::analysis::measured::{self, Measured};
 
+/// CSV files parsed at once (each on a blocking thread): a file of the most lines allowed
+/// takes some tens of milliseconds, and two keep a core free on a small machine.
+static PARSES: tokio::sync::Semaphore = tokio::sync::Semaphore::const_new(2);
+
 /// Longest dataset name (characters).
 const MAX_NAME: usize = 200;
 
@@ -120,7 +124,13 @@ pub async fn create(
         (upload.name, upload.csv)
     };
     valid_name(&name)?;
-    let points = measured::parse(&text).map_err(|e| {
+    // Off the async threads, a bounded number at a time: thirty uploads at once then queue
+    // here instead of holding the runtime (and /health) for seconds.
+    let parsed = {
+        let _turn = PARSES.acquire().await.map_err(Problem::internal)?;
+        tokio::task::spawn_blocking(move || measured::parse(&text)).await.map_err(Problem::internal)?
+    };
+    let points = parsed.map_err(|e| {
         let mut p = Problem::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-csv", e.to_string());
         p.0.field = Some(match (&e.line, &e.column) {
             (Some(l), Some(c)) => format!("csv row {l}, column {c}"),

@@ -271,7 +271,12 @@ async fn known_format(request: axum::extract::Request, next: middleware::Next) -
     }
 }
 
-/// A path id, or 404.
+/// A path id: decimal digits alone, as the store writes ids (no sign, so that `+1` is no
+/// second name of run 1), or 404.
 fn id(text: &str) -> Result<i64, Problem> {
-    text.parse().map_err(|_| Problem::not_found(&format!("resource with id {text:?}")))
+    let shown = || Problem::not_found(&format!("resource with id {text:?}"));
+    if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(shown());
+    }
+    text.parse().map_err(|_| shown())
 }

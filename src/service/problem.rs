@@ -153,9 +153,40 @@ impl From<sqlx::Error> for Problem {
     }
 }
 
+/// The most characters of a given value (or of the text quoting it) an error answer echoes:
+/// enough to recognise it, and a 1 MiB cell answers in well under a kilobyte.
+const MAX_ECHO: usize = 200;
+
+/// The most spec errors one answer lists (a spec has far fewer fields).
+const MAX_ERRORS: usize = 100;
+
+/// `text`, or its first [`MAX_ECHO`] characters and how long it was.
+fn bounded(text: &mut String) {
+    if let Some((cut, _)) = text.char_indices().nth(MAX_ECHO) {
+        let len = text.len();
+        text.truncate(cut);
+        text.push_str(&format!("… ({len} bytes in all)"));
+    }
+}
+
 impl IntoResponse for Problem {
-    fn into_response(self) -> Response {
+    fn into_response(mut self) -> Response {
         let status = StatusCode::from_u16(self.0.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+        let b = &mut self.0;
+        b.errors.truncate(MAX_ERRORS);
+        for e in &mut b.errors {
+            bounded(&mut e.value);
+        }
+        // The detail quotes the value (and, for a spec, every error): as long as all of them
+        // bounded, with room for the words around them.
+        let detail_bound = (b.errors.len().max(1)) * 2 * MAX_ECHO + 1000;
+        if let Some((cut, _)) = b.detail.char_indices().nth(detail_bound) {
+            b.detail.truncate(cut);
+            b.detail.push('…');
+        }
+        if let Some(v) = &mut b.value {
+            bounded(v);
+        }
         let body = serde_json::to_string(&self.0).unwrap_or_default();
         let mut response = (status, [(header::CONTENT_TYPE, "application/problem+json")], body).into_response();
         if let Some(s) = self.0.retry_after_s {

@@ -40,6 +40,9 @@ impl std::fmt::Display for SpecErrors {
 
 impl std::error::Error for SpecErrors {}
 
+/// The least magnitude of a non-zero number in a spec: the least normal f64, 2.2e-308.
+pub const MIN_NORMAL: f64 = f64::MIN_POSITIVE;
+
 /// Collects errors while a spec is checked.
 #[derive(Default)]
 pub struct Checker(pub Vec<SpecError>);
@@ -50,15 +53,30 @@ impl Checker {
         self.0.push(SpecError { field: field.into(), value: value.to_string(), allowed: allowed.into() });
     }
 
-    /// Requires `lo < v` (or `lo ≤ v` with `inclusive`) and v ≤ `hi`, finite; returns `v`.
+    /// Requires `lo < v` (or `lo ≤ v` with `inclusive`) and v ≤ `hi`, finite and not
+    /// subnormal (see [`MIN_NORMAL`]); returns `v`.
     pub fn range(&mut self, field: &str, v: f64, lo: f64, inclusive: bool, hi: f64) -> f64 {
         let above = if inclusive { v >= lo } else { v > lo };
         if !v.is_finite() || !above || v > hi {
             let lower = if inclusive { "≥" } else { ">" };
             let upper = if hi.is_finite() { format!(" and ≤ {hi:e}") } else { String::new() };
             self.fail(field, v, format!("must be a finite number {lower} {lo:e}{upper}"));
+        } else if v != 0.0 && v.abs() < MIN_NORMAL {
+            self.fail(
+                field,
+                v,
+                format!("is subnormal: must be 0 or at least {MIN_NORMAL:e} in magnitude (a subnormal number carries fewer than 16 digits, and its products in the physics underflow to 0)"),
+            );
         }
         v
+    }
+
+    /// Requires `v` to be 0 or at least `least` (> 0), with `why` the physics of that bound;
+    /// for a field that [`Checker::range`] has checked already.
+    pub fn zero_or_at_least(&mut self, field: &str, v: f64, least: f64, why: &str) {
+        if v != 0.0 && v < least {
+            self.fail(field, v, format!("must be 0 or ≥ {least:e}: {why}"));
+        }
     }
 
     /// Requires a finite `v` > 0; returns it.

@@ -165,7 +165,7 @@ pub struct RunSpec {
     pub walls: WallModel,
     /// The engine asked for, `rheolab` (default) or `lammps` (only a worker started with
     /// `--engine lammps` claims it; LAMMPS has no no-slip walls, so it runs `walls = lammps`).
-    /// Not part of the hash: both engines compute the same model, to round-off.
+    /// Part of the hash when it is LAMMPS ([`Spec::canonical_hash`]).
     #[schema(value_type = String, example = "rheolab")]
     pub engine: Engine,
 }
@@ -291,6 +291,19 @@ fn eps_cs_for_modulus(g: f64, eps_soft: Option<f64>, lattice: &LatticeSpec, l: L
     eps
 }
 
+/// The least change a non-zero viscous or elastic term may make to a particle's velocity in a
+/// step of the default size (0.1 h/c), relative to the velocity: 1e-14, about 45 ulps. A term
+/// below half an ulp (1.1e-16) is rounded away at every step, so the run would not have the
+/// viscosity or elasticity its report states; near it, only a digit or two of the term
+/// survives. The bounds on μ, α, ε_CS and ε_Soft follow from it.
+const MIN_STEP_WEIGHT: f64 = 1e-14;
+
+/// Why a non-zero viscosity has a least value.
+const VISCOUS_WHY: &str = "a step changes a velocity by dt ν/h² of itself through the viscous term, about 0.1 ν/(c h) at the default dt; below 1e-14 (45 ulps) the viscosity is lost to round-off: give 0 for an inviscid fluid";
+
+/// Why a non-zero elastic energy has a least value.
+const ELASTIC_WHY: &str = "a step changes a velocity by (ω_el dt)² of itself through the elastic pair, about 0.04 ε/(ρ0 c² dL³) at the default dt; below 1e-14 (45 ulps) the elasticity is lost to round-off: give 0 for no elastic part";
+
 /// The largest number of particles a spec may ask for (about 1 kB each with neighbour lists).
 pub const MAX_PARTICLES: usize = 5_000_000;
 
@@ -321,8 +334,15 @@ impl Spec {
         let c = ck.positive("fluid.c", f.c.unwrap_or(d.c));
         let viscosity = f.viscosity.unwrap_or(d.viscosity);
         match viscosity {
-            Viscosity::Morris { mu } => ck.range("fluid.viscosity.mu", mu, 0.0, true, f64::INFINITY),
-            Viscosity::Artificial { alpha } => ck.range("fluid.viscosity.alpha", alpha, 0.0, true, f64::INFINITY),
+            Viscosity::Morris { mu } => {
+                ck.range("fluid.viscosity.mu", mu, 0.0, true, f64::INFINITY);
+                ck.zero_or_at_least("fluid.viscosity.mu", mu, MIN_STEP_WEIGHT / 0.1 * rho0 * c * h, VISCOUS_WHY);
+            }
+            Viscosity::Artificial { alpha } => {
+                ck.range("fluid.viscosity.alpha", alpha, 0.0, true, f64::INFINITY);
+                // ν = α c h / 10 (eq. 17 in 3D): the same bound on ν/(c h).
+                ck.zero_or_at_least("fluid.viscosity.alpha", alpha, 10.0 * MIN_STEP_WEIGHT / 0.1, VISCOUS_WHY);
+            }
         };
         let sigma = ck.positive("fluid.sigma", f.sigma.unwrap_or(d.sigma));
         let rc_cs = f.rc_cs.unwrap_or(d.rc_cs);
@@ -374,6 +394,12 @@ impl Spec {
             true,
             f64::INFINITY,
         );
+        let least_eps = MIN_STEP_WEIGHT / 0.04 * rho0 * c * c * dl.powi(3);
+        let eps_field = if f.modulus.is_some() && f.eps_cs.is_none() { "fluid.modulus" } else { "fluid.eps_cs" };
+        if eps_cs.is_finite() {
+            ck.zero_or_at_least(eps_field, eps_cs, least_eps, ELASTIC_WHY);
+        }
+        ck.zero_or_at_least("fluid.eps_soft", eps_soft, least_eps, ELASTIC_WHY);
 
         let scene = match scene::SCENES.iter().find(|s| s.name == raw.scene) {
             Some(entry) => (entry.parse)(&raw.geometry, &raw.drive, &lattice, &mut ck),
@@ -488,15 +514,20 @@ impl Spec {
     }
 
     /// SHA-256 (hex) of the normalised spec without `run.threads` (results do not depend on
-    /// the thread count), `run.snapshot_every` (output only) and `run.engine` (the engines
-    /// compute the same model). Keys are sorted, numbers
-    /// printed shortest-round-trip, so equal specs hash equally however they were written.
+    /// the thread count) and `run.snapshot_every` (output only). `run.engine` is part of it
+    /// when it is not rheolab's own (left out then, so that the hashes of every spec stored
+    /// before it counted stay as they were): a LAMMPS run is other work, routed to other
+    /// workers, and never stands in for a native one nor takes a native one's result. Keys are
+    /// sorted, numbers printed shortest-round-trip, so equal specs hash equally however they
+    /// were written.
     pub fn canonical_hash(&self) -> String {
         let mut v = self.to_value();
         if let Some(run) = v.get_mut("run").and_then(Value::as_object_mut) {
             run.remove("threads");
             run.remove("snapshot_every");
-            run.remove("engine");
+            if self.run.engine == Engine::Rheolab {
+                run.remove("engine");
+            }
         }
         let digest = Sha256::digest(v.to_string().as_bytes());
         digest.iter().map(|b| format!("{b:02x}")).collect()

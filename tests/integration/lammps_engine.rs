@@ -319,7 +319,7 @@ fn a_no_slip_spec_is_exported_with_lammps_walls_and_says_so() {
     assert_eq!(s.run.walls.name(), "lammps");
     assert!(note.unwrap().contains("run.walls = \"lammps\""));
     let dir = tempfile::tempdir().unwrap();
-    let e = export::export(&spec(&v), dir.path(), 1, Some(2)).unwrap();
+    let e = export::export(&spec(&v), dir.path(), 1, Some(2), u64::MAX).unwrap();
     assert_eq!(e.notes.len(), 1);
     let input = std::fs::read_to_string(dir.path().join(export::INPUT)).unwrap();
     assert!(input.contains("no equivalent of rheolab's no-slip walls"), "{input}");
