@@ -43,6 +43,16 @@ impl std::error::Error for SpecErrors {}
 /// The least magnitude of a non-zero number in a spec: the least normal f64, 2.2e-308.
 pub const MIN_NORMAL: f64 = f64::MIN_POSITIVE;
 
+/// A number as an error shows it: as Rust prints it, but in exponent form where that would
+/// run to many digits (5e-324, not 324 characters of zeros).
+fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
 /// Collects errors while a spec is checked.
 #[derive(Default)]
 pub struct Checker(pub Vec<SpecError>);
@@ -60,22 +70,23 @@ impl Checker {
         if !v.is_finite() || !above || v > hi {
             let lower = if inclusive { "≥" } else { ">" };
             let upper = if hi.is_finite() { format!(" and ≤ {hi:e}") } else { String::new() };
-            self.fail(field, v, format!("must be a finite number {lower} {lo:e}{upper}"));
+            self.fail(field, shown(v), format!("must be a finite number {lower} {lo:e}{upper}"));
         } else if v != 0.0 && v.abs() < MIN_NORMAL {
             self.fail(
                 field,
-                v,
-                format!("is subnormal: must be 0 or at least {MIN_NORMAL:e} in magnitude (a subnormal number carries fewer than 16 digits, and its products in the physics underflow to 0)"),
+                shown(v),
+                format!("is subnormal: must be 0 or ≥ {MIN_NORMAL:e} in magnitude (a subnormal number carries fewer than 16 digits, and its products in the physics underflow to 0)"),
             );
         }
         v
     }
 
     /// Requires `v` to be 0 or at least `least` (> 0), with `why` the physics of that bound;
-    /// for a field that [`Checker::range`] has checked already.
+    /// for a field that [`Checker::range`] has checked already (a subnormal `v` it refused
+    /// is not refused twice).
     pub fn zero_or_at_least(&mut self, field: &str, v: f64, least: f64, why: &str) {
-        if v != 0.0 && v < least {
-            self.fail(field, v, format!("must be 0 or ≥ {least:e}: {why}"));
+        if v != 0.0 && v < least && v.abs() >= MIN_NORMAL {
+            self.fail(field, shown(v), format!("must be 0 or ≥ {least:e}: {why}"));
         }
     }
 

@@ -11,6 +11,7 @@ mod experiments;
 mod fit;
 mod fuzz;
 mod hardening;
+mod hardening_second;
 mod lammps_engine;
 mod laos;
 mod paper;
