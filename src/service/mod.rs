@@ -136,9 +136,9 @@ pub async fn serve(
     shutdown: impl Future<Output = ()>,
 ) -> anyhow::Result<()> {
     let store = Store::open(&config.db, true).await?;
-    if store.backend() == Backend::Sqlite {
+    let sole = store.backend() == Backend::Sqlite;
+    if sole {
         store.requeue_running().await?;
-        store.fail_running_calibrations().await?;
     }
     let busy = Arc::new(AtomicUsize::new(0));
     let workers = jobs::start(store.clone(), config.jobs.clone(), busy.clone())?;
@@ -146,6 +146,9 @@ pub async fn serve(
     let connections = config.connections;
     let preflights = Arc::new(tokio::sync::Semaphore::new(1));
     let state = AppState { store, config: Arc::new(config), local, busy, preflights };
+    if sole {
+        calibrations::resume(state.clone()).await?;
+    }
     listen::run(listener, router(state), connections, shutdown).await?;
     workers.stop();
     workers.join().await;
@@ -221,6 +224,7 @@ fn router(state: AppState) -> Router {
         .route("/datasets/{id}", get(datasets::show))
         .route("/calibrations", post(calibrations::submit.layer(write())).get(calibrations::list))
         .route("/calibrations/{id}", get(calibrations::show))
+        .route("/calibrations/{id}/cancel", post(calibrations::cancel.layer(write())))
         .route("/runs", get(runs::list))
         .route("/runs/{id}", get(runs::show))
         .route("/runs/{id}/cancel", post(runs::cancel.layer(write())))

@@ -33,6 +33,7 @@ use crate::spec::{Fluid, LatticeSpec, RunSpec, Spec};
         calibrations::submit,
         calibrations::list,
         calibrations::show,
+        calibrations::cancel,
         runs::list,
         runs::show,
         runs::cancel,

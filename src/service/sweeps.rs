@@ -15,7 +15,7 @@ use super::experiments::{new_run, validate, Rerun};
 use super::preflight::preflight;
 use super::problem::{Problem, Query};
 use super::runs::page;
-use super::store::{RunRow, SweepLabel, ENDED};
+use super::store::{NewRun, RunRow, SweepLabel, ENDED};
 use super::{id, AppState};
 use crate::report::VERSION;
 use crate::spec::Spec;
@@ -45,18 +45,24 @@ pub struct SweepCreated {
 /// run's results (unless `?rerun=true`).
 #[utoipa::path(post, path = "/api/v1/sweeps", tag = "sweeps", params(Rerun),
     request_body(content = crate::sweep::RawSweep, content_type = "application/json"),
-    responses((status = 201, description = "Queued", body = SweepCreated)))]
+    responses(
+        (status = 201, description = "Queued", body = SweepCreated),
+        (status = 200, description = "The same sweep, submitted before and still queued or running", body = SweepCreated),
+    ))]
 pub async fn submit(
     State(state): State<AppState>,
     Query(q): Query<Rerun>,
     body: Bytes,
 ) -> Result<(StatusCode, Json<SweepCreated>), Problem> {
-    Ok((StatusCode::CREATED, Json(queue(&state, parse(&body)?, q.rerun).await?)))
+    let (created, new) = queue(&state, parse(&body)?, q.rerun).await?;
+    Ok((if new { StatusCode::CREATED } else { StatusCode::OK }, Json(created)))
 }
 
 /// Expands, validates, pre-flights (within [`PREFLIGHT_BUDGET`]) and queues the sweep `value`,
-/// as [`submit`] does: the calibrations' evaluations are queued through it too.
-pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result<SweepCreated, Problem> {
+/// as [`submit`] does: the calibrations' evaluations are queued through it too. Returns the
+/// sweep and whether it is new: a sweep of the same points (and `rerun`) that is still queued
+/// or running is returned instead of a second one ([`super::store::Store::insert_sweep`]).
+pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result<(SweepCreated, bool), Problem> {
     let axes = value.get("axes").cloned().unwrap_or(Value::Null);
     let points = sweep::expand(value.clone())?;
     // The base is stored as its normalised spec, so it must be one on its own.
@@ -84,13 +90,41 @@ pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result
         };
         runs.push(new_run(state, &spec, rerun).await?);
     }
+    if let Some((k, j)) = repeated(&runs) {
+        return Err(Problem::invalid(
+            "axes",
+            format!("points {k} and {j}"),
+            "every point a different spec: an axis repeats a value (or two values normalise to one spec)",
+        ));
+    }
     let cached = runs.iter().filter(|r| r.cached.is_some()).count();
     // `sweep::expand` has checked the name and the note.
     let text = |key: &str| value.get(key).and_then(Value::as_str).map(str::to_owned);
     let lve_tolerance = value.get("lve_tolerance").and_then(Value::as_f64);
     let label = SweepLabel { name: text("name"), note: text("note"), lve_tolerance };
-    let (sweep_id, ids) = state.store.insert_sweep(&base, &axes, &label, &runs, VERSION).await?;
-    Ok(SweepCreated { id: sweep_id, runs: ids, cached, preflighted })
+    let live_key = (cached < runs.len()).then(|| live_key(&runs, rerun));
+    let (sweep_id, ids, new) =
+        state.store.insert_sweep(&base, &axes, &label, &runs, VERSION, live_key.as_deref()).await?;
+    Ok((SweepCreated { id: sweep_id, runs: ids, cached, preflighted }, new))
+}
+
+/// The first two points of `runs` with one spec hash (k < j), if any.
+fn repeated(runs: &[NewRun]) -> Option<(usize, usize)> {
+    let mut seen = std::collections::HashMap::new();
+    runs.iter().enumerate().find_map(|(j, r)| seen.insert(r.spec_hash.as_str(), j).map(|k| (k, j)))
+}
+
+/// A sweep's identity while it may run: SHA-256 (hex) of the code version, `rerun` and its
+/// points' spec hashes in order (what it computes, not its name or note).
+fn live_key(runs: &[NewRun], rerun: bool) -> String {
+    use sha2::{Digest, Sha256};
+    let mut hasher = Sha256::new();
+    hasher.update(format!("{VERSION}\n{rerun}\n"));
+    for r in runs {
+        hasher.update(r.spec_hash.as_bytes());
+        hasher.update(b"\n");
+    }
+    hasher.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// A problem of a part of the sweep request: its field prefixed with `part` (`base`,

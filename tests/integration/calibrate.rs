@@ -153,7 +153,7 @@ fn a_calibration_in_the_service_runs_as_named_sweeps_and_reuses_their_runs() {
     let (status, bad) =
         server.post_json("/calibrations", &json!({"dataset": dataset, "base": cell(1.0, 0.05), "budget": 2}));
     assert_eq!((status, bad["field"].as_str()), (422, Some("budget")), "{bad}");
-    let (status, _) = server.post_json("/calibrations", &json!({"dataset": 999, "base": cell(1.0, 0.05)}));
-    assert_eq!(status, 404);
+    let (status, bad) = server.post_json("/calibrations", &json!({"dataset": 999, "base": cell(1.0, 0.05)}));
+    assert_eq!((status, bad["field"].as_str()), (422, Some("dataset")), "{bad}");
     eprintln!("service calibration: {:.1} s in all", started.elapsed().as_secs_f64());
 }

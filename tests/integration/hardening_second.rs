@@ -4,7 +4,7 @@
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use serde_json::json;
+use serde_json::{json, Value};
 
 use crate::service::{ended, tiny, Server};
 
@@ -235,4 +235,144 @@ fn an_export_refuses_to_write_through_a_symlink_and_applies_the_step_limit() {
     assert!(!long.status.success() && said.contains("at most 10000000"), "{said}");
     let input = std::fs::read_to_string(out.join("in.lammps")).unwrap();
     assert!(!input.contains("18446744073709551615"), "the refused export wrote nothing");
+}
+
+/// Runs of the lab that were simulated (not copies of another run's results), by spec hash:
+/// (simulated runs, distinct hashes among them).
+fn simulated(server: &Server) -> (usize, usize) {
+    let runs = server.json("/runs?limit=500");
+    let mut hashes: Vec<&str> = runs["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["cached_from"].is_null() && r["state"] != "cancelled")
+        .map(|r| r["spec_hash"].as_str().unwrap())
+        .collect();
+    let n = hashes.len();
+    hashes.sort();
+    hashes.dedup();
+    (n, hashes.len())
+}
+
+#[test]
+fn ten_concurrent_identical_sweeps_make_one_and_a_repeated_point_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 1);
+    let sweep = json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.02]}});
+    let answers: Vec<(u16, Value)> = std::thread::scope(|s| {
+        let posts: Vec<_> = (0..10).map(|_| s.spawn(|| server.post_json("/sweeps", &sweep))).collect();
+        posts.into_iter().map(|p| p.join().unwrap()).collect()
+    });
+    let ids: std::collections::BTreeSet<i64> = answers.iter().map(|(_, v)| v["id"].as_i64().unwrap()).collect();
+    assert_eq!(ids.len(), 1, "{answers:?}");
+    assert_eq!(answers.iter().filter(|(status, _)| *status == 201).count(), 1, "{answers:?}");
+    let id = ids.first().unwrap();
+    server.wait(&format!("/sweeps/{id}"), |v| v["state"] == "completed");
+    assert_eq!(simulated(&server), (2, 2));
+    // Once it has ended, the same sweep is a new one served from its runs: nothing simulated.
+    let (status, again) = server.post_json("/sweeps", &sweep);
+    assert_eq!((status, again["cached"].as_u64()), (201, Some(2)), "{again}");
+    assert_eq!(simulated(&server), (2, 2));
+
+    let repeated = json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.03, 0.01]}});
+    let (status, problem) = server.post_json("/sweeps", &repeated);
+    assert_eq!((status, problem["field"].as_str()), (422, Some("axes")), "{problem}");
+    assert_eq!(problem["value"], "points 0 and 2", "{problem}");
+}
+
+/// A calibration request of the calibration tests' cell against their table, in `server`.
+fn calibration_request(server: &Server, name: &str) -> Value {
+    let table = json!({"name": name, "csv": crate::calibrate::measured_csv()});
+    let (status, dataset) = server.post_json("/datasets", &table);
+    assert_eq!(status, 201, "{dataset}");
+    json!({"name": name, "dataset": dataset["id"], "base": crate::calibrate::cell(2.0, 0.025), "budget": 10})
+}
+
+#[test]
+fn two_identical_calibrations_at_once_make_one_and_a_cancelled_one_ends_cancelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 2);
+    let request = calibration_request(&server, "gel");
+    let answers: Vec<(u16, Value)> = std::thread::scope(|s| {
+        let posts: Vec<_> = (0..2).map(|_| s.spawn(|| server.post_json("/calibrations", &request))).collect();
+        posts.into_iter().map(|p| p.join().unwrap()).collect()
+    });
+    assert_eq!(answers[0].1["id"], answers[1].1["id"], "{answers:?}");
+    let mut statuses: Vec<u16> = answers.iter().map(|a| a.0).collect();
+    statuses.sort();
+    assert_eq!(statuses, [200, 201]);
+    let path = format!("/calibrations/{}", answers[0].1["id"]);
+    let done = server.wait(&path, |v| v["state"] != "running");
+    assert_eq!(done["state"], "completed", "{done}");
+    let (n, distinct) = simulated(&server);
+    assert_eq!(n, distinct, "a spec simulated twice");
+    assert_eq!(
+        (status_of(&server, &format!("{path}/cancel")), n),
+        (409, 10),
+        "an ended calibration has nothing to cancel"
+    );
+
+    // With no worker, a calibration waits on its first evaluation for as long as the test
+    // needs: cancelled there, by its own route or by its evaluation sweep's.
+    drop(server);
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.jobs.workers = 0);
+    let request = calibration_request(&server, "gel");
+    let mut other = request.clone();
+    other["budget"] = json!(12);
+    other["base"] = crate::calibrate::cell(3.0, 0.02);
+    let (status, created) = server.post_json("/calibrations", &other);
+    assert_eq!(status, 201, "{created}");
+    let path = format!("/calibrations/{}", created["id"]);
+    server.wait(&path, |v| !v["sweeps"].as_array().unwrap().is_empty());
+    let (status, asked) = server.post_json(&format!("{path}/cancel"), &json!({}));
+    assert_eq!(status, 200, "{asked}");
+    let ended = server.wait(&path, |v| v["state"] != "running");
+    assert_eq!((ended["state"].as_str(), ended["error"].as_str()), (Some("cancelled"), Some("cancelled by request")));
+    let sweep = &ended["sweeps"][0];
+    let sweep = server.wait(&format!("/sweeps/{sweep}"), |v| v["state"] == "completed");
+    assert!(sweep["counts"]["cancelled"].as_i64().unwrap_or(0) > 0, "its evaluation was cancelled: {sweep}");
+
+    // Cancelling a calibration's evaluation sweep stops it as cancelled, not as a success.
+    other["base"] = crate::calibrate::cell(4.0, 0.02);
+    let (_, created) = server.post_json("/calibrations", &other);
+    let path = format!("/calibrations/{}", created["id"]);
+    let first = server.wait(&path, |v| !v["sweeps"].as_array().unwrap().is_empty())["sweeps"][0].clone();
+    assert_eq!(server.post_json(&format!("/sweeps/{first}/cancel"), &json!({})).0, 200);
+    let ended = server.wait(&path, |v| v["state"] != "running");
+    assert_eq!(ended["state"], "cancelled", "{ended}");
+    assert!(ended["error"].as_str().unwrap().contains("were cancelled"), "{ended}");
+}
+
+fn status_of(server: &Server, path: &str) -> u16 {
+    server.post_json(path, &json!({})).0
+}
+
+#[test]
+fn a_calibration_killed_with_its_server_is_resumed_and_simulates_nothing_twice() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("r.db");
+    let server = Server::start(&db, &["--workers", "1"]);
+    let request = calibration_request(&server, "gel");
+    let (status, created) = server.post_json("/calibrations", &request);
+    assert_eq!(status, 201, "{created}");
+    let path = format!("/calibrations/{}", created["id"]);
+    // Killed while its second evaluation runs: one evaluation behind it, one in flight.
+    server.wait(&path, |v| v["sweeps"].as_array().unwrap().len() >= 2);
+    let mut server = server;
+    let child = server.child.as_mut().unwrap();
+    assert!(Command::new("kill").args(["-KILL", &child.id().to_string()]).status().unwrap().success());
+    child.wait().unwrap();
+    drop(server);
+    let server = Server::start(&db, &["--workers", "1"]);
+    let done = server.wait(&path, |v| v["state"] != "running");
+    assert_eq!(done["state"], "completed", "{done}");
+    assert_eq!(done["result"]["evaluations"], 5, "{done}");
+    let (n, distinct) = simulated(&server);
+    assert_eq!((n, distinct), (10, 10), "every point simulated once");
+    // Every sweep it names ended; none runs unlinked.
+    for sweep in done["sweeps"].as_array().unwrap() {
+        assert_eq!(server.json(&format!("/sweeps/{sweep}"))["state"], "completed");
+    }
+    assert_eq!(server.json("/runs?state=queued")["runs"].as_array().unwrap().len(), 0);
 }

@@ -16,7 +16,7 @@ pub struct CalibrationRow {
     pub budget: i64,
     /// Whether ε_Soft/ε_CS is calibrated too.
     pub soft: bool,
-    /// `running`, `completed` or `failed`.
+    /// `running`, `completed`, `cancelled` or `failed`.
     pub state: String,
     /// The latest result (`crate::calibrate::Calibrated` as JSON); null before the first
     /// evaluation.
@@ -57,7 +57,11 @@ fn row(r: &sqlx::any::AnyRow) -> CalibrationRow {
 }
 
 impl Store {
-    /// Stores a new running calibration; its id.
+    /// Stores a new running calibration: (its id, whether it is new). A running calibration
+    /// of the same `live_key` (its identity, see `service::calibrations`) is returned instead,
+    /// so concurrent submissions of one calibration make one: the unique index
+    /// `calibrations_live_key` makes the second insert a no-op, and a key met on a calibration
+    /// that has ended is cleared and the insert tried again.
     pub async fn insert_calibration(
         &self,
         name: Option<&str>,
@@ -65,24 +69,76 @@ impl Store {
         base: &Value,
         budget: i64,
         soft: bool,
-    ) -> sqlx::Result<i64> {
-        let r = sqlx::query(
-            "INSERT INTO calibrations (name, dataset_id, base, budget, soft, state, sweeps, created_ms) \
-             VALUES ($1, $2, $3, $4, $5, 'running', '[]', $6) RETURNING id",
+        live_key: &str,
+    ) -> sqlx::Result<(i64, bool)> {
+        for _ in 0..3 {
+            let mut tx = self.pool.begin().await?;
+            let row = sqlx::query(
+                "INSERT INTO calibrations (name, dataset_id, base, budget, soft, state, sweeps, created_ms, live_key) \
+                 VALUES ($1, $2, $3, $4, $5, 'running', '[]', $6, $7) ON CONFLICT (live_key) DO NOTHING RETURNING id",
+            )
+            .bind(name)
+            .bind(dataset)
+            .bind(base.to_string())
+            .bind(budget)
+            .bind(soft)
+            .bind(now_ms())
+            .bind(live_key)
+            .fetch_optional(&mut *tx)
+            .await?;
+            if let Some(row) = row {
+                tx.commit().await?;
+                return Ok((row.get("id"), true));
+            }
+            let met = sqlx::query("SELECT id, state FROM calibrations WHERE live_key = $1")
+                .bind(live_key)
+                .fetch_one(&mut *tx)
+                .await?;
+            let (id, state): (i64, String) = (met.get("id"), met.get("state"));
+            if state == "running" {
+                tx.commit().await?;
+                return Ok((id, false));
+            }
+            sqlx::query("UPDATE calibrations SET live_key = NULL WHERE id = $1").bind(id).execute(&mut *tx).await?;
+            tx.commit().await?;
+        }
+        Err(sqlx::Error::Protocol("a running calibration of this key kept appearing and ending".into()))
+    }
+
+    /// Asks a running calibration to stop: its state (`running` when asked; an ended
+    /// calibration's state, unchanged), or `None` if there is none.
+    pub async fn request_calibration_cancel(&self, id: i64) -> sqlx::Result<Option<String>> {
+        let asked = sqlx::query(
+            "UPDATE calibrations SET cancel_requested = TRUE WHERE id = $1 AND state = 'running' RETURNING state",
         )
-        .bind(name)
-        .bind(dataset)
-        .bind(base.to_string())
-        .bind(budget)
-        .bind(soft)
-        .bind(now_ms())
-        .fetch_one(&self.pool)
+        .bind(id)
+        .fetch_optional(&self.pool)
         .await?;
-        Ok(r.get("id"))
+        if let Some(r) = asked {
+            return Ok(Some(r.get("state")));
+        }
+        let row =
+            sqlx::query("SELECT state FROM calibrations WHERE id = $1").bind(id).fetch_optional(&self.pool).await?;
+        Ok(row.map(|r| r.get("state")))
+    }
+
+    /// Whether a calibration's cancellation has been asked.
+    pub async fn calibration_cancel_requested(&self, id: i64) -> sqlx::Result<bool> {
+        let row = sqlx::query("SELECT CAST(cancel_requested AS INTEGER) AS c FROM calibrations WHERE id = $1")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(row.is_some_and(|r| r.get::<i64, _>("c") != 0))
+    }
+
+    /// The calibrations still running, oldest first.
+    pub async fn running_calibrations(&self) -> sqlx::Result<Vec<CalibrationRow>> {
+        let sql = concat!("SELECT ", columns!(), " FROM calibrations WHERE state = 'running' ORDER BY id");
+        Ok(sqlx::query(sql).fetch_all(&self.pool).await?.iter().map(row).collect())
     }
 
     /// Writes a calibration's progress: its result so far and its sweeps; with `end`, its
-    /// final state (`completed` or `failed`) and error.
+    /// final state (`completed`, `cancelled` or `failed`) and error.
     pub async fn update_calibration(
         &self,
         id: i64,
@@ -103,8 +159,8 @@ impl Store {
             }
             Some((state, error)) => {
                 sqlx::query(
-                    "UPDATE calibrations SET result = $1, sweeps = $2, state = $3, error = $4, finished_ms = $5 \
-                     WHERE id = $6",
+                    "UPDATE calibrations SET result = $1, sweeps = $2, state = $3, error = $4, finished_ms = $5, \
+                     live_key = NULL WHERE id = $6",
                 )
                 .bind(result)
                 .bind(sweeps)
@@ -117,20 +173,6 @@ impl Store {
             }
         };
         Ok(())
-    }
-
-    /// Marks the calibrations still running as failed: on SQLite, at a server's start, those a
-    /// stopped server was driving (their sweeps' runs stay in the store, so a new calibration
-    /// of the same request is served from them).
-    pub async fn fail_running_calibrations(&self) -> sqlx::Result<u64> {
-        let done = sqlx::query(
-            "UPDATE calibrations SET state = 'failed', finished_ms = $1, \
-             error = 'the server driving it stopped; submit it again (its runs are reused)' WHERE state = 'running'",
-        )
-        .bind(now_ms())
-        .execute(&self.pool)
-        .await?;
-        Ok(done.rows_affected())
     }
 
     /// A calibration, or `None`.

@@ -147,7 +147,12 @@ impl Store {
         Err(sqlx::Error::Protocol("a live run of this spec kept appearing and ending".into()))
     }
 
-    /// Stores a sweep and its runs in one transaction: (sweep id, run ids).
+    /// Stores a sweep and its runs in one transaction: (sweep id, run ids, whether it is new).
+    /// With a `live_key` (the sweep's identity while any of its runs may run), a sweep of the
+    /// same key that still has a queued or running run is returned instead, so concurrent
+    /// submissions of one sweep make one: the unique index `sweeps_live_key` turns the second
+    /// insert into a no-op, and a key met on a sweep that has ended is cleared and the insert
+    /// tried again.
     pub async fn insert_sweep(
         &self,
         base: &Value,
@@ -155,28 +160,60 @@ impl Store {
         label: &SweepLabel,
         runs: &[NewRun],
         version: &str,
-    ) -> sqlx::Result<(i64, Vec<i64>)> {
-        let mut tx = self.pool.begin().await?;
-        let row = sqlx::query(
-            "INSERT INTO sweeps (base, axes, created_ms, name, note, lve_tolerance) VALUES ($1, $2, $3, $4, $5, $6) \
-             RETURNING id",
-        )
-        .bind(base.to_string())
-        .bind(axes.to_string())
-        .bind(now_ms())
-        .bind(label.name.as_deref())
-        .bind(label.note.as_deref())
-        .bind(label.lve_tolerance)
-        .fetch_one(&mut *tx)
-        .await?;
-        let sweep: i64 = row.get("id");
-        let mut ids = Vec::with_capacity(runs.len());
-        for run in runs {
-            // A run of a sweep is no live duplicate of anything: the insert always happens.
-            ids.push(insert(&mut tx, Some(sweep), run, version).await?.ok_or(sqlx::Error::RowNotFound)?);
+        live_key: Option<&str>,
+    ) -> sqlx::Result<(i64, Vec<i64>, bool)> {
+        // Each retry follows a live sweep that ended in between: two are a race lost twice.
+        for _ in 0..3 {
+            let mut tx = self.pool.begin().await?;
+            let row = sqlx::query(
+                "INSERT INTO sweeps (base, axes, created_ms, name, note, lve_tolerance, live_key) \
+                 VALUES ($1, $2, $3, $4, $5, $6, $7) ON CONFLICT (live_key) DO NOTHING RETURNING id",
+            )
+            .bind(base.to_string())
+            .bind(axes.to_string())
+            .bind(now_ms())
+            .bind(label.name.as_deref())
+            .bind(label.note.as_deref())
+            .bind(label.lve_tolerance)
+            .bind(live_key)
+            .fetch_optional(&mut *tx)
+            .await?;
+            if let Some(row) = row {
+                let sweep: i64 = row.get("id");
+                let mut ids = Vec::with_capacity(runs.len());
+                for run in runs {
+                    // A run of a sweep is no live duplicate of anything: the insert always happens.
+                    ids.push(insert(&mut tx, Some(sweep), run, version).await?.ok_or(sqlx::Error::RowNotFound)?);
+                }
+                tx.commit().await?;
+                return Ok((sweep, ids, true));
+            }
+            let met: i64 = sqlx::query("SELECT id FROM sweeps WHERE live_key = $1")
+                .bind(live_key)
+                .fetch_one(&mut *tx)
+                .await?
+                .get("id");
+            let ids: Vec<i64> = sqlx::query("SELECT id FROM runs WHERE sweep_id = $1 ORDER BY id")
+                .bind(met)
+                .fetch_all(&mut *tx)
+                .await?
+                .iter()
+                .map(|r| r.get("id"))
+                .collect();
+            let live: i64 =
+                sqlx::query("SELECT COUNT(*) AS n FROM runs WHERE sweep_id = $1 AND state IN ('queued', 'running')")
+                    .bind(met)
+                    .fetch_one(&mut *tx)
+                    .await?
+                    .get("n");
+            if live > 0 {
+                tx.commit().await?;
+                return Ok((met, ids, false));
+            }
+            sqlx::query("UPDATE sweeps SET live_key = NULL WHERE id = $1").bind(met).execute(&mut *tx).await?;
+            tx.commit().await?;
         }
-        tx.commit().await?;
-        Ok((sweep, ids))
+        Err(sqlx::Error::Protocol("a live sweep of this key kept appearing and ending".into()))
     }
 
     /// A completed or unstable run of the same spec at the same code version.
