@@ -84,7 +84,8 @@ impl FlowPoint {
 }
 
 /// The lab's other tests of a flow curve's material ([`crate::spec::material`]), to read
-/// beside the curve.
+/// beside the curve: the newest 50 of each kind at most, so that the answer's cost does not
+/// grow with the lab.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct SameMaterial {
     /// |η*|(ω) of the completed oscillatory runs of the material, by ω: the Cox–Merz rule puts

@@ -18,6 +18,9 @@ use crate::report::Report;
 use crate::scene::run::{self, Control, Stepper};
 use crate::spec::{Engine, Spec, SpecErrors};
 
+/// Styles every export may use, as `lmp -h` names them.
+const REQUIRED_STYLES: [&str; 3] = ["sph/taitwater/morris", "cosine/squared", "sph/stationary"];
+
 /// Where to find LAMMPS and how to launch it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Lammps {
@@ -41,6 +44,29 @@ impl Lammps {
             .map(PathBuf::from)
             .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/rheolab-lammps/lmp")))?;
         lmp.is_file().then_some(lmp)
+    }
+
+    /// Checks that this LAMMPS starts and has the styles an export uses (`lmp -h` lists the
+    /// styles it was built with), so that a worker on a missing or wrong LAMMPS stops at its
+    /// start, with the reason, instead of failing every run it claims. The launcher is not
+    /// used: the help of one process says what every rank has.
+    pub fn probe(&self) -> Result<(), String> {
+        let out = Command::new(&self.lmp)
+            .arg("-h")
+            .stdin(Stdio::null())
+            .stderr(Stdio::null())
+            .output()
+            .map_err(|e| format!("LAMMPS at {} does not start: {e}", self.lmp.display()))?;
+        let help = String::from_utf8_lossy(&out.stdout);
+        let missing: Vec<&str> = REQUIRED_STYLES.iter().copied().filter(|s| !help.contains(s)).collect();
+        if !missing.is_empty() {
+            return Err(format!(
+                "LAMMPS at {} lacks the styles {} (its SPH and EXTRA-PAIR packages): install it with tools/lammps-venv.sh",
+                self.lmp.display(),
+                missing.join(", ")
+            ));
+        }
+        Ok(())
     }
 
     /// Runs `spec` on LAMMPS (as [`lammps_spec`] converts it) and analyses its trajectory.

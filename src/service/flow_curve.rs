@@ -37,6 +37,11 @@ pub struct FlowCurve {
 /// Most runs of each other scene searched for the same material, newest first.
 const SAME_MATERIAL_SEARCH: i64 = 2000;
 
+/// Most runs of each other scene read (their reports loaded) beside a flow curve, newest
+/// first: a plot or a table of more says nothing the newest 50 do not, and each costs a
+/// report's read (about 0.4 ms: 60 ms at 153).
+const SAME_MATERIAL_READ: usize = 50;
+
 /// The completed oscillatory and pipe runs whose material ([`spec::material`]) is that of
 /// every run of `runs`; nothing when `runs` hold none or several materials.
 pub async fn same_material(state: &AppState, runs: &[RunRow]) -> Result<SameMaterial, Problem> {
@@ -52,10 +57,8 @@ pub async fn same_material(state: &AppState, runs: &[RunRow]) -> Result<SameMate
             limit: SAME_MATERIAL_SEARCH,
             ..RunFilter::default()
         };
-        for row in state.store.runs(&filter).await? {
-            if spec::material(&row.spec) != *material {
-                continue;
-            }
+        let rows = state.store.runs(&filter).await?;
+        for row in rows.into_iter().filter(|row| spec::material(&row.spec) == *material).take(SAME_MATERIAL_READ) {
             let Some(report) = state.store.run(row.id).await?.and_then(|r| r.report) else { continue };
             let Ok(report) = serde_json::from_value::<Report>(report) else { continue };
             match report.result {

@@ -131,6 +131,10 @@ fn hostname() -> String {
 
 /// Starts the workers; `busy` counts those running a run.
 pub fn start(store: Store, options: Options, busy: Arc<AtomicUsize>) -> anyhow::Result<Workers> {
+    // A worker that cannot start its engine fails itself, before it claims anything.
+    if let Some(lammps) = options.lammps().map_err(anyhow::Error::msg)? {
+        lammps.probe().map_err(anyhow::Error::msg)?;
+    }
     let stop = Arc::new(AtomicBool::new(false));
     let prefix = format!("{}:{}", hostname(), std::process::id());
     let nonce: u32 = rand::random();

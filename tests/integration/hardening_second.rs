@@ -376,3 +376,27 @@ fn a_calibration_killed_with_its_server_is_resumed_and_simulates_nothing_twice()
     }
     assert_eq!(server.json("/runs?state=queued")["runs"].as_array().unwrap().len(), 0);
 }
+
+#[test]
+fn a_worker_that_cannot_start_its_engine_fails_itself_and_leaves_the_queue_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("r.db");
+    let server = Server::spawn(&db, |c| c.jobs.workers = 0);
+    let ids: Vec<Value> = (1..=5)
+        .map(|k| {
+            let (status, run) = server.post_json("/experiments", &tiny(2, 0.01 * k as f64));
+            assert_eq!(status, 201, "{run}");
+            run["id"].clone()
+        })
+        .collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_rheolab"))
+        .args(["worker", "--engine", "lammps", "--lammps", "/nonexistent/lmp", "--db"])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/lmp"), "{out:?}");
+    for id in ids {
+        assert_eq!(server.json(&format!("/runs/{id}"))["state"], "queued", "run {id}");
+    }
+}
