@@ -6,10 +6,11 @@
 
 use std::fs::File;
 use std::io::{BufReader, Read};
+use std::os::fd::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::dump::{self, Frames};
 use super::export::{self, lammps_spec};
@@ -72,7 +73,8 @@ impl Lammps {
     /// Runs `spec` on LAMMPS (as [`lammps_spec`] converts it) and analyses its trajectory.
     pub fn run(&self, spec: &Spec, control: Control<'_>) -> Result<Report, SpecErrors> {
         let (spec, note) = lammps_spec(spec);
-        let mut stepper = Stepping { lammps: self, steps: 0, frames: None, dir: None, note };
+        let cancel = control.cancel;
+        let mut stepper = Stepping { lammps: self, cancel, steps: 0, frames: None, dir: None, note };
         run::run_on(&spec, control, &mut stepper)
     }
 }
@@ -81,43 +83,80 @@ impl Lammps {
 /// end, after LAMMPS is stopped: the fields drop in this order).
 struct Stepping<'a> {
     lammps: &'a Lammps,
+    /// The run's cancellation, also looked at while LAMMPS is waited for.
+    cancel: &'a AtomicBool,
     /// The run's step count: after the last frame, LAMMPS's end is awaited.
     steps: u64,
-    frames: Option<Frames<BufReader<Follow>>>,
+    frames: Option<Frames<BufReader<Follow<'a>>>>,
     dir: Option<tempfile::TempDir>,
     note: Option<&'static str>,
 }
 
-/// How often a running LAMMPS is checked for more output, its end or a cancellation.
-const POLL: Duration = Duration::from_millis(50);
+/// How long a read of the dump waits for LAMMPS before it looks again at LAMMPS's end and
+/// the run's cancellation (ms): the wait returns at once when data comes.
+const POLL_MS: i32 = 50;
 
-/// The dump of a running LAMMPS: a read at its end waits for more while LAMMPS runs, and
-/// ends (0 bytes) once LAMMPS has exited and all it wrote was read. Dropped while LAMMPS runs
-/// (a run stopped early), it stops LAMMPS.
-struct Follow {
-    file: File,
+/// How long LAMMPS may write nothing before the run fails as hung: far more than the setup
+/// or one step of the largest run one machine takes (the full-size collapse's setup, 190,944
+/// atoms, takes seconds), and a bound on how long a hung LAMMPS holds its worker.
+const STALL: Duration = Duration::from_secs(600);
+
+/// The dump of a running LAMMPS, streamed through a named pipe (nothing of it is stored: a
+/// frame of every atom every step would be about 235 bytes an atom a step on disk). A read
+/// waits for more while LAMMPS runs, and ends (0 bytes) once LAMMPS has exited and all it
+/// wrote was read; it fails when the run is cancelled or LAMMPS writes nothing for [`STALL`].
+/// Dropped while LAMMPS runs (a run stopped early), it stops LAMMPS.
+struct Follow<'a> {
+    /// The pipe, opened for reading and writing (so that it never reads as ended while
+    /// LAMMPS has yet to open it or between its runs) and non-blocking.
+    pipe: File,
     child: Child,
     /// How LAMMPS ended, once it has.
     status: Option<ExitStatus>,
+    cancel: &'a AtomicBool,
+    /// When LAMMPS last wrote.
+    last: Instant,
 }
 
-impl Read for Follow {
+impl Read for Follow<'_> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        use std::io::{Error, ErrorKind};
         loop {
-            let n = self.file.read(buf)?;
-            if n > 0 || self.status.is_some() {
-                return Ok(n);
+            match self.pipe.read(buf) {
+                Ok(n) if n > 0 => {
+                    self.last = Instant::now();
+                    return Ok(n);
+                }
+                Ok(_) => {}
+                Err(e) if e.kind() == ErrorKind::WouldBlock || e.kind() == ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+            // Empty, after LAMMPS's end: all it wrote has been read.
+            if self.status.is_some() {
+                return Ok(0);
+            }
+            if self.cancel.load(Ordering::Relaxed) {
+                return Err(Error::other("cancelled while waiting for LAMMPS"));
+            }
+            if self.last.elapsed() > STALL {
+                return Err(Error::new(
+                    ErrorKind::TimedOut,
+                    format!("LAMMPS wrote nothing for {} s: stopped as hung", STALL.as_secs()),
+                ));
             }
             // On its end, read once more: what it wrote before it exited.
-            match self.child.try_wait()? {
-                Some(status) => self.status = Some(status),
-                None => std::thread::sleep(POLL),
+            if let Some(status) = self.child.try_wait()? {
+                self.status = Some(status);
+                continue;
             }
+            let mut ready = libc::pollfd { fd: self.pipe.as_raw_fd(), events: libc::POLLIN, revents: 0 };
+            // SAFETY: one valid pollfd, the pipe's open descriptor, for the call's length.
+            unsafe { libc::poll(&mut ready, 1, POLL_MS) };
         }
     }
 }
 
-impl Follow {
+impl Follow<'_> {
     /// Waits for LAMMPS's end, once its last frame is read; an error when it failed (with
     /// the end of its log in `dir`).
     fn wait(&mut self, dir: &Path) -> Result<(), String> {
@@ -134,13 +173,30 @@ impl Follow {
     }
 }
 
-impl Drop for Follow {
+impl Drop for Follow<'_> {
     fn drop(&mut self) {
         if self.status.is_none() {
             let _ = self.child.kill();
             let _ = self.child.wait();
         }
     }
+}
+
+/// Makes the named pipe `path` (mode 0600) and opens it for reading, not blocking.
+fn pipe(path: &Path) -> Result<File, String> {
+    use std::os::unix::ffi::OsStrExt;
+    use std::os::unix::fs::OpenOptionsExt;
+    let name = std::ffi::CString::new(path.as_os_str().as_bytes()).map_err(|e| format!("the dump's path: {e}"))?;
+    // SAFETY: a NUL-terminated path that outlives the call.
+    if unsafe { libc::mkfifo(name.as_ptr(), 0o600) } != 0 {
+        return Err(format!("making the pipe {}: {}", path.display(), std::io::Error::last_os_error()));
+    }
+    std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(path)
+        .map_err(|e| format!("opening the pipe {}: {e}", path.display()))
 }
 
 /// Why LAMMPS failed: its exit status and the end of its log in `dir`.
@@ -172,7 +228,12 @@ impl Stepper for Stepping<'_> {
         if !self.lammps.launcher.is_empty() {
             command.arg(&self.lammps.lmp);
         }
-        let mut child = command
+        // The dump is a pipe, made before LAMMPS opens it; its frames are read as they come.
+        let pipe = pipe(&dir.path().join(export::DUMP))?;
+        if cancel.load(Ordering::Relaxed) {
+            return Err("cancelled before LAMMPS started".into());
+        }
+        let child = command
             .args(["-in", export::INPUT, "-log", export::LOG, "-screen", "none", "-nocite"])
             .current_dir(dir.path())
             .env("OMP_NUM_THREADS", "1")
@@ -181,31 +242,9 @@ impl Stepper for Stepping<'_> {
             .stderr(Stdio::null())
             .spawn()
             .map_err(|e| format!("starting {}: {e}", program.display()))?;
-        // LAMMPS creates the dump at the setup of `run 0`; the frames are read as they come.
-        let file = loop {
-            let stop = |child: &mut Child| {
-                let _ = child.kill();
-                let _ = child.wait();
-            };
-            if cancel.load(Ordering::Relaxed) {
-                stop(&mut child);
-                return Err("cancelled while LAMMPS started".into());
-            }
-            if let Ok(file) = File::open(dir.path().join(export::DUMP)) {
-                break file;
-            }
-            match child.try_wait() {
-                Ok(Some(status)) if status.success() => return Err("LAMMPS ended without writing its dump".into()),
-                Ok(Some(status)) => return Err(failure(status, dir.path())),
-                Ok(None) => std::thread::sleep(POLL),
-                Err(e) => {
-                    stop(&mut child);
-                    return Err(format!("waiting for LAMMPS: {e}"));
-                }
-            }
-        };
         self.steps = steps;
-        self.frames = Some(Frames::new(BufReader::new(Follow { file, child, status: None })));
+        let follow = Follow { pipe, child, status: None, cancel: self.cancel, last: Instant::now() };
+        self.frames = Some(Frames::new(BufReader::new(follow)));
         self.dir = Some(dir);
         Ok(())
     }

@@ -51,7 +51,8 @@ pub trait Stepper {
     fn start(&mut self, _spec: &Spec, _system: &System, _steps: u64, _cancel: &AtomicBool) -> Result<(), String> {
         Ok(())
     }
-    /// Advances `system` by one step; an error ends the run as failed.
+    /// Advances `system` by one step; an error ends the run as failed (or cancelled, when the
+    /// run's cancellation was set).
     fn advance(&mut self, system: &mut System) -> Result<(), String>;
     /// What the engine changed about the run, for the report's warnings.
     fn warnings(&self) -> Vec<String> {
@@ -171,7 +172,8 @@ pub fn run_on(spec: &Spec, control: Control<'_>, engine: &mut dyn Stepper) -> Re
     }
     for step in (1..=steps).take_while(|_| status == Status::Completed) {
         if let Err(e) = engine.advance(&mut system) {
-            status = Status::Failed;
+            // An engine waiting on another program (LAMMPS) stops its wait when cancelled.
+            status = if cancel.load(Ordering::Relaxed) { Status::Cancelled } else { Status::Failed };
             error = Some(format!("step {step} of {steps}: {e}"));
             break;
         }

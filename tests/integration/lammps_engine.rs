@@ -442,3 +442,82 @@ fn a_native_worker_leaves_a_lammps_run_to_a_lammps_worker() {
     let server = Server::spawn(&db, |config| config.jobs.workers = 0);
     routing(&server, db.to_str().unwrap());
 }
+
+/// The bytes a file tree holds.
+fn bytes_under(dir: &std::path::Path) -> u64 {
+    let Ok(entries) = std::fs::read_dir(dir) else { return 0 };
+    entries
+        .flatten()
+        .map(|e| match e.metadata() {
+            Ok(m) if m.is_dir() => bytes_under(&e.path()),
+            Ok(m) if m.is_file() => m.len(),
+            _ => 0,
+        })
+        .sum()
+}
+
+/// A LAMMPS-engine run's disk: the data file, input and log (about 150 bytes an atom in all,
+/// whatever the steps) and a line of wall force and energies a step; the frames stream
+/// through a pipe. At most 1 byte an atom a step over this run's 1,289 steps, where a file
+/// of every frame took 235.
+const DISK_PER_ATOM_STEP: f64 = 1.0;
+
+#[test]
+fn a_lammps_engine_run_writes_at_most_a_byte_per_atom_per_step() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The run's working directory goes under TMPDIR (each test is a process of its own).
+    std::env::set_var("TMPDIR", tmp.path());
+    let mut v = oscillatory();
+    v["drive"]["periods"] = json!(8);
+    let s = spec(&v);
+    let cancel = AtomicBool::new(false);
+    let done = AtomicBool::new(false);
+    let (report, most) = std::thread::scope(|scope| {
+        let watch = scope.spawn(|| {
+            let mut most = 0;
+            while !done.load(std::sync::atomic::Ordering::Relaxed) {
+                most = most.max(bytes_under(tmp.path()));
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+            most
+        });
+        let control = run::Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None };
+        let report = Lammps::new(lmp(), "").run(&s, control).unwrap();
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        (report, watch.join().unwrap())
+    });
+    assert_eq!(report.status, Status::Completed, "{:?}", report.error);
+    let per = most as f64 / (report.particles as f64 * report.steps as f64);
+    eprintln!(
+        "LAMMPS engine: at most {most} bytes on disk for {} atoms × {} steps: {per:.3} B per atom per step",
+        report.particles, report.steps
+    );
+    assert!(report.steps >= 1000, "a run long enough for the frames to dominate: {} steps", report.steps);
+    assert!(per <= DISK_PER_ATOM_STEP, "{per} bytes per atom per step");
+}
+
+#[test]
+fn a_hung_lammps_is_stopped_by_a_cancel_while_its_frames_are_awaited() {
+    let dir = tempfile::tempdir().unwrap();
+    // A LAMMPS that opens its dump and then writes no frame for 30 s (a run that waited for
+    // it would end failed when it exits, far past the 2 s allowed below).
+    let fake = dir.path().join("lmp");
+    std::fs::write(&fake, "#!/bin/sh\nexec 3>frames.dump\nexec sleep 30\n").unwrap();
+    std::fs::set_permissions(&fake, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    let s = spec(&oscillatory());
+    let cancel = AtomicBool::new(false);
+    let asked = std::thread::scope(|scope| {
+        let run = scope.spawn(|| {
+            let control = run::Control { progress: &|_, _| {}, cancel: &cancel, snapshot: None, admit: None };
+            Lammps::new(&fake, "").run(&s, control).unwrap()
+        });
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+        let asked = std::time::Instant::now();
+        let report = run.join().unwrap();
+        assert_eq!(report.status, Status::Cancelled, "{:?}", report.error);
+        asked.elapsed()
+    });
+    // The wait looks at the cancel every 50 ms (POLL_MS); 2 s allows a loaded machine.
+    assert!(asked < std::time::Duration::from_secs(2), "stopped {asked:?} after the cancel");
+}
