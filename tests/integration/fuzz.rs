@@ -211,6 +211,127 @@ proptest! {
     }
 }
 
+/// Numbers a spec or a dataset may carry that stress a figure's axes: f64's extremes, a
+/// subnormal, and ordinary values to mix them with.
+const EXTREMES: [f64; 9] = [5e-324, 1e-300, 1e-10, 1.0, 2.0, 1e10, 1e300, 1.7976931348623157e308, 3.0];
+
+/// A measured dataset of 1 to 4 rows of extreme numbers (repeated rows give zero spans).
+fn extreme_dataset() -> impl Strategy<Value = String> {
+    let number = prop::sample::select(EXTREMES.to_vec());
+    prop::collection::vec((number.clone(), number.clone(), number.clone(), number), 1..5).prop_map(|rows| {
+        let mut csv = "omega (rad/s),strain (-),G' (Pa),G'' (Pa)\n".to_string();
+        for (w, g, s, l) in rows {
+            csv += &format!("{w:e},{:e},{s:e},{l:e}\n", g.min(10.0));
+        }
+        csv
+    })
+}
+
+/// A figure request of a sweep: its name and query, a `{dataset}` to fill in.
+fn sweep_figure() -> impl Strategy<Value = String> {
+    let axis = prop::sample::select(vec![
+        "drive.strain_amplitude",
+        "fluid.viscosity.mu",
+        "fluid.eps_cs",
+        "pi1",
+        "ga",
+        "mu",
+        "result.g_storage",
+        "result.i3_i1",
+        "drive.periods",
+    ]);
+    let colour = prop::sample::select(vec!["status", "regime", "fluid.viscosity.mu", "result.tan_delta"]);
+    prop_oneof![
+        (prop::sample::select(vec!["omega", "gamma0"]), any::<bool>()).prop_map(|(against, fit)| {
+            let fit = if fit { "&fit=maxwell" } else { "" };
+            format!("moduli?against={against}&dataset={{dataset}}{fit}")
+        }),
+        (axis.clone(), axis, colour).prop_map(|(x, y, c)| format!("phase-map?x={x}&y={y}&color={c}")),
+        prop::sample::select(vec!["convergence", "flow-curve", "laos", "moduli"]).prop_map(String::from),
+    ]
+}
+
+/// Figures of every kind, of runs and sweeps whose specs carry the extreme numbers a spec may
+/// (the least strain and viscosity, a strain of 10, a viscosity of 1e3 Pa s) and overlaid
+/// with datasets of f64's extremes and zero spans, each answered without a 5xx within
+/// [`crate::hardening_second::FIGURE_BUDGET`], while a watchdog holds the server's resident
+/// memory within [`crate::hardening_second::MEMORY_BUDGET`] of where it started. The figure
+/// code it would have found: ticks over a
+/// log axis of 600 decades (a 32 GB allocation), over a subnormal span (an endless loop) and
+/// over an empty right-hand axis (a flow curve that never answered).
+#[test]
+fn figures_of_every_kind_over_extreme_numbers_answer_in_budget_under_a_memory_watchdog() {
+    use crate::hardening_second::{answered_in_budget, resident_bytes, MEMORY_BUDGET};
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::start(&dir.path().join("r.db"), &["--workers", "1"]);
+    let pid = server.child.as_ref().unwrap().id();
+    let mut least = tiny(2, 1e-10);
+    least["fluid"]["viscosity"]["mu"] = json!(5e-15);
+    let sweeps: Vec<i64> = [
+        json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [1e-10, 10.0]}}),
+        json!({"base": least, "axes": {"fluid.viscosity.mu": [5e-15, 1e-3]}}),
+    ]
+    .iter()
+    .map(|sweep| {
+        let (status, created) = server.post_json("/sweeps", sweep);
+        assert_eq!(status, 201, "{created}");
+        created["id"].as_i64().unwrap()
+    })
+    .collect();
+    let (status, lone) = server.post_json("/experiments", &tiny(2, 0.02));
+    assert_eq!(status, 201, "{lone}");
+    for sweep in &sweeps {
+        server.wait(&format!("/sweeps/{sweep}"), |v| v["state"] == "completed");
+    }
+    let runs: Vec<i64> = server.json("/runs?limit=50")["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["state"] != "queued" && r["state"] != "running")
+        .map(|r| r["id"].as_i64().unwrap())
+        .collect();
+    let before = resident_bytes(pid);
+    let peak = AtomicU64::new(before);
+    let done = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            while !done.load(Ordering::Relaxed) {
+                peak.fetch_max(resident_bytes(pid), Ordering::Relaxed);
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+        });
+        // Every figure of every ended run.
+        for run in &runs {
+            let names = server.json(&format!("/runs/{run}/plots"));
+            for name in names["plots"].as_array().unwrap() {
+                let (status, svg) =
+                    answered_in_budget(&server, &format!("/runs/{run}/plots/{}", name.as_str().unwrap()));
+                assert_eq!(status, 200, "run {run} {name}: {svg}");
+            }
+        }
+        // 60 cases: a dataset upload and a figure each, some seconds in all.
+        let mut runner = TestRunner::new(Cases { cases: 60, failure_persistence: None, ..Cases::default() });
+        let result = runner.run(
+            &(extreme_dataset(), sweep_figure(), prop::sample::select(sweeps.clone())),
+            |(csv, figure, sweep)| {
+                let (status, created) = server.post_json("/datasets", &json!({"name": "extreme", "csv": csv}));
+                let dataset = if status == 201 { created["id"].to_string() } else { "1".into() };
+                let path = format!("/sweeps/{sweep}/plots/{}", figure.replace("{dataset}", &dataset));
+                let (status, body) = answered_in_budget(&server, &path);
+                prop_assert!(status < 500, "{path}: {status} {body}");
+                let grown = peak.load(Ordering::Relaxed).saturating_sub(before);
+                prop_assert!(grown < MEMORY_BUDGET, "{path}: the server grew by {} MB", grown >> 20);
+                Ok(())
+            },
+        );
+        done.store(true, Ordering::Relaxed);
+        result.unwrap();
+    });
+    eprintln!("figure fuzz: peak resident growth {} MB", peak.load(Ordering::Relaxed).saturating_sub(before) >> 20);
+    assert_eq!(server.get("/health").0, 200);
+}
+
 /// Examples schemathesis generates per operation and phase: the test takes about 80 s on two
 /// 2 GHz cores.
 const SCHEMATHESIS_EXAMPLES: &str = "40";
