@@ -78,6 +78,15 @@ submit() {
     -d "{\"base\": $(spec), \"axes\": {\"drive.strain_amplitude\": $(axis)}}" |
     python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])'
 }
+# Kills the SQLite server -9 and starts it again, $1 times at random moments.
+kill_server() {
+  for _ in $(seq "$1"); do
+    pause
+    kill -9 "$server"
+    wait "$server" 2>/dev/null || true
+    start_server --db "$db" --workers 1
+  done
+}
 pause() { sleep "$(python3 -c 'import random; print(round(random.uniform(0.5, 2.5), 2))')"; }
 wait_done() { # sweep
   until curl -sf "$api/sweeps/$1" | python3 -c 'import json,sys; sys.exit(json.load(sys.stdin)["state"] != "completed")'; do
@@ -161,12 +170,7 @@ for backend in $backends; do
     db="$dir/soak.db"
     start_server --db "$db" --workers 1
     sweep=$(submit)
-    for _ in $(seq "$kills"); do
-      pause
-      kill -9 "$server"
-      wait "$server" 2>/dev/null || true
-      start_server --db "$db" --workers 1
-    done
+    kill_server "$kills"
     wait_done "$sweep"
     verify "SQLite, server and worker killed" "$sweep" "$kills" "$started" || status=1
     kill "$server"
@@ -230,12 +234,7 @@ for backend in $backends; do
     done
     wait "${posts[@]}"
     cal=$(head -n 1 "$dir/cals" | id_of)
-    for _ in $(seq "$cal_kills"); do
-      pause
-      kill -9 "$server"
-      wait "$server" 2>/dev/null || true
-      start_server --db "$db" --workers 1
-    done
+    kill_server "$cal_kills"
     until curl -sf "$api/calibrations/$cal" | python3 -c 'import json,sys; sys.exit(json.load(sys.stdin)["state"] == "running")'; do
       sleep 0.5
     done

@@ -390,7 +390,8 @@ fn a_worker_that_cannot_start_its_engine_fails_itself_and_leaves_the_queue_alone
         })
         .collect();
     let out = Command::new(env!("CARGO_BIN_EXE_rheolab"))
-        .args(["worker", "--engine", "lammps", "--lammps", "/nonexistent/lmp", "--db"])
+        // --until-empty: a worker that took the runs would drain them and exit, not wait on.
+        .args(["worker", "--engine", "lammps", "--lammps", "/nonexistent/lmp", "--until-empty", "--db"])
         .arg(&db)
         .output()
         .unwrap();
