@@ -292,6 +292,29 @@ fn postgres_routes_runs_to_the_engine_their_spec_asks_for() {
 }
 
 #[test]
+fn postgres_identical_sweeps_posted_at_once_to_two_front_ends_make_one() {
+    let pg = Postgres::start();
+    let db = pg.database("dedupe");
+    let fronts = [Server::start(&db, &["--workers", "0"]), Server::start(&db, &["--workers", "0"])];
+    let sweep = json!({"base": tiny(2, 0.01), "axes": {"drive.strain_amplitude": [0.01, 0.02, 0.03]}});
+    let answers: Vec<(u16, Value)> = std::thread::scope(|s| {
+        let posts: Vec<_> = (0..10)
+            .map(|k| {
+                s.spawn({
+                    let (front, sweep) = (&fronts[k % 2], &sweep);
+                    move || front.post_json("/sweeps", sweep)
+                })
+            })
+            .collect();
+        posts.into_iter().map(|p| p.join().unwrap()).collect()
+    });
+    let ids: std::collections::BTreeSet<i64> = answers.iter().map(|(_, v)| v["id"].as_i64().unwrap()).collect();
+    assert_eq!(ids.len(), 1, "{answers:?}");
+    assert_eq!(answers.iter().filter(|(status, _)| *status == 201).count(), 1, "{answers:?}");
+    assert_eq!(fronts[0].json("/runs?limit=100")["runs"].as_array().unwrap().len(), 3);
+}
+
+#[test]
 fn a_database_url_of_an_unknown_kind_is_refused_by_name() {
     let out = Command::new(env!("CARGO_BIN_EXE_rheolab"))
         .args(["worker", "--db", "mysql://lab@db/rheolab", "--until-empty"])
