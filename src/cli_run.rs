@@ -8,7 +8,7 @@ use rheolab::analysis::sweep as reduce;
 use rheolab::report::Report;
 use rheolab::scene::run::{self, Control};
 use rheolab::scene::Quantity;
-use rheolab::spec::Spec;
+use rheolab::spec::{SnapshotFormat, Spec};
 use rheolab::sweep;
 
 fn read_json(path: &Path) -> Result<serde_json::Value> {
@@ -36,15 +36,26 @@ fn execute(spec: &Spec, label: &str, out: Option<&Path>) -> Result<Report> {
     let cancel = AtomicBool::new(false);
     let progress = |step: u64, steps: u64| bar.set_position(1000 * step / steps.max(1));
     let layer = 0.5 * spec.lattice.dl;
-    let mut written = 0usize;
+    let format = spec.run.snapshot_format.unwrap_or_default();
+    let eos = rheolab::model::Tait::new(spec.fluid.rho0, spec.fluid.c);
+    let mut frames: Vec<(f64, String)> = Vec::new();
     let mut failure = None;
     let mut shot = |system: &rheolab::model::System| {
         if let Some(dir) = out {
-            let path = dir.join(format!("snapshot_{written:05}.vtk"));
-            if let Err(e) = rheolab::vtk::write(&path, system, layer) {
+            let k = frames.len();
+            let name = match format {
+                SnapshotFormat::Vtu => format!("snapshot_{k:05}.vtu"),
+                SnapshotFormat::VtkLegacy => format!("snapshot_{k:05}.vtk"),
+            };
+            let path = dir.join(&name);
+            let written = match format {
+                SnapshotFormat::Vtu => rheolab::vtk::write_vtu(&path, system, layer, &eos),
+                SnapshotFormat::VtkLegacy => rheolab::vtk::write_legacy(&path, system, layer),
+            };
+            if let Err(e) = written {
                 failure.get_or_insert(e);
             }
-            written += 1;
+            frames.push((system.time(), name));
         }
     };
     let snapshot: Option<&mut (dyn FnMut(&rheolab::model::System) + Send)> =
@@ -55,6 +66,9 @@ fn execute(spec: &Spec, label: &str, out: Option<&Path>) -> Result<Report> {
     bar.finish_and_clear();
     if let Some(e) = failure {
         return Err(e).context("writing a snapshot");
+    }
+    if let (Some(dir), SnapshotFormat::Vtu, false) = (out, format, frames.is_empty()) {
+        rheolab::vtk::write_pvd(&dir.join("snapshots.pvd"), &frames).context("writing snapshots.pvd")?;
     }
     Ok(report)
 }

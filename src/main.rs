@@ -222,7 +222,8 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
-        /// Write report.json here, and VTK snapshots every `run.snapshot_every` steps.
+        /// Write report.json here, and particle snapshots every `run.snapshot_every` steps
+        /// (`.vtu` frames and `snapshots.pvd`, or legacy `.vtk` with `run.snapshot_format`).
         #[arg(long)]
         out: Option<std::path::PathBuf>,
     },

@@ -13,6 +13,8 @@
 #   - Debian's `python3-venv` if python3 cannot make a venv, and PyPI `schemathesis` (the
 #     version pinned below) in the venv target/schemathesis-venv: the contract fuzz
 #     (tests/integration/fuzz.rs) runs it against the real server;
+#   - PyPI `meshio` and `numpy` in the venv target/python-venv: the snapshot test reads the
+#     .vtu series back through it;
 #   - Debian's `libmpich12` and LAMMPS (PyPI `lammps`, by tools/lammps-venv.sh into
 #     ~/.cache/rheolab-lammps) unless RHEOLAB_LAMMPS names one: tests/integration/lammps_engine.rs
 #     runs it.
@@ -64,6 +66,15 @@ if [ "$("$venv/bin/st" --version 2>/dev/null)" != "st, version $schemathesis" ];
   echo "tools/test.sh: installing schemathesis $schemathesis in $venv" >&2
   python3 -m venv "$venv"
   "$venv/bin/pip" install --quiet --disable-pip-version-check "schemathesis==$schemathesis"
+fi
+
+# meshio (a VTK XML reader) and numpy, pinned, for the snapshot test (tests/integration/
+# snapshots.rs reads the .vtu series back through it); reinstalled when the venv lacks them.
+python_venv=target/python-venv
+if ! "$python_venv/bin/python" -c 'import meshio, numpy; assert meshio.__version__ == "5.3.5"' 2>/dev/null; then
+  echo "tools/test.sh: installing meshio in $python_venv" >&2
+  python3 -m venv "$python_venv"
+  "$python_venv/bin/pip" install --quiet --disable-pip-version-check "meshio==5.3.5" "numpy==2.2.6"
 fi
 
 # LAMMPS for the second-engine tests, where RHEOLAB_LAMMPS names none.

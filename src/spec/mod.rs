@@ -139,6 +139,17 @@ impl Engine {
     }
 }
 
+/// The format of a run's particle snapshots ([`crate::vtk`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SnapshotFormat {
+    /// VTK XML unstructured grids (`.vtu`, binary appended data) and a `.pvd` series.
+    #[default]
+    Vtu,
+    /// Legacy VTK POLYDATA in ASCII (`.vtk`).
+    VtkLegacy,
+}
+
 /// How to run, with every default resolved.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct RunSpec {
@@ -158,6 +169,10 @@ pub struct RunSpec {
     pub threads: Option<usize>,
     /// Write a snapshot every this many steps (with `--out`); default `None`: none.
     pub snapshot_every: Option<u64>,
+    /// The snapshots' format, `vtu` (VTK XML with a `.pvd` series; the default, `None`) or
+    /// `vtk_legacy` (ASCII). Not part of the hash: output only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapshot_format: Option<SnapshotFormat>,
     /// The wall model, `no_slip` (Adami, Hu & Adams 2012: the no-slip plane is the nominal
     /// wall) or `lammps` (LAMMPS's `sph/stationary` walls, no slip about 0.4 dL outside it);
     /// default by scene: `no_slip`, except `lammps` for the collapse (the paper's box).
@@ -180,6 +195,7 @@ impl RunSpec {
             until_steady: false,
             threads: None,
             snapshot_every: None,
+            snapshot_format: None,
             walls: WallModel::NoSlip,
             engine: Engine::Rheolab,
         }
@@ -246,6 +262,7 @@ struct RawRun {
     until_steady: Option<bool>,
     threads: Option<usize>,
     snapshot_every: Option<u64>,
+    snapshot_format: Option<SnapshotFormat>,
     walls: Option<String>,
     engine: Option<String>,
 }
@@ -478,6 +495,7 @@ impl Spec {
         run.force_dt = r.force_dt.unwrap_or(run.force_dt);
         run.threads = r.threads;
         run.snapshot_every = r.snapshot_every;
+        run.snapshot_format = r.snapshot_format;
         run.walls = match r.walls.as_deref() {
             None => scene.as_ref().map_or(run.walls, |s| s.walls()),
             Some("no_slip") => WallModel::NoSlip,
@@ -514,7 +532,7 @@ impl Spec {
     }
 
     /// SHA-256 (hex) of the normalised spec without `run.threads` (results do not depend on
-    /// the thread count) and `run.snapshot_every` (output only). `run.engine` is part of it
+    /// the thread count), `run.snapshot_every` and `run.snapshot_format` (output only). `run.engine` is part of it
     /// when it is not rheolab's own (left out then, so that the hashes of every spec stored
     /// before it counted stay as they were): a LAMMPS run is other work, routed to other
     /// workers, and never stands in for a native one nor takes a native one's result. Keys are
@@ -525,6 +543,7 @@ impl Spec {
         if let Some(run) = v.get_mut("run").and_then(Value::as_object_mut) {
             run.remove("threads");
             run.remove("snapshot_every");
+            run.remove("snapshot_format");
             if self.run.engine == Engine::Rheolab {
                 run.remove("engine");
             }

@@ -323,9 +323,16 @@ fn run_out_writes_the_report_and_vtk_snapshots_only_when_asked() {
         names
     };
     let names = cli(&spec, &dir.join("with"));
-    // 21 steps of dt = t_end/21 at the acoustic limit: snapshots at steps 0, 10, 20.
+    // 21 steps of dt = t_end/21 at the acoustic limit: snapshots at steps 0, 10, 20, VTK XML by
+    // default, with their series.
+    assert_eq!(
+        names,
+        ["report.json", "snapshot_00000.vtu", "snapshot_00001.vtu", "snapshot_00002.vtu", "snapshots.pvd"]
+    );
+    spec["run"]["snapshot_format"] = json!("vtk_legacy");
+    let names = cli(&spec, &dir.join("legacy"));
     assert_eq!(names, ["report.json", "snapshot_00000.vtk", "snapshot_00001.vtk", "snapshot_00002.vtk"]);
-    let vtk = std::fs::read_to_string(dir.join("with/snapshot_00001.vtk")).unwrap();
+    let vtk = std::fs::read_to_string(dir.join("legacy/snapshot_00001.vtk")).unwrap();
     for field in ["POINTS", "VECTORS velocity", "SCALARS density", "SCALARS kind", "SCALARS timeline"] {
         assert!(vtk.contains(field), "{field} missing");
     }

@@ -21,5 +21,6 @@ mod references;
 mod rheometer;
 mod scenes;
 mod service;
+mod snapshots;
 mod steady_shear;
 mod validation;
