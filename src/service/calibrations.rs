@@ -193,9 +193,7 @@ async fn prepare(
 /// A calibration's identity while it runs: SHA-256 (hex) of the code version, the dataset,
 /// the base spec's canonical hash, the budget and `soft` (not its name).
 fn live_key(dataset: i64, base_hash: &str, budget: usize, soft: bool) -> String {
-    use sha2::{Digest, Sha256};
-    let digest = Sha256::digest(format!("{VERSION}\n{dataset}\n{base_hash}\n{budget}\n{soft}").as_bytes());
-    digest.iter().map(|b| format!("{b:02x}")).collect()
+    crate::spec::sha256_hex(format!("{VERSION}\n{dataset}\n{base_hash}\n{budget}\n{soft}").as_bytes())
 }
 
 /// Takes up the calibrations a stopped server was driving (on SQLite, at a server's start),

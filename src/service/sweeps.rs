@@ -78,6 +78,14 @@ pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result
         .enumerate()
         .map(|(k, point)| validate(state, point.spec.to_value()).map_err(at_point(k)))
         .collect::<Result<Vec<_>, _>>()?;
+    // Before any pre-flight: a refused sweep builds nothing.
+    if let Some((k, j)) = repeated(specs.iter().map(Spec::canonical_hash)) {
+        return Err(Problem::invalid(
+            "axes",
+            format!("points {k} and {j}"),
+            "every point a different spec: an axis repeats a value (or two values normalise to one spec)",
+        ));
+    }
     let (mut runs, mut built, mut preflighted) = (Vec::with_capacity(specs.len()), 0.0, 0);
     for (k, spec) in specs.into_iter().enumerate() {
         let particles = spec.estimated_particles();
@@ -90,13 +98,6 @@ pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result
         };
         runs.push(new_run(state, &spec, rerun).await?);
     }
-    if let Some((k, j)) = repeated(&runs) {
-        return Err(Problem::invalid(
-            "axes",
-            format!("points {k} and {j}"),
-            "every point a different spec: an axis repeats a value (or two values normalise to one spec)",
-        ));
-    }
     let cached = runs.iter().filter(|r| r.cached.is_some()).count();
     // `sweep::expand` has checked the name and the note.
     let text = |key: &str| value.get(key).and_then(Value::as_str).map(str::to_owned);
@@ -108,23 +109,17 @@ pub(super) async fn queue(state: &AppState, value: Value, rerun: bool) -> Result
     Ok((SweepCreated { id: sweep_id, runs: ids, cached, preflighted }, new))
 }
 
-/// The first two points of `runs` with one spec hash (k < j), if any.
-fn repeated(runs: &[NewRun]) -> Option<(usize, usize)> {
+/// The first two points with one spec hash (k < j) among `hashes`, if any.
+fn repeated(hashes: impl Iterator<Item = String>) -> Option<(usize, usize)> {
     let mut seen = std::collections::HashMap::new();
-    runs.iter().enumerate().find_map(|(j, r)| seen.insert(r.spec_hash.as_str(), j).map(|k| (k, j)))
+    hashes.enumerate().find_map(|(j, h)| seen.insert(h, j).map(|k| (k, j)))
 }
 
 /// A sweep's identity while it may run: SHA-256 (hex) of the code version, `rerun` and its
 /// points' spec hashes in order (what it computes, not its name or note).
 fn live_key(runs: &[NewRun], rerun: bool) -> String {
-    use sha2::{Digest, Sha256};
-    let mut hasher = Sha256::new();
-    hasher.update(format!("{VERSION}\n{rerun}\n"));
-    for r in runs {
-        hasher.update(r.spec_hash.as_bytes());
-        hasher.update(b"\n");
-    }
-    hasher.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    let hashes: Vec<&str> = runs.iter().map(|r| r.spec_hash.as_str()).collect();
+    crate::spec::sha256_hex(format!("{VERSION}\n{rerun}\n{}\n", hashes.join("\n")).as_bytes())
 }
 
 /// A problem of a part of the sweep request: its field prefixed with `part` (`base`,

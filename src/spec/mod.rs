@@ -321,6 +321,11 @@ const VISCOUS_WHY: &str = "a step changes a velocity by dt ν/h² of itself thro
 /// Why a non-zero elastic energy has a least value.
 const ELASTIC_WHY: &str = "a step changes a velocity by (ω_el dt)² of itself through the elastic pair, about 0.04 ε/(ρ0 c² dL³) at the default dt; below 1e-14 (45 ulps) the elasticity is lost to round-off: give 0 for no elastic part";
 
+/// SHA-256 of `bytes` as lower-case hex: the form of every identity hash the store keeps.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
 /// The largest number of particles a spec may ask for (about 1 kB each with neighbour lists).
 pub const MAX_PARTICLES: usize = 5_000_000;
 
@@ -548,8 +553,7 @@ impl Spec {
                 run.remove("engine");
             }
         }
-        let digest = Sha256::digest(v.to_string().as_bytes());
-        digest.iter().map(|b| format!("{b:02x}")).collect()
+        sha256_hex(v.to_string().as_bytes())
     }
 
     /// Particles the scene will hold, fluid and walls, estimated from its volumes without

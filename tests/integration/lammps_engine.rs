@@ -67,7 +67,7 @@ fn pipe() -> Value {
     })
 }
 
-fn collapse() -> Value {
+pub(crate) fn collapse() -> Value {
     json!({
         "scene": "collapse",
         "fluid": {"rho0": 1000.0, "c": 2.0, "viscosity": {"model": "artificial", "alpha": 0.2}, "eps_cs": 1e-12},

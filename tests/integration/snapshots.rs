@@ -7,17 +7,13 @@ use std::process::Command;
 
 use serde_json::{json, Value};
 
-/// A small collapse with the elastic pairs on (5,664 particles, 39 steps), a frame every 10
-/// steps, in `format`.
+/// The LAMMPS tests' small collapse with the elastic pairs on (5,664 particles, 39 steps), a
+/// frame every 10 steps, in `format`.
 fn collapse(format: &str) -> Value {
-    json!({
-        "scene": "collapse",
-        "fluid": {"rho0": 1000.0, "c": 2.0, "viscosity": {"model": "artificial", "alpha": 0.2}, "eps_cs": 1e-12},
-        "lattice": {"kind": "fcc", "dl": 2.5e-4, "h": 5.25e-4},
-        "geometry": {"shape": "prism", "width": 1e-3, "depth": 7.5e-4, "height": 1e-3, "box": [2e-3, 7.5e-4, 1.5e-3]},
-        "drive": {"gravity": 9.81},
-        "run": {"t_end": 1e-3, "snapshot_every": 10, "snapshot_format": format}
-    })
+    let mut spec = crate::lammps_engine::collapse();
+    spec["run"]["snapshot_every"] = json!(10);
+    spec["run"]["snapshot_format"] = json!(format);
+    spec
 }
 
 /// `rheolab run SPEC --out DIR`.
