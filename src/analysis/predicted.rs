@@ -1,9 +1,12 @@
 //! What a spec predicts before it runs, from the model's parameters: the Kelvin–Voigt moduli
 //! G_el + iωμ (G_el the lattice's affine modulus, μ the effective viscosity), the yield-free
 //! flow rate and Bingham number of a pipe, the elastic-to-gravity ratio of a collapse, and when
-//! the drive strains the lattice past its affine yield point.
+//! the drive strains the lattice past its affine yield point; with the linear stability of the
+//! lattice and its step.
 
 use serde::{Deserialize, Serialize};
+
+use super::linear_stability::Stability;
 
 /// The pre-flight's predictions for a spec. The scene-specific ones are null for other scenes.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -45,35 +48,11 @@ pub struct Predicted {
     /// never gets there.
     #[serde(default)]
     pub break_up_time: Option<f64>,
-    /// Morris viscosity: when the SPH lattice pairs (s), the pairing instability growing from
-    /// round-off faster than the viscosity damps it ([`pairing_time`]): a bound, as a flow seeds
-    /// it above round-off and so sooner; null where the
-    /// viscosity damps it (c h/ν ≤ [`PAIRING_REYNOLDS`]) or the viscosity is artificial.
+    /// The linear stability of the lattice at rest and of its time step
+    /// ([`linear_stability`](super::linear_stability)): the fastest growing mode, its nature
+    /// and when it breaks the lattice; null where the pre-flight did not compute it.
     #[serde(default)]
-    pub pairing_time: Option<f64>,
-}
-
-/// Growth rate of the pairing instability of an SPH lattice at rest, in units of c/h (–), and
-/// the viscous damping of it, in units of ν/h² (–): λ = 0.093 c/h − 59 ν/h². Measured on FCC
-/// at h = 1.95 dL with Morris viscosity and LAMMPS's walls (a Couette cell at rest, 6 × 6 × 12
-/// cells, c = 10 m/s, dL = 5 mm, μ from 1e-5 to 1 Pa s): the lattice came apart after 5,740
-/// (μ = 1e-3), 6,040 (1e-2) and 16,600 (0.1) steps of 0.1 h/c and held 30,770 steps at 0.15
-/// and 1 Pa s (`docs/stability.md`).
-const PAIRING_GROWTH: f64 = 0.093;
-const PAIRING_DAMPING: f64 = 59.0;
-/// The acoustic cell Reynolds number c h/ν (–) above which the viscosity no longer damps
-/// pairing: PAIRING_DAMPING / PAIRING_GROWTH.
-pub const PAIRING_REYNOLDS: f64 = PAIRING_DAMPING / PAIRING_GROWTH;
-/// e-folds from round-off to a lattice come apart: the measured break-up steps above, times
-/// λ dt, are 53 ± 1.
-const PAIRING_EFOLDS: f64 = 53.0;
-
-/// When a lattice with sound speed `c` (m/s), support radius `h` (m) and Morris kinematic
-/// viscosity `nu` (m²/s) pairs (s): 53 e-folds of λ = 0.093 c/h − 59 ν/h²; `None` when λ ≤ 0
-/// (c h/ν ≤ [`PAIRING_REYNOLDS`], about 634).
-pub fn pairing_time(c: f64, h: f64, nu: f64) -> Option<f64> {
-    let rate = PAIRING_GROWTH * c / h - PAIRING_DAMPING * nu / (h * h);
-    (rate > 0.0).then(|| PAIRING_EFOLDS / rate)
+    pub stability: Option<Stability>,
 }
 
 /// The Kelvin–Voigt moduli (G′, G″) (Pa) of a modulus `g_el` (Pa) and viscosity `mu` (Pa s) at
@@ -133,21 +112,5 @@ mod tests {
         let t = oscillatory_break_up_time(0.2, 2.0, 0.1).unwrap();
         assert!((t - std::f64::consts::PI / 12.0).abs() < 1e-15);
         assert_eq!(oscillatory_break_up_time(0.05, 2.0, 0.1), None);
-    }
-
-    #[test]
-    fn pairing_reproduces_the_measured_break_ups_and_stops_where_viscosity_damps_it() {
-        // The measurements behind the constants: FCC, dL = 5 mm, h = 1.95 dL, c = 10 m/s,
-        // dt = 0.1 h/c; steps to break-up at ν = 1e-6, 1e-5, 1e-4 m²/s.
-        let (h, c) = (1.95 * 5e-3, 10.0);
-        let dt = 0.1 * h / c;
-        for (nu, steps) in [(1e-6, 5740.0), (1e-5, 6040.0), (1e-4, 16600.0)] {
-            let predicted = pairing_time(c, h, nu).expect("unstable") / dt;
-            // 3 %: the spread of the measured steps around one fitted line (their e-folds are 53 ± 1).
-            assert!((predicted / steps - 1.0).abs() < 0.03, "ν = {nu}: {predicted} steps, measured {steps}");
-        }
-        // c h/ν = 650 is just past the threshold: a slow growth, beyond the 3 s (30,770 steps) it held.
-        assert!(pairing_time(c, h, 1.5e-4).expect("barely unstable") > 3.0);
-        assert_eq!(pairing_time(c, h, 1e-3), None);
     }
 }

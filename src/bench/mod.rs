@@ -140,6 +140,7 @@ fn build_cells(case: Case, cells: usize) -> System {
         elastic,
         body_force: [0.0; 3],
         density_sum_every: 0,
+        density_diffusion: 0.0,
         walls: WallModel::Lammps,
     };
     System::new(particles, domain, model, Motion::Still, 0.1 * h / c, paper::SKIN_PER_H * h)

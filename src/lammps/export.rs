@@ -120,6 +120,19 @@ pub fn write(system: &System, steps: u64, dump_every: u64, header: &[String], di
     if system.model.walls == WallModel::NoSlip {
         bail!("a system with no-slip walls has no LAMMPS equivalent: build it with run.walls = \"lammps\"");
     }
+    let m = &system.model;
+    if m.eos.background != 0.0 {
+        bail!(
+            "fluid.background_pressure = {:e} Pa: LAMMPS's sph/taitwater has no background pressure (0 exports)",
+            m.eos.background
+        );
+    }
+    if m.density_diffusion != 0.0 {
+        bail!(
+            "fluid.density_diffusion = {:e}: LAMMPS's SPH package has no δ-SPH density diffusion (0 exports)",
+            m.density_diffusion
+        );
+    }
     if dump_every == 0 {
         bail!("dump_every = 0: must be at least 1 step");
     }

@@ -54,6 +54,18 @@ impl CosineSquared {
         -self.eps * c * c
     }
 
+    /// d²U/dr² (J/m²) at `r` (m): π²ε/(2w²) cos(π(r − σ)/w) between σ and rc, 0 in the flat
+    /// core up to and at σ and beyond rc. At σ, where the FCC and BCC lattices put their
+    /// nearest neighbours, U'' jumps from 0 (compressed) to π²ε/(2w²) (stretched): a bond there
+    /// is stiff in tension only, and this gives it its compressed side, on which a mode that
+    /// compresses bonds grows.
+    pub fn curvature(&self, r: f64) -> f64 {
+        if r <= self.sigma || r >= self.rc {
+            return 0.0;
+        }
+        PI * PI * self.eps / (2.0 * self.w * self.w) * (self.phase * (r - self.sigma)).cos()
+    }
+
     /// The largest |d²U/dr²| (J/m²): π²ε / (2w²), reached where the force vanishes (r = σ⁺, rc).
     pub fn max_curvature(&self) -> f64 {
         PI * PI * self.eps / (2.0 * self.w * self.w)

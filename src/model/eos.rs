@@ -1,5 +1,6 @@
 //! Tait equation of state of `sph/taitwater` (`docs/lammps.md` §2; the paper writes none):
-//! p = B((ρ/ρ0)⁷ − 1), B = c0² ρ0 / 7.
+//! p = B((ρ/ρ0)⁷ − 1) + p_b, B = c0² ρ0 / 7, with an optional background pressure p_b
+//! (Morris, Fox & Zhu 1997, who ran low-Reynolds SPH with one; LAMMPS has none: p_b = 0).
 
 /// The weakly compressible Tait equation of state with γ = 7.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -10,12 +11,19 @@ pub struct Tait {
     pub c0: f64,
     /// Pressure scale B = c0² ρ0 / 7 (Pa).
     pub b: f64,
+    /// Background pressure p_b (Pa) added to every pressure: the pressure at rest.
+    pub background: f64,
 }
 
 impl Tait {
     /// The equation of state for reference density `rho0` (kg/m³) and sound speed `c0` (m/s).
     pub fn new(rho0: f64, c0: f64) -> Self {
-        Self { rho0, c0, b: c0 * c0 * rho0 / 7.0 }
+        Self { rho0, c0, b: c0 * c0 * rho0 / 7.0, background: 0.0 }
+    }
+
+    /// This equation of state with the background pressure `background` (Pa).
+    pub fn with_background(self, background: f64) -> Self {
+        Self { background, ..self }
     }
 
     /// Pressure p(ρ) (Pa).
@@ -29,12 +37,13 @@ impl Tait {
         let t = rho / self.rho0;
         let t3 = t * t * t;
         let t7 = t3 * t3 * t;
-        self.b * (t7 - 1.0) / (rho * rho)
+        // + 0.0 leaves LAMMPS's value bitwise as it is.
+        (self.b * (t7 - 1.0) + self.background) / (rho * rho)
     }
 
     /// The density at which the pressure is `p` (kg/m³): the inverse of [`Tait::pressure`].
     pub fn density_at(&self, p: f64) -> f64 {
-        self.rho0 * (p / self.b + 1.0).powf(1.0 / 7.0)
+        self.rho0 * ((p - self.background) / self.b + 1.0).powf(1.0 / 7.0)
     }
 }
 

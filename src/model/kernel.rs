@@ -59,6 +59,11 @@ impl Kernel {
         self.wfd_scale * w * w
     }
 
+    /// d/dr of [`Kernel::lucy_wfd`] (1/m⁶) for 0 ≤ r < h: −2 K3/h⁷ (h − r).
+    pub fn lucy_wfd_slope(&self, r: f64) -> f64 {
+        -2.0 * self.wfd_scale * (self.h - r)
+    }
+
     /// Quartic kernel of `sph/rhosum` (1/m³): 3465/(512π h³) (1 − r²/h²)⁴ for r² < h².
     #[inline(always)]
     pub fn quartic(&self, rsq: f64) -> f64 {

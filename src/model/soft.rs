@@ -41,6 +41,14 @@ impl Soft {
         self.eps * (1.0 + (self.phase * r).cos())
     }
 
+    /// d²U/dr² (J/m²) at `r` (m): −A (π/rc)² cos(πr/rc) below rc, 0 beyond.
+    pub fn curvature(&self, r: f64) -> f64 {
+        if r >= self.rc {
+            return 0.0;
+        }
+        -self.eps * self.phase * self.phase * (self.phase * r).cos()
+    }
+
     /// The largest |d²U/dr²| (J/m²): A π² / rc², at r = 0 and r = rc.
     pub fn max_curvature(&self) -> f64 {
         self.eps * PI * PI / (self.rc * self.rc)

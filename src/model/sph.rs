@@ -76,15 +76,36 @@ impl PairScratch {
     }
 }
 
+/// The density diffusion of δ-SPH in the continuity equation (Molteni & Colagrossi 2009):
+/// ρ̇_i += 2δ h c Σ_j (m_j/ρ_j)(ρ_j − ρ_i)(−(1/r) dW/dr), which relaxes density differences
+/// between neighbours and damps the acoustic noise that seeds the lattice's modes. The form
+/// without Antuono's (2010) correction of the hydrostatic gradient: under gravity it diffuses
+/// the hydrostatic density profile too.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DensityDiffusion {
+    /// 2δ h c (m²/s).
+    pub kappa: f64,
+}
+
+impl DensityDiffusion {
+    /// δ (–) at support radius `h` (m) and sound speed `c` (m/s); `None` for δ = 0.
+    pub fn new(delta: f64, h: f64, c: f64) -> Option<Self> {
+        (delta > 0.0).then(|| Self { kappa: 2.0 * delta * h * c })
+    }
+}
+
 /// Overwrites f (N), ρ̇ (kg/(m³ s)) and Ė (W) of every particle with its pair sums: the SPH
 /// terms over pairs within h, and the forces of `potential` over the pairs it acts on within
 /// its cutoff. First gathers what the loop reads of each cluster into `scratch`, with the
-/// pressure from `eos`.
-pub fn pair_forces<V: Viscosity, P: PairPotential>(
+/// pressure from `eos`. `DIFFUSE` compiles in the density diffusion `diffusion` (ignored
+/// without it), so that the default pass has none of its cost.
+#[allow(clippy::too_many_arguments)]
+pub fn pair_forces<V: Viscosity, P: PairPotential, const DIFFUSE: bool>(
     kernel: &Kernel,
     eos: &Tait,
     viscosity: &V,
     potential: P,
+    diffusion: DensityDiffusion,
     scratch: &mut PairScratch,
     list: &NeighbourList,
     p: &mut Particles,
@@ -96,8 +117,16 @@ pub fn pair_forces<V: Viscosity, P: PairPotential>(
     scratch.hot.resize(clusters.len(), ClusterHot::default());
     scratch.sums.resize(clusters.len(), ClusterSums::default());
     gather(eos, clusters, p, scratch);
-    let pass =
-        Pass { kernel, viscosity, potential, hot: &scratch.hot, list, clusters, sums: Scatter::new(&mut scratch.sums) };
+    let pass = Pass::<V, P, DIFFUSE> {
+        kernel,
+        viscosity,
+        potential,
+        kappa: diffusion.kappa,
+        hot: &scratch.hot,
+        list,
+        clusters,
+        sums: Scatter::new(&mut scratch.sums),
+    };
     let arch = Arch::new();
     list.par_blocks(|block| arch.dispatch(Block { pass: &pass, clusters: clusters.of_particles(block) }));
     let (sums, slots) = (&scratch.sums, clusters.slots_of_particles());
@@ -147,10 +176,12 @@ fn gather(eos: &Tait, clusters: &Clusters, p: &Particles, scratch: &mut PairScra
 }
 
 /// What the pair loop reads and writes, shared by the blocks.
-struct Pass<'a, V, P> {
+struct Pass<'a, V, P, const DIFFUSE: bool> {
     kernel: &'a Kernel,
     viscosity: &'a V,
     potential: P,
+    /// 2δ h c (m²/s) of the density diffusion, read when `DIFFUSE`.
+    kappa: f64,
     hot: &'a [ClusterHot],
     list: &'a NeighbourList,
     clusters: &'a Clusters,
@@ -172,8 +203,8 @@ struct Pass<'a, V, P> {
 /// Per lane pair the Morris law takes 26 products (Zen 1 issues one 4-lane product a cycle):
 /// heat and the density rate share the products of the force, and the −½ of the heat is
 /// applied once per particle.
-struct Block<'a, V, P> {
-    pass: &'a Pass<'a, V, P>,
+struct Block<'a, V, P, const DIFFUSE: bool> {
+    pass: &'a Pass<'a, V, P, DIFFUSE>,
     clusters: Range<usize>,
 }
 
@@ -230,15 +261,15 @@ struct Sums<S: Simd> {
 /// One vector of an i cluster's lane pairs (from lane pair `oi` on, its j lanes from `oj`)
 /// and what its list needs. Its methods are functions rather than closures so that they
 /// take the SIMD target features of the dispatch.
-struct Row<'a, S: Simd, V, P> {
+struct Row<'a, S: Simd, V, P, const DIFFUSE: bool> {
     simd: S,
-    pass: &'a Pass<'a, V, P>,
+    pass: &'a Pass<'a, V, P, DIFFUSE>,
     i: &'a ClusterHot,
     oi: usize,
     oj: usize,
 }
 
-impl<S: Simd, V: Viscosity, P: PairPotential> Row<'_, S, V, P> {
+impl<S: Simd, V: Viscosity, P: PairPotential, const DIFFUSE: bool> Row<'_, S, V, P, DIFFUSE> {
     #[inline(always)]
     fn at_i(&self, q: &[f64; CLUSTER]) -> Lanes<S> {
         Lanes::load_repeated(self.simd, q, self.oi)
@@ -312,14 +343,22 @@ impl<S: Simd, V: Viscosity, P: PairPotential> Row<'_, S, V, P> {
             sums.f[c] = sums.f[c] + force[c];
             force[c].sub_folded_from(&mut out.f[c], self.oj);
         }
-        sums.drho = sums.drho + mj * sw;
-        (mi * sw).add_folded_to(&mut out.drho, self.oj);
+        if DIFFUSE {
+            // (ρ_i − ρ_j) wfd: wfd < 0, so a denser i loses density to j and j gains it.
+            let (rho_i, rho_j) = (self.at_i(&a.rho), self.at_j(&b.rho));
+            let d = (rho_i - rho_j) * wfd * self.pass.kappa;
+            sums.drho = sums.drho + mj * (sw + d * self.at_j(&b.inv_rho));
+            (mi * (sw - d * self.at_i(&a.inv_rho))).add_folded_to(&mut out.drho, self.oj);
+        } else {
+            sums.drho = sums.drho + mj * sw;
+            (mi * sw).add_folded_to(&mut out.drho, self.oj);
+        }
         sums.work = sums.work + work;
         work.add_folded_to(&mut out.work, self.oj);
     }
 }
 
-impl<V: Viscosity, P: PairPotential> WithSimd for Block<'_, V, P> {
+impl<V: Viscosity, P: PairPotential, const DIFFUSE: bool> WithSimd for Block<'_, V, P, DIFFUSE> {
     type Output = ();
 
     #[inline(always)]

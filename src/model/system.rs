@@ -14,7 +14,7 @@ use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
 use super::no_slip::{WallModel, WallPairs};
 use super::parallel::{par_shares, Scatter};
 use super::particles::{Kind, Particles};
-use super::sph::{self, PairScratch};
+use super::sph::{self, DensityDiffusion, PairScratch};
 use super::viscosity::{Artificial, Morris, Viscosity};
 use super::walls::Motion;
 
@@ -40,6 +40,9 @@ pub struct Model {
     pub body_force: [f64; 3],
     /// Density summation every this many steps (LAMMPS `sph/rhosum N`); 0: never.
     pub density_sum_every: u64,
+    /// δ of δ-SPH (–): the density diffusion of Molteni & Colagrossi (2009) in the continuity
+    /// equation ([`DensityDiffusion`]); 0: none (LAMMPS has none).
+    pub density_diffusion: f64,
     /// How the walls take part in the velocity-dependent pair terms.
     pub walls: WallModel,
 }
@@ -206,12 +209,12 @@ impl System {
         if let Some(pairs) = &mut self.wall_pairs {
             pairs.extrapolate(&self.kernel, &self.list, p);
         }
-        let (scratch, list, kernel, eos) = (&mut self.scratch, &self.list, &self.kernel, &m.eos);
+        let (scratch, list, kernel) = (&mut self.scratch, &self.list, &self.kernel);
         match m.viscosity {
-            ViscosityModel::Morris { mu } => pair_pass(kernel, eos, &Morris { mu }, m.elastic, scratch, list, p),
+            ViscosityModel::Morris { mu } => pair_pass(kernel, m, &Morris { mu }, scratch, list, p),
             ViscosityModel::Artificial { alpha } => {
                 let visc = Artificial { alpha, c0: m.eos.c0, h: m.h };
-                pair_pass(kernel, eos, &visc, m.elastic, scratch, list, p)
+                pair_pass(kernel, m, &visc, scratch, list, p)
             }
         }
         if let Some(pairs) = &self.wall_pairs {
@@ -246,18 +249,24 @@ fn force_on(p: &Particles, kind: Kind) -> [f64; 3] {
     sum
 }
 
-/// The pair pass with viscosity `visc` and the elastic potential, if any, each compiled in.
+/// The pair pass of `model` with viscosity `visc`, with its elastic potential and density
+/// diffusion, if any, each compiled in.
 fn pair_pass<V: Viscosity>(
     kernel: &Kernel,
-    eos: &Tait,
+    model: &Model,
     visc: &V,
-    elastic: Option<Elastic>,
     scratch: &mut PairScratch,
     list: &NeighbourList,
     p: &mut Particles,
 ) {
-    match elastic {
-        Some(e) => sph::pair_forces(kernel, eos, visc, e, scratch, list, p),
-        None => sph::pair_forces(kernel, eos, visc, NoPotential, scratch, list, p),
+    let eos = &model.eos;
+    match (model.elastic, DensityDiffusion::new(model.density_diffusion, model.h, eos.c0)) {
+        (Some(e), None) => sph::pair_forces::<_, _, false>(kernel, eos, visc, e, NO_DIFFUSION, scratch, list, p),
+        (None, None) => sph::pair_forces::<_, _, false>(kernel, eos, visc, NoPotential, NO_DIFFUSION, scratch, list, p),
+        (Some(e), Some(d)) => sph::pair_forces::<_, _, true>(kernel, eos, visc, e, d, scratch, list, p),
+        (None, Some(d)) => sph::pair_forces::<_, _, true>(kernel, eos, visc, NoPotential, d, scratch, list, p),
     }
 }
+
+/// What the pass without density diffusion is given (and ignores).
+const NO_DIFFUSION: DensityDiffusion = DensityDiffusion { kappa: 0.0 };

@@ -9,8 +9,9 @@ use std::time::Instant;
 
 use super::{setup, Probe};
 use crate::analysis::born;
-use crate::analysis::predicted::{self, Predicted};
-use crate::model::System;
+use crate::analysis::linear_stability::{Analysis, Mode, Seed, Stability};
+use crate::analysis::predicted::Predicted;
+use crate::model::{timestep, System};
 use crate::report::{Groups, Report, Status, VERSION};
 use crate::spec::{Engine, Spec, SpecErrors, Viscosity};
 use crate::stability::{self, Monitor, Verdict};
@@ -88,15 +89,9 @@ pub fn prepare(spec: &Spec) -> Result<(System, Box<dyn Probe>, Verdict), SpecErr
             spec.lattice.kind
         ));
     }
-    let prediction = predicted(spec, &system);
-    if let Some(t) = prediction.pairing_time.filter(|&t| t < spec.run.t_end) {
-        warnings.push(format!(
-            "c h/ν = {:.3e} exceeds {:.0}, where Morris viscosity no longer damps the pairing of SPH particles: \
-             expect the lattice to come apart within about {t:.3e} s of the run's {:.3e} s (from round-off; a flow seeds it sooner: raise the viscosity or lower fluid.c or lattice.h)",
-            spec.fluid.c * spec.lattice.h / spec.kinematic_viscosity(),
-            predicted::PAIRING_REYNOLDS,
-            spec.run.t_end
-        ));
+    let prediction = predicted(spec, &system, probe.scales().velocity);
+    if let Some(warning) = prediction.stability.as_ref().and_then(|s| stability_warning(s, spec.run.t_end)) {
+        warnings.push(warning);
     }
     let mut verdict = stability::preflight(stepping, system.particles.len(), spec.fluid.c, &probe.scales(), warnings);
     verdict.predicted = prediction;
@@ -104,24 +99,47 @@ pub fn prepare(spec: &Spec) -> Result<(System, Box<dyn Probe>, Verdict), SpecErr
 }
 
 /// What the spec's parameters predict: G_el and the affine yield point of its lattice, the
-/// effective μ, and the scene's own predictions.
-fn predicted(spec: &Spec, system: &System) -> Predicted {
+/// effective μ, the linear stability of its lattice and step with the flow's velocity scale
+/// `velocity` (m/s) seeding it, and the scene's own predictions.
+fn predicted(spec: &Spec, system: &System, velocity: f64) -> Predicted {
     let lattice = setup::lattice(&spec.lattice);
     let elastic = system.model.elastic;
     let yield_point = elastic.and_then(|e| born::affine_yield(&lattice, &e));
+    let mass = lattice.particle_mass(spec.fluid.rho0);
+    let cap = timestep::stable_dt(&timestep::limits(&system.model, mass));
+    let seed = Seed { nearest: spec.lattice.kind.nearest(), velocity };
     let mut p = Predicted {
         elastic_modulus: elastic.map_or(0.0, |e| born::elastic_modulus(&lattice, &e)),
         mu: spec.dynamic_viscosity(),
         eps_cs: spec.fluid.eps_cs,
         yield_strain: yield_point.map(|y| y.0),
         yield_stress: yield_point.map(|y| y.1),
+        stability: Some(Analysis::new(&system.model, &lattice, mass).stability(system.dt, cap, seed)),
         ..Predicted::default()
     };
-    if let Viscosity::Morris { .. } = spec.fluid.viscosity {
-        p.pairing_time = predicted::pairing_time(spec.fluid.c, spec.lattice.h, spec.kinematic_viscosity());
-    }
     spec.scene.predict(spec, &mut p);
     p
+}
+
+/// The pre-flight's warning when the linear analysis has the lattice break before `t_end` (s).
+fn stability_warning(s: &Stability, t_end: f64) -> Option<String> {
+    let t = s.time_to_break.filter(|&t| t < t_end)?;
+    let k = s.wave_vector;
+    let what = match s.mode {
+        Mode::Integrator => format!(
+            "the time step's own instability (stable in continuous time; the step is stable up to run.dt = {:.3e} s)",
+            s.largest_stable_dt.unwrap_or(0.0)
+        ),
+        Mode::Elastic => "the elastic lattice's instability (a negative stiffness of its pairs)".to_string(),
+        Mode::Pairing => "the pairing instability (positive pressure on the kernel)".to_string(),
+        Mode::Tensile => "the tensile instability (negative pressure)".to_string(),
+        Mode::Acoustic | Mode::Stable => "an acoustic mode".to_string(),
+    };
+    Some(format!(
+        "the linear stability analysis has a {:?} mode growing at λ = {:.3e} /s (k = [{:.3e}, {:.3e}, {:.3e}] 1/m), {what}: \
+         expect the lattice to come apart at about {t:.3e} s of the run's {t_end:.3e} s ({:.1} e-folds from the flow's round-off; the walls and the drive are not in the analysis)",
+        s.mode, s.growth_rate, k[0], k[1], k[2], s.efolds
+    ))
 }
 
 /// The pre-flight verdict of a spec without running it.

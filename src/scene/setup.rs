@@ -10,7 +10,7 @@ use crate::stability::Plan;
 pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
     let f = &spec.fluid;
     Model {
-        eos: Tait::new(f.rho0, f.c),
+        eos: Tait::new(f.rho0, f.c).with_background(f.background_pressure),
         h: spec.lattice.h,
         viscosity: match f.viscosity {
             Viscosity::Morris { mu } => ViscosityModel::Morris { mu },
@@ -23,6 +23,7 @@ pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
         }),
         body_force: g,
         density_sum_every: f.density_sum_every,
+        density_diffusion: f.density_diffusion,
         walls: spec.run.walls,
     }
 }

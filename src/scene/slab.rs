@@ -170,6 +170,7 @@ impl Slabs {
             elastic: None,
             body_force: g,
             density_sum_every: 0,
+            density_diffusion: 0.0,
             walls,
         }
     }

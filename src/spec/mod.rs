@@ -70,6 +70,21 @@ pub struct Fluid {
     /// Density summation (LAMMPS `sph/rhosum N`, paper eq. 11 with f = ρ) every this many steps
     /// (steps), the continuity equation between; default 0: never, continuity only.
     pub density_sum_every: u64,
+    /// A stabiliser: the background pressure p_b (Pa) added to the Tait pressure (Morris, Fox &
+    /// Zhu 1997); default 0 (LAMMPS has none), 0 to ρ0 c².
+    #[serde(skip_serializing_if = "is_zero")]
+    pub background_pressure: f64,
+    /// A stabiliser: δ of δ-SPH (–), the density diffusion 2δ h c Σ_j (m_j/ρ_j)(ρ_j − ρ_i)(−∇W·x̂/r)
+    /// in the continuity equation (Molteni & Colagrossi 2009; 0.1 is their value); default 0
+    /// (LAMMPS has none), 0 to 1.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub density_diffusion: f64,
+}
+
+/// Whether a stabiliser is off (0): it is left out of the spec's canonical form, so that the
+/// hashes of specs written before it existed stay as they were.
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Fluid {
@@ -90,6 +105,8 @@ impl Fluid {
             rc_soft: l.rc_soft_per_rc_cs * rc_cs,
             elastic_walls,
             density_sum_every: 0,
+            background_pressure: 0.0,
+            density_diffusion: 0.0,
         }
     }
 }
@@ -243,6 +260,8 @@ struct RawFluid {
     rc_soft: Option<f64>,
     elastic_walls: Option<bool>,
     density_sum_every: Option<u64>,
+    background_pressure: Option<f64>,
+    density_diffusion: Option<f64>,
 }
 
 #[derive(Deserialize, Default)]
@@ -444,6 +463,14 @@ impl Spec {
             rc_soft,
             elastic_walls,
             density_sum_every: f.density_sum_every.unwrap_or(0),
+            background_pressure: ck.range(
+                "fluid.background_pressure",
+                f.background_pressure.unwrap_or(0.0),
+                0.0,
+                true,
+                rho0 * c * c,
+            ),
+            density_diffusion: ck.range("fluid.density_diffusion", f.density_diffusion.unwrap_or(0.0), 0.0, true, 1.0),
         };
 
         let r = &raw.run;

@@ -39,6 +39,7 @@ fn model(eps: f64, mu: f64) -> Model {
         elastic: (eps > 0.0).then(|| elastic(eps)),
         body_force: [0.0; 3],
         density_sum_every: 0,
+        density_diffusion: 0.0,
         walls: WallModel::Lammps,
     }
 }

@@ -104,6 +104,7 @@ fn build(fx: &Fixture) -> System {
         }),
         body_force: p.body_force,
         density_sum_every: p.rhosum_every,
+        density_diffusion: 0.0,
         // The fixtures are LAMMPS runs: its walls.
         walls: WallModel::Lammps,
     };
