@@ -19,8 +19,9 @@ import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
-# Simulated seconds a run goes at most: a few times the slowest measured break-up (0.9 s).
-MAX_RUN = 3.0
+# Simulated seconds a run goes at most: twice the latest predicted break-up that is not ten times
+# beyond it (2.8 s), so that a prediction within a factor of 2 is tested.
+MAX_RUN = 6.0
 
 
 def put(spec, dotted, value):

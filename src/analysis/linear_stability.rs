@@ -63,6 +63,10 @@ pub struct Stability {
     /// The largest time step (s) up to the run's time-step limits at which the step adds no
     /// growth of its own; null when the continuous system itself grows.
     pub largest_stable_dt: Option<f64>,
+    /// The smallest δ of `fluid.density_diffusion` (–) that makes the step stable at the run's
+    /// dt, to 1 %; null when it is stable already or no δ ≤ 1 does it (a negative stiffness of
+    /// the model itself grows whatever the diffusion).
+    pub smallest_density_diffusion: Option<f64>,
 }
 
 /// Wave vectors per axis of the sampled wedge 0 ≤ k_z ≤ k_y ≤ k_x ≤ 2π/dL: the cube holds the
@@ -86,6 +90,11 @@ fn beyond_round_off(log_radius: f64, time: f64) -> f64 {
     }
 }
 
+/// The δ of the density diffusion tried for the smallest that stabilises a step, up to the
+/// largest the spec allows (–), and the bisection's relative accuracy.
+const DELTA_LADDER: [f64; 7] = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0];
+const DELTA_TOLERANCE: f64 = 0.01;
+
 /// Relative accuracy of the bisection for the largest stable dt (–).
 const DT_TOLERANCE: f64 = 1e-3;
 
@@ -96,6 +105,7 @@ const DT_TOLERANCE: f64 = 1e-3;
 const EPSILON: f64 = f64::EPSILON;
 
 /// One neighbour of a site: what its bond contributes to the Bloch matrices.
+#[derive(Clone)]
 struct Bond {
     /// x_j − x_i (m).
     r: Vector3<f64>,
@@ -124,14 +134,17 @@ struct Bloch {
 }
 
 /// A lattice of the model at rest, ready to be analysed.
+#[derive(Clone)]
 pub struct Analysis {
     bonds: Vec<Bond>,
     mass: f64,
     dl: f64,
     /// d(p/ρ²)/dρ at ρ0 (m⁶/(kg s²)·m³/kg... i.e. Pa m⁹/kg³).
     q_slope: f64,
-    /// The density diffusion's coefficient δ h c (m²/s) times 2 m/ρ0 (m³).
-    diffusion: f64,
+    /// The density diffusion's coefficient per δ: 2 h c (m²/s) times m/ρ0 (m³).
+    diffusion_per_delta: f64,
+    /// δ of the density diffusion (–).
+    delta: f64,
     /// The pressure at rest (Pa): negative is the tensile regime.
     p0: f64,
     /// The same lattice without its elastic pairs, to tell what grows; `None` when it has none.
@@ -195,8 +208,9 @@ impl Analysis {
                 }
             }
         }
-        let diffusion = 2.0 * model.density_diffusion * model.h * c * mass / rho0;
-        Self { bonds, mass, dl: lattice.dl, q_slope, diffusion, p0, without_elastic }
+        let diffusion_per_delta = 2.0 * model.h * c * mass / rho0;
+        let delta = model.density_diffusion;
+        Self { bonds, mass, dl: lattice.dl, q_slope, diffusion_per_delta, delta, p0, without_elastic }
     }
 
     /// The Bloch matrices at wave vector `k` (1/m).
@@ -211,7 +225,7 @@ impl Analysis {
             ax += (Matrix3::identity() * b.phi + rr * b.phi_slope_over_r) * one_minus_cos;
             av += (Matrix3::identity() * b.damping + rr * b.damping_along) * one_minus_cos;
             s += b.r * (b.wfd * phase.sin());
-            rho_rho += self.diffusion * b.wfd * one_minus_cos;
+            rho_rho += self.diffusion_per_delta * self.delta * b.wfd * one_minus_cos;
         }
         Bloch { ax: ax / m, av: av / m, a_rho: -s * (m * self.q_slope), rho_v: s * m, rho_rho }
     }
@@ -354,6 +368,7 @@ impl Analysis {
                 time_to_break: None,
                 efolds: 0.0,
                 largest_stable_dt,
+                smallest_density_diffusion: None,
             };
         }
         let frequency = dominant_angle(&self.step_matrix(&k, dt)) / dt;
@@ -373,7 +388,34 @@ impl Analysis {
             time_to_break: Some(efolds / rate),
             efolds,
             largest_stable_dt,
+            smallest_density_diffusion: self.smallest_density_diffusion(dt),
         }
+    }
+
+    /// The smallest δ ≤ 1 (–) at which nothing grows in steps of `dt` (s), to 1 %: the first of
+    /// a ladder of δ that is stable, then bisection down to the rung below (too much diffusion
+    /// is an explicit diffusion's own instability of the step, so the stable δ are an interval);
+    /// `None` where no rung is stable.
+    fn smallest_density_diffusion(&self, dt: f64) -> Option<f64> {
+        let stable = |delta: f64| Self { delta, ..self.clone() }.fastest_stepped(dt).0 <= 0.0;
+        let mut lo = self.delta;
+        let hi = DELTA_LADDER.iter().copied().filter(|&d| d > self.delta).find(|&d| {
+            let ok = stable(d);
+            if !ok {
+                lo = d;
+            }
+            ok
+        })?;
+        let mut hi = hi;
+        while hi - lo > DELTA_TOLERANCE * hi {
+            let mid = 0.5 * (lo + hi);
+            if stable(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(hi)
     }
 
     /// What makes the continuous system grow: the elastic pairs if it is stable without them,
@@ -469,6 +511,9 @@ mod tests {
 
     const DL: f64 = 5e-3;
 
+    /// A perturbation of amplitude e of the site's (x, v, ρ).
+    type Perturbation<'a> = dyn Fn(f64, [f64; 3], &mut [f64; 3], &mut [f64; 3], &mut f64) + 'a;
+
     fn model(c: f64, mu: f64, elastic: Option<Elastic>) -> Model {
         Model {
             eos: Tait::new(1000.0, c),
@@ -537,7 +582,7 @@ mod tests {
         // (displacement), 1e-7 ρ0 (density) and 1e-7 c (velocity) puts that at 1e-14 of it,
         // and the round-off of the forces of the unperturbed lattice (1e-16 of the largest pair
         // force, about 1e-9 of the response) decides the tolerance of 1e-6 below.
-        let difference = |perturb: &dyn Fn(f64, [f64; 3], &mut [f64; 3], &mut [f64; 3], &mut f64), e: f64| {
+        let difference = |perturb: &Perturbation<'_>, e: f64| {
             let plus = forces(&m, |s, x, v, r| perturb(e, s, x, v, r));
             let minus = forces(&m, |s, x, v, r| perturb(-e, s, x, v, r));
             plus.iter()
@@ -625,9 +670,14 @@ mod tests {
         assert!((0.24..0.96).contains(&t), "predicted {t} s against 0.48 s measured");
         let stable_dt = s.largest_stable_dt.unwrap();
         assert!(stable_dt < 0.6 * dt, "{stable_dt}");
-        m.density_diffusion = 0.1;
-        let s = Analysis::new(&m, &lattice, mass).stability(dt, dt, seed);
-        assert_eq!((s.mode, s.time_to_break), (Mode::Stable, None));
+        // The advice: the smallest δ the analysis finds; it and Molteni & Colagrossi's 0.1 hold.
+        let advised = s.smallest_density_diffusion.unwrap();
+        assert!(advised < 0.1, "{advised}");
+        for delta in [advised, 0.1] {
+            m.density_diffusion = delta;
+            let s = Analysis::new(&m, &lattice, mass).stability(dt, dt, seed);
+            assert_eq!((s.mode, s.time_to_break), (Mode::Stable, None), "δ = {delta}");
+        }
     }
 
     #[test]
@@ -639,7 +689,8 @@ mod tests {
         let m = model(10.0, 0.0, Some(Elastic::paper_fcc(1e-5, DL, false)));
         let a = Analysis::new(&m, &lattice, lattice.particle_mass(1000.0));
         let dt = 0.1 * m.h / 10.0;
-        let seed = Seed { nearest: LatticeKind::Fcc.nearest(), velocity: 0.05 * 3.14 * 0.12 };
+        // Seeded at γ0 ω gap of the Fig 11 point (ω = 3.14 rad/s, π to the seed's purpose).
+        let seed = Seed { nearest: LatticeKind::Fcc.nearest(), velocity: 0.05 * PI * 0.12 };
         let (full, half) = (a.stability(dt, dt, seed), a.stability(0.5 * dt, dt, seed));
         assert_eq!((full.mode, half.mode), (Mode::Elastic, Mode::Elastic));
         assert!(full.continuous_growth_rate > 0.0 && full.largest_stable_dt.is_none());

@@ -90,7 +90,7 @@ pub struct DensityDiffusion {
 impl DensityDiffusion {
     /// δ (–) at support radius `h` (m) and sound speed `c` (m/s); `None` for δ = 0.
     pub fn new(delta: f64, h: f64, c: f64) -> Option<Self> {
-        (delta > 0.0).then(|| Self { kappa: 2.0 * delta * h * c })
+        (delta > 0.0).then_some(Self { kappa: 2.0 * delta * h * c })
     }
 }
 

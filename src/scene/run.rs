@@ -125,12 +125,18 @@ fn predicted(spec: &Spec, system: &System, velocity: f64) -> Predicted {
 fn stability_warning(s: &Stability, t_end: f64) -> Option<String> {
     let t = s.time_to_break.filter(|&t| t < t_end)?;
     let k = s.wave_vector;
+    let advice = match s.smallest_density_diffusion {
+        Some(delta) => format!("fluid.density_diffusion ≥ {delta:.3} removes it"),
+        None => "no density diffusion up to 1 removes it".to_string(),
+    };
     let what = match s.mode {
         Mode::Integrator => format!(
-            "the time step's own instability (stable in continuous time; the step is stable up to run.dt = {:.3e} s)",
+            "the time step's own instability (stable in continuous time; the step is stable up to run.dt = {:.3e} s; {advice})",
             s.largest_stable_dt.unwrap_or(0.0)
         ),
-        Mode::Elastic => "the elastic lattice's instability (a negative stiffness of its pairs)".to_string(),
+        Mode::Elastic => format!(
+            "the elastic lattice's instability (a negative stiffness of its pairs, which no time step removes; {advice}: lower fluid.eps_soft against fluid.eps_cs, or move fluid.sigma off the nearest neighbours)"
+        ),
         Mode::Pairing => "the pairing instability (positive pressure on the kernel)".to_string(),
         Mode::Tensile => "the tensile instability (negative pressure)".to_string(),
         Mode::Acoustic | Mode::Stable => "an acoustic mode".to_string(),

@@ -140,7 +140,8 @@ try {
   await page.waitForSelector('#verdict dd[data-key="limiting term"]');
   const epsCs = await page.locator('#verdict dd[data-key="ε_CS"]').textContent();
   check(/e-1[5-6] J \(derived from G\)/.test(epsCs), `ε_CS is derived from G and shown (${epsCs})`);
-  seen.pages.form = { limiting: await page.locator('#verdict dd[data-key="limiting term"]').textContent(), ramp, epsCs };
+  const stability = await page.locator('#verdict dd[data-key="linear stability"]').textContent();
+  seen.pages.form = { limiting: await page.locator('#verdict dd[data-key="limiting term"]').textContent(), ramp, epsCs, stability };
   await shot('form');
   await page.fill('#lve', '10');
   await page.fill('#name', 'amplitude sweep from the form');

@@ -56,6 +56,9 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     eprintln!("dashboard: {seen}\nscreenshots in {}", out.display());
     assert_eq!(seen["foreign"], json!([]), "no request left localhost");
     assert_eq!(seen["pages"]["sweep"]["rows"], 3);
+    // The form shows the linear stability analysis of the base point before submission.
+    let stability = seen["pages"]["form"]["stability"].as_str().unwrap_or("");
+    assert!(stability == "stable" || stability.contains(" mode, λ = "), "{stability}");
     for page in ["list", "sweep", "run-oscillatory", "run-pipe", "run-collapse", "form", "calibration"] {
         assert!(out.join(format!("{page}.png")).is_file(), "screenshot {page}");
     }

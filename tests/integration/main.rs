@@ -22,5 +22,6 @@ mod rheometer;
 mod scenes;
 mod service;
 mod snapshots;
+mod stability;
 mod steady_shear;
 mod validation;
