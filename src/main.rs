@@ -3,7 +3,7 @@
 use std::io::IsTerminal;
 use std::time::Duration;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use rheolab::bench::{self, Code};
@@ -302,6 +302,10 @@ enum Command {
         /// Leave out the finest resolution.
         #[arg(long)]
         quick: bool,
+        /// Set a spec field in every case that is a spec, as FIELD=JSON (repeatable), e.g.
+        /// `--with fluid.density_diffusion=0.1`: a stabiliser's cost in accuracy.
+        #[arg(long = "with", value_name = "FIELD=JSON")]
+        with: Vec<String>,
         /// Print the rows as a JSON array.
         #[arg(long)]
         json: bool,
@@ -323,7 +327,7 @@ fn main() -> Result<()> {
         Command::Bench { threads, repeats, lammps, separate, json, sweep: false, memory: false } => {
             run_bench(threads, repeats.max(1), lammps, separate, json)
         }
-        Command::Validate { quick, json } => run_validate(quick, json),
+        Command::Validate { quick, json, with } => run_validate(quick, json, &with),
         Command::Paper { quick, json, only } => run_paper(quick, json, &only),
         Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
         Command::Check { spec, json } => cli_run::check(&spec, json),
@@ -611,8 +615,16 @@ fn run_paper(quick: bool, json: bool, only: &[String]) -> Result<()> {
     Ok(())
 }
 
-fn run_validate(quick: bool, json: bool) -> Result<()> {
-    let jobs = validate::cases(quick)
+fn run_validate(quick: bool, json: bool, with: &[String]) -> Result<()> {
+    let with = with
+        .iter()
+        .map(|w| {
+            let (field, value) = w.split_once('=').with_context(|| format!("--with {w}: must be FIELD=JSON"))?;
+            let value = serde_json::from_str(value).with_context(|| format!("--with {w}: the value is not JSON"))?;
+            Ok((field.to_string(), value))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let jobs = validate::cases(quick, &with)?
         .into_iter()
         .map(|(name, resolution, run)| (format!("{name} at {resolution}"), move || Ok(run())));
     let Some(rows) = run_all(jobs, json)? else {

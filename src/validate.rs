@@ -7,7 +7,7 @@ use crate::report::Report;
 use crate::scene::hydrostatic::Column;
 use crate::scene::run;
 use crate::scene::slab::Layer;
-use crate::spec::Spec;
+use crate::spec::{Spec, SpecErrors};
 use serde_json::{json, Value};
 
 /// One validation run.
@@ -27,7 +27,10 @@ pub struct Row {
 /// The validation cases at their resolutions: (case name, resolution, runner).
 pub type Case = (&'static str, usize, Box<dyn Fn() -> Row + Send + Sync>);
 
-/// The cases of `rheolab validate`; `quick` leaves out the finest resolution.
+/// The cases of `rheolab validate`; `quick` leaves out the finest resolution; `with` sets
+/// spec fields (dotted, as `fluid.density_diffusion`) in every case that is a spec, to measure
+/// a stabiliser's cost in accuracy (the hydrostatic column and the synthetic Bingham fit are
+/// not specs and are left out when `with` is not empty).
 /// `resolution` is lattice cells across the gap, height or radius (points for the fit).
 ///
 /// Channel: gap 1 mm, water (ρ0 = 1000 kg/m³, μ = 1e-3 Pa s), c = 0.02 m/s (Mach ≤ 0.05),
@@ -36,12 +39,26 @@ pub type Case = (&'static str, usize, Box<dyn Fn() -> Row + Send + Sync>);
 /// Hydrostatic column: 1 mm of water under a lid, g = 9.81 m/s², c = 1 m/s, pressure averaged
 /// over 5–10 ms. The LAMMPS planar Poiseuille case at H/dL = 10 and 20, with both wall models.
 /// Every other row has the default no-slip walls.
-pub fn cases(quick: bool) -> Vec<Case> {
+pub fn cases(quick: bool, with: &[(String, Value)]) -> Result<Vec<Case>, SpecErrors> {
     let resolutions: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40] };
     let mut out: Vec<Case> = Vec::new();
+    let spec_case = |name, resolution, spec: Spec| -> Result<Case, SpecErrors> {
+        let mut v = spec.to_value();
+        for (field, value) in with {
+            let mut node = &mut v;
+            for key in field.split('.') {
+                node = &mut node[key];
+            }
+            *node = value.clone();
+        }
+        Ok(spec_case(name, resolution, Spec::from_value(v)?))
+    };
     for &cells in resolutions {
-        out.push(spec_case("poiseuille_startup", cells, channel(cells, json!({"body_force": 8e-3}))));
-        out.push(spec_case("couette_startup", cells, channel(cells, json!({"wall_velocity": 1e-3}))));
+        out.push(spec_case("poiseuille_startup", cells, channel(cells, json!({"body_force": 8e-3})))?);
+        out.push(spec_case("couette_startup", cells, channel(cells, json!({"wall_velocity": 1e-3})))?);
+        if !with.is_empty() {
+            continue;
+        }
         let col = column(cells);
         out.push((
             "hydrostatic_column",
@@ -61,18 +78,19 @@ pub fn cases(quick: bool) -> Vec<Case> {
     }
     let pipes: &[usize] = if quick { &[6, 10] } else { &[6, 10, 14] };
     for &cells in pipes {
-        out.push(spec_case("pipe_startup", cells, pipe_spec(cells)));
+        out.push(spec_case("pipe_startup", cells, pipe_spec(cells))?);
     }
     let gaps: &[usize] = if quick { &[8, 12] } else { &[8, 12, 16] };
     for &cells in gaps {
-        out.push(spec_case("oscillatory_newtonian", cells, oscillatory_spec(cells)));
+        out.push(spec_case("oscillatory_newtonian", cells, oscillatory_spec(cells))?);
     }
     for cells in [10, 20] {
         for walls in [WallModel::NoSlip, WallModel::Lammps] {
-            out.push(spec_case("lammps_poiseuille", cells, lammps_poiseuille(cells, walls)));
+            out.push(spec_case("lammps_poiseuille", cells, lammps_poiseuille(cells, walls))?);
         }
     }
-    for &points in &[10usize, 40, 160] {
+    let synthetic: &[usize] = if with.is_empty() { &[10, 40, 160] } else { &[] };
+    for &points in synthetic {
         out.push((
             "bingham_fit_synthetic",
             points,
@@ -90,7 +108,7 @@ pub fn cases(quick: bool) -> Vec<Case> {
             }),
         ));
     }
-    out
+    Ok(out)
 }
 
 /// The planar Poiseuille case run in LAMMPS (issue 16): a 5 mm gap of `cells` FCC cells, 6 × 6

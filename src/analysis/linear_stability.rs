@@ -158,7 +158,7 @@ impl Analysis {
     }
 
     fn build(model: &Model, lattice: &Lattice, mass: f64, elastic: bool) -> Self {
-        let kernel = Kernel::new(model.h);
+        let kernel = Kernel::of(model.h, model.kernel);
         let (rho0, c) = (model.eos.rho0, model.eos.c0);
         let p0 = model.eos.pressure(rho0);
         let q0 = p0 / (rho0 * rho0);
@@ -178,7 +178,7 @@ impl Analysis {
                             continue;
                         }
                         let (wfd, wfd_slope) =
-                            if d < model.h { (kernel.lucy_wfd(d), kernel.lucy_wfd_slope(d)) } else { (0.0, 0.0) };
+                            if d < model.h { (kernel.wfd(d), kernel.wfd_slope(d)) } else { (0.0, 0.0) };
                         let mm = mass * mass;
                         let mut phi = -2.0 * mm * q0 * wfd;
                         let mut phi_slope = -2.0 * mm * q0 * wfd_slope;
@@ -504,6 +504,7 @@ pub struct Seed {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::kernel::Shape;
     use crate::model::WallModel;
     use crate::model::{
         CosineSquared, Domain, Elastic, Kind, LatticeKind, Motion, Particles, Region, Soft, System, Tait,
@@ -518,6 +519,7 @@ mod tests {
         Model {
             eos: Tait::new(1000.0, c),
             h: 1.95 * DL,
+            kernel: Shape::Lucy,
             viscosity: ViscosityModel::Morris { mu },
             elastic,
             body_force: [0.0; 3],
@@ -561,6 +563,13 @@ mod tests {
 
     #[test]
     fn the_bloch_matrices_are_the_derivatives_of_the_real_force_routines() {
+        for shape in [Shape::Lucy, Shape::WendlandC2] {
+            bloch_against_differences(shape);
+        }
+    }
+
+    /// [`the_bloch_matrices_are_the_derivatives_of_the_real_force_routines`] with kernel `shape`.
+    fn bloch_against_differences(shape: Shape) {
         // Every term at once: a background pressure (the kernel's positional stiffness), the
         // elastic pairs with σ inside the nearest shell and rc_CS inside the second (no bond at
         // a kink of U_CS, where a difference sees the mean of its two sides), Morris viscosity
@@ -571,6 +580,7 @@ mod tests {
             walls: false,
         };
         let mut m = model(10.0, 0.05, Some(elastic));
+        m.kernel = shape;
         m.eos = m.eos.with_background(2e3);
         m.density_diffusion = 0.1;
         let k = Vector3::new(1.0, 2.0, 0.0) * (2.0 * PI / (5.0 * DL));

@@ -136,6 +136,7 @@ fn build_cells(case: Case, cells: usize) -> System {
     let model = Model {
         eos: Tait::new(rho0, c),
         h,
+        kernel: crate::model::kernel::Shape::Lucy,
         viscosity: ViscosityModel::Morris { mu: 1e-3 },
         elastic,
         body_force: [0.0; 3],

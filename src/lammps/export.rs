@@ -14,6 +14,7 @@ use std::path::Path;
 use anyhow::{bail, Context};
 
 use super::dump::COLUMNS;
+use crate::model::kernel::Shape;
 use crate::model::{paper, Kind, Motion, Plate, System, ViscosityModel, WallModel};
 use crate::scene::run;
 use crate::spec::{Engine, Spec};
@@ -126,6 +127,9 @@ pub fn write(system: &System, steps: u64, dump_every: u64, header: &[String], di
             "fluid.background_pressure = {:e} Pa: LAMMPS's sph/taitwater has no background pressure (0 exports)",
             m.eos.background
         );
+    }
+    if m.kernel != Shape::Lucy {
+        bail!("lattice.kernel = \"wendland_c2\": LAMMPS's SPH pair styles use Lucy's kernel only (\"lucy\" exports)");
     }
     if m.density_diffusion != 0.0 {
         bail!(

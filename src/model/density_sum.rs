@@ -13,7 +13,7 @@ pub fn apply(kernel: &Kernel, list: &NeighbourList, p: &mut Particles) {
     let (x, mass, kind) = (&p.x, &p.mass, &p.kind);
     for (i, rho) in p.rho.iter_mut().enumerate() {
         if kind[i] == Kind::Fluid {
-            *rho = mass[i] * kernel.quartic_self();
+            *rho = mass[i] * kernel.summation_self();
         }
     }
     let rho = Scatter::new(&mut p.rho);
@@ -30,7 +30,7 @@ pub fn apply(kernel: &Kernel, list: &NeighbourList, p: &mut Particles) {
                 let dx: [f64; 3] = std::array::from_fn(|a| x[i][a] - x[j][a] - shift[a]);
                 let rsq = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
                 if rsq < hsq {
-                    let w = kernel.quartic(rsq);
+                    let w = kernel.summation(rsq);
                     // SAFETY: i is in this block, j a listed neighbour of it.
                     unsafe {
                         *rho.at(i) += mass[j] * w;

@@ -80,7 +80,7 @@ impl WallPairs {
         assert!(self.sums.len() == x.len() && p.vest.len() == x.len());
         self.sums.fill([0.0; 4]);
         for (i, j, _, r) in close(&self.pairs, kernel, list, x) {
-            let w = kernel.lucy(r);
+            let w = kernel.w(r);
             let (wall, fluid) = if kind[i].is_wall() { (i, j) } else { (j, i) };
             let (s, u) = (&mut self.sums[wall], p.vest[fluid]);
             s[0] += w * u[0];
@@ -108,7 +108,7 @@ impl WallPairs {
             let (w, sign) = if kind[i].is_wall() { (i, -1.0) } else { (j, 1.0) };
             let dv: [f64; 3] = std::array::from_fn(|a| vest[w][a] - v[w][a]);
             let ds = sign * (dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2]);
-            let wfd = kernel.lucy_wfd(r);
+            let wfd = kernel.wfd(r);
             p.drho[i] += mass[j] * ds * wfd;
             p.drho[j] += mass[i] * ds * wfd;
         }

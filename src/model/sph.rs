@@ -10,7 +10,7 @@ use pulp::{Arch, Simd, WithSimd};
 use super::clusters::{Clusters, VectorPair, CLUSTER, EMPTY};
 use super::elastic::PairPotential;
 use super::eos::Tait;
-use super::kernel::Kernel;
+use super::kernel::{Kernel, Shape};
 use super::lanes::{Lanes, MAX_LANES};
 use super::neighbours::NeighbourList;
 use super::parallel::{par_shares, Scatter};
@@ -98,9 +98,10 @@ impl DensityDiffusion {
 /// terms over pairs within h, and the forces of `potential` over the pairs it acts on within
 /// its cutoff. First gathers what the loop reads of each cluster into `scratch`, with the
 /// pressure from `eos`. `DIFFUSE` compiles in the density diffusion `diffusion` (ignored
-/// without it), so that the default pass has none of its cost.
+/// without it), and `WENDLAND` the Wendland C2 kernel's gradient in place of Lucy's, so that
+/// the default pass has none of their cost.
 #[allow(clippy::too_many_arguments)]
-pub fn pair_forces<V: Viscosity, P: PairPotential, const DIFFUSE: bool>(
+pub fn pair_forces<V: Viscosity, P: PairPotential, const DIFFUSE: bool, const WENDLAND: bool>(
     kernel: &Kernel,
     eos: &Tait,
     viscosity: &V,
@@ -117,7 +118,8 @@ pub fn pair_forces<V: Viscosity, P: PairPotential, const DIFFUSE: bool>(
     scratch.hot.resize(clusters.len(), ClusterHot::default());
     scratch.sums.resize(clusters.len(), ClusterSums::default());
     gather(eos, clusters, p, scratch);
-    let pass = Pass::<V, P, DIFFUSE> {
+    assert!((kernel.shape == Shape::WendlandC2) == WENDLAND, "the pass is compiled for the kernel's shape");
+    let pass = Pass::<V, P, DIFFUSE, WENDLAND> {
         kernel,
         viscosity,
         potential,
@@ -176,7 +178,7 @@ fn gather(eos: &Tait, clusters: &Clusters, p: &Particles, scratch: &mut PairScra
 }
 
 /// What the pair loop reads and writes, shared by the blocks.
-struct Pass<'a, V, P, const DIFFUSE: bool> {
+struct Pass<'a, V, P, const DIFFUSE: bool, const WENDLAND: bool> {
     kernel: &'a Kernel,
     viscosity: &'a V,
     potential: P,
@@ -203,8 +205,8 @@ struct Pass<'a, V, P, const DIFFUSE: bool> {
 /// Per lane pair the Morris law takes 26 products (Zen 1 issues one 4-lane product a cycle):
 /// heat and the density rate share the products of the force, and the −½ of the heat is
 /// applied once per particle.
-struct Block<'a, V, P, const DIFFUSE: bool> {
-    pass: &'a Pass<'a, V, P, DIFFUSE>,
+struct Block<'a, V, P, const DIFFUSE: bool, const WENDLAND: bool> {
+    pass: &'a Pass<'a, V, P, DIFFUSE, WENDLAND>,
     clusters: Range<usize>,
 }
 
@@ -261,15 +263,17 @@ struct Sums<S: Simd> {
 /// One vector of an i cluster's lane pairs (from lane pair `oi` on, its j lanes from `oj`)
 /// and what its list needs. Its methods are functions rather than closures so that they
 /// take the SIMD target features of the dispatch.
-struct Row<'a, S: Simd, V, P, const DIFFUSE: bool> {
+struct Row<'a, S: Simd, V, P, const DIFFUSE: bool, const WENDLAND: bool> {
     simd: S,
-    pass: &'a Pass<'a, V, P, DIFFUSE>,
+    pass: &'a Pass<'a, V, P, DIFFUSE, WENDLAND>,
     i: &'a ClusterHot,
     oi: usize,
     oj: usize,
 }
 
-impl<S: Simd, V: Viscosity, P: PairPotential, const DIFFUSE: bool> Row<'_, S, V, P, DIFFUSE> {
+impl<S: Simd, V: Viscosity, P: PairPotential, const DIFFUSE: bool, const WENDLAND: bool>
+    Row<'_, S, V, P, DIFFUSE, WENDLAND>
+{
     #[inline(always)]
     fn at_i(&self, q: &[f64; CLUSTER]) -> Lanes<S> {
         Lanes::load_repeated(self.simd, q, self.oi)
@@ -310,7 +314,8 @@ impl<S: Simd, V: Viscosity, P: PairPotential, const DIFFUSE: bool> Row<'_, S, V,
         // r² where the lane pair counts, beyond every cutoff where it does not.
         let counted = rsq + exclusion(self.simd, pair.bits);
         // Every SPH term is a multiple of ∇W, so zeroing it beyond h zeroes them.
-        let wfd = kernel.lucy_wfd(r).where_below(counted, kernel.h * kernel.h);
+        let wfd = if WENDLAND { kernel.wendland_wfd(r) } else { kernel.lucy_wfd(r) };
+        let wfd = wfd.where_below(counted, kernel.h * kernel.h);
         let s = v[0] * x[0] + v[1] * x[1] + v[2] * x[2];
         let (mi, mj) = (self.at_i(&a.mass), self.at_j(&b.mass));
         let law = SphPair {
@@ -358,7 +363,9 @@ impl<S: Simd, V: Viscosity, P: PairPotential, const DIFFUSE: bool> Row<'_, S, V,
     }
 }
 
-impl<V: Viscosity, P: PairPotential, const DIFFUSE: bool> WithSimd for Block<'_, V, P, DIFFUSE> {
+impl<V: Viscosity, P: PairPotential, const DIFFUSE: bool, const WENDLAND: bool> WithSimd
+    for Block<'_, V, P, DIFFUSE, WENDLAND>
+{
     type Output = ();
 
     #[inline(always)]

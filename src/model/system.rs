@@ -9,7 +9,7 @@ use super::density_sum;
 use super::elastic::{Elastic, NoPotential};
 use super::eos::Tait;
 use super::integrator;
-use super::kernel::Kernel;
+use super::kernel::{Kernel, Shape};
 use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
 use super::no_slip::{WallModel, WallPairs};
 use super::parallel::{par_shares, Scatter};
@@ -33,6 +33,8 @@ pub struct Model {
     pub eos: Tait,
     /// SPH support radius, LAMMPS `h` (m).
     pub h: f64,
+    /// The SPH kernel: Lucy's (LAMMPS's) or Wendland's C2.
+    pub kernel: Shape,
     pub viscosity: ViscosityModel,
     /// The elastic pair potential; `None` when ε_CS = 0 (no elastic pair work at all).
     pub elastic: Option<Elastic>,
@@ -104,7 +106,7 @@ impl System {
             motion,
             dt,
             step: 0,
-            kernel: Kernel::new(model.h),
+            kernel: Kernel::of(model.h, model.kernel),
             list,
         };
         system.compute_forces();
@@ -249,8 +251,8 @@ fn force_on(p: &Particles, kind: Kind) -> [f64; 3] {
     sum
 }
 
-/// The pair pass of `model` with viscosity `visc`, with its elastic potential and density
-/// diffusion, if any, each compiled in.
+/// The pair pass of `model` with viscosity `visc`, with its kernel, elastic potential and
+/// density diffusion each compiled in.
 fn pair_pass<V: Viscosity>(
     kernel: &Kernel,
     model: &Model,
@@ -259,12 +261,28 @@ fn pair_pass<V: Viscosity>(
     list: &NeighbourList,
     p: &mut Particles,
 ) {
+    match kernel.shape {
+        Shape::Lucy => pair_pass_of::<V, false>(kernel, model, visc, scratch, list, p),
+        Shape::WendlandC2 => pair_pass_of::<V, true>(kernel, model, visc, scratch, list, p),
+    }
+}
+
+/// [`pair_pass`] for a kernel that is Wendland's where `WENDLAND`, Lucy's where not.
+fn pair_pass_of<V: Viscosity, const WENDLAND: bool>(
+    kernel: &Kernel,
+    model: &Model,
+    visc: &V,
+    scratch: &mut PairScratch,
+    list: &NeighbourList,
+    p: &mut Particles,
+) {
     let eos = &model.eos;
+    let (k, d0) = (kernel, NO_DIFFUSION);
     match (model.elastic, DensityDiffusion::new(model.density_diffusion, model.h, eos.c0)) {
-        (Some(e), None) => sph::pair_forces::<_, _, false>(kernel, eos, visc, e, NO_DIFFUSION, scratch, list, p),
-        (None, None) => sph::pair_forces::<_, _, false>(kernel, eos, visc, NoPotential, NO_DIFFUSION, scratch, list, p),
-        (Some(e), Some(d)) => sph::pair_forces::<_, _, true>(kernel, eos, visc, e, d, scratch, list, p),
-        (None, Some(d)) => sph::pair_forces::<_, _, true>(kernel, eos, visc, NoPotential, d, scratch, list, p),
+        (Some(e), None) => sph::pair_forces::<_, _, false, WENDLAND>(k, eos, visc, e, d0, scratch, list, p),
+        (None, None) => sph::pair_forces::<_, _, false, WENDLAND>(k, eos, visc, NoPotential, d0, scratch, list, p),
+        (Some(e), Some(d)) => sph::pair_forces::<_, _, true, WENDLAND>(k, eos, visc, e, d, scratch, list, p),
+        (None, Some(d)) => sph::pair_forces::<_, _, true, WENDLAND>(k, eos, visc, NoPotential, d, scratch, list, p),
     }
 }
 

@@ -12,6 +12,7 @@ pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
     Model {
         eos: Tait::new(f.rho0, f.c).with_background(f.background_pressure),
         h: spec.lattice.h,
+        kernel: spec.lattice.kernel,
         viscosity: match f.viscosity {
             Viscosity::Morris { mu } => ViscosityModel::Morris { mu },
             Viscosity::Artificial { alpha } => ViscosityModel::Artificial { alpha },

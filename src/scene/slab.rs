@@ -166,6 +166,7 @@ impl Slabs {
         Model {
             eos: Tait::new(rho0, c),
             h: self.h,
+            kernel: crate::model::kernel::Shape::Lucy,
             viscosity: ViscosityModel::Morris { mu },
             elastic: None,
             body_force: g,

@@ -17,6 +17,7 @@ use sha2::{Digest, Sha256};
 pub use errors::{Checker, SpecError, SpecErrors};
 
 use crate::analysis::{born, effective_viscosity};
+use crate::model::kernel::Shape;
 use crate::model::{paper, CosineSquared, Elastic, LatticeKind, Soft, WallModel};
 use crate::scene::{self, Scene};
 
@@ -127,12 +128,22 @@ pub struct LatticeSpec {
     pub dl: f64,
     /// SPH support radius h (m), LAMMPS's `h`; default 1.95 dL.
     pub h: f64,
+    /// A stabiliser: the SPH kernel, `lucy` (default, LAMMPS's) or `wendland_c2` (the 3D
+    /// Wendland C2 kernel, free of the pairing instability: Dehnen & Aly 2012).
+    #[serde(skip_serializing_if = "is_lucy")]
+    #[schema(value_type = String, example = "lucy")]
+    pub kernel: Shape,
+}
+
+/// Whether the kernel is the default one, left out of the canonical form (see [`is_zero`]).
+fn is_lucy(shape: &Shape) -> bool {
+    *shape == Shape::Lucy
 }
 
 impl Default for LatticeSpec {
     fn default() -> Self {
         let dl = 2.5e-4;
-        LatticeSpec { kind: LatticeKind::Fcc, dl, h: paper::H_PER_DL * dl }
+        LatticeSpec { kind: LatticeKind::Fcc, dl, h: paper::H_PER_DL * dl, kernel: Shape::Lucy }
     }
 }
 
@@ -270,6 +281,7 @@ struct RawLattice {
     kind: Option<String>,
     dl: Option<f64>,
     h: Option<f64>,
+    kernel: Option<String>,
 }
 
 #[derive(Deserialize, Default)]
@@ -367,7 +379,15 @@ impl Spec {
         let dl = ck.positive("lattice.dl", raw.lattice.dl.unwrap_or(defaults.dl));
         let h = raw.lattice.h.unwrap_or(paper::H_PER_DL * dl);
         ck.range("lattice.h", h, dl, true, 4.0 * dl);
-        let lattice = LatticeSpec { kind, dl, h };
+        let kernel = match raw.lattice.kernel.as_deref() {
+            None | Some("lucy") => Shape::Lucy,
+            Some("wendland_c2") => Shape::WendlandC2,
+            Some(other) => {
+                ck.fail("lattice.kernel", format!("{other:?}"), "one of \"lucy\", \"wendland_c2\"");
+                Shape::Lucy
+            }
+        };
+        let lattice = LatticeSpec { kind, dl, h, kernel };
 
         let f = &raw.fluid;
         let d = Fluid::on(&lattice, 0.0, true);

@@ -35,6 +35,7 @@ fn model(eps: f64, mu: f64) -> Model {
     Model {
         eos: Tait::new(1000.0, 0.1),
         h: 1.95 * DL,
+        kernel: rheolab::model::kernel::Shape::Lucy,
         viscosity: ViscosityModel::Morris { mu },
         elastic: (eps > 0.0).then(|| elastic(eps)),
         body_force: [0.0; 3],

@@ -93,6 +93,7 @@ fn build(fx: &Fixture) -> System {
     let model = Model {
         eos: Tait::new(p.rho0, p.c0),
         h: p.h,
+        kernel: rheolab::model::kernel::Shape::Lucy,
         viscosity: match p.viscosity {
             Viscosity::Morris { mu } => ViscosityModel::Morris { mu },
             Viscosity::Artificial { alpha } => ViscosityModel::Artificial { alpha },
