@@ -61,6 +61,15 @@ fn stabilisers_are_checked_and_left_out_of_the_hash_when_off() {
         base.canonical_hash()
     );
     assert_ne!(fast_breaking(json!({"density_diffusion": 0.1}), 1).canonical_hash(), base.canonical_hash());
+    let with_kernel = |kernel: &str| {
+        let mut v = base.to_value();
+        v["lattice"]["kernel"] = json!(kernel);
+        Spec::from_value(v)
+    };
+    assert_eq!(with_kernel("lucy").unwrap().canonical_hash(), base.canonical_hash());
+    assert_ne!(with_kernel("wendland_c2").unwrap().canonical_hash(), base.canonical_hash());
+    let e = with_kernel("cubic").unwrap_err().to_string();
+    assert!(e.contains("lattice.kernel") && e.contains("wendland_c2"), "{e}");
     for (field, value, allowed) in [("density_diffusion", 1.5, "≤ 1e0"), ("background_pressure", -1.0, "≥ 0e0")] {
         let mut v = base.to_value();
         v["fluid"][field] = json!(value);
@@ -77,4 +86,10 @@ fn the_lammps_export_refuses_a_stabiliser_lammps_lacks_by_name() {
         let e = rheolab::lammps::export::export(&spec, dir.path(), 10, Some(10), u64::MAX).unwrap_err().to_string();
         assert!(e.contains(&format!("fluid.{field}")), "{e}");
     }
+    let mut v = fast_breaking(json!({}), 1).to_value();
+    v["lattice"]["kernel"] = json!("wendland_c2");
+    let e = rheolab::lammps::export::export(&Spec::from_value(v).unwrap(), dir.path(), 10, Some(10), u64::MAX)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("lattice.kernel"), "{e}");
 }
