@@ -5,7 +5,8 @@ Usage: tools/stability-sweep.py [SWEEP] [--rheolab BIN] [--jobs N] [--only SUBST
 
 For each case of SWEEP (default cases/stability/sweep.json): the pre-flight's prediction
 (`rheolab check --json`), then the run (`rheolab run --json`) to ten times the predicted break-up
-(at most MAX_RUN seconds of simulated time) or, where the analysis says stable, to MAX_RUN. A row
+(at most MAX_RUN seconds of simulated time) or, where the analysis says stable, to MAX_RUN, at the
+case's run.dt or else the smallest time-step limit (not the stable dt the pre-flight would pick). A row
 agrees where the run broke within a factor of 2 of the prediction, or held where it was
 predicted to hold (or to break after the run's end).
 """
@@ -65,6 +66,11 @@ def set_length(spec, seconds):
 def one(binary, sweep, case):
     spec = build(sweep, case)
     set_length(spec, MAX_RUN)
+    # The sweep tests the analysis at the time-step limits' dt (0.1 h/c and the others), not at
+    # the stable dt the pre-flight picks where a spec gives none: the case's own run.dt or the
+    # smallest limit.
+    limits = rheolab(binary, "check", spec)["limits"]
+    spec.setdefault("run", {}).setdefault("dt", min(t for name, t in limits.items() if name != "integrator"))
     s = rheolab(binary, "check", spec)["predicted"]["stability"]
     predicted = s["time_to_break"]
     set_length(spec, min(MAX_RUN, 10 * predicted) if predicted else MAX_RUN)

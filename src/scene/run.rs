@@ -80,16 +80,30 @@ impl Stepper for Native {
 pub fn prepare(spec: &Spec) -> Result<(System, Box<dyn Probe>, Verdict), SpecErrors> {
     let model = setup::model(spec, spec.scene.body_force());
     let mass = setup::lattice(&spec.lattice).particle_mass(spec.fluid.rho0);
-    let stepping = stability::plan(&model, mass, spec.run.dt, spec.run.force_dt, spec.run.t_end)?;
-    let (system, probe) = spec.scene.build(spec, &stepping.plan);
+    let mut stepping = stability::plan(&model, mass, spec.run.dt, spec.run.force_dt, spec.run.t_end)?;
+    let (mut system, mut probe) = spec.scene.build(spec, &stepping.plan);
+    let mut prediction = predicted(spec, &system, probe.scales().velocity);
+    let mut step_note = None;
+    if let (None, Some(dt)) = (spec.run.dt, integrator_step(&prediction, stepping.plan.dt, spec.run.t_end)) {
+        step_note = Some(format!(
+            "dt = {dt:.3e} s, the largest the linear stability analysis finds stable: at the limits' {:.3e} s the time step's own instability would break the lattice at about {:.3e} s (set run.dt to run at the limits anyway)",
+            stepping.plan.dt,
+            prediction.stability.as_ref().and_then(|s| s.time_to_break).unwrap_or(f64::NAN)
+        ));
+        stepping = stability::plan(&model, mass, Some(dt), false, spec.run.t_end)?;
+        stepping.limits.insert("integrator".to_string(), dt);
+        stepping.limiting = "integrator".to_string();
+        (system, probe) = spec.scene.build(spec, &stepping.plan);
+        prediction = predicted(spec, &system, probe.scales().velocity);
+    }
     let mut warnings = probe.warnings();
+    warnings.extend(step_note);
     if spec.uncalibrated_viscosity() {
         warnings.push(format!(
             "no effective-viscosity calibration for the artificial viscosity on {:?}: μ is eq. 17's, unchanged (about twice what FCC and BCC show)",
             spec.lattice.kind
         ));
     }
-    let prediction = predicted(spec, &system, probe.scales().velocity);
     if let Some(warning) = prediction.stability.as_ref().and_then(|s| stability_warning(s, spec.run.t_end)) {
         warnings.push(warning);
     }
@@ -119,6 +133,21 @@ fn predicted(spec: &Spec, system: &System, velocity: f64) -> Predicted {
     };
     spec.scene.predict(spec, &mut p);
     p
+}
+
+/// How many times the steps of the limits' dt a run may take to stay clear of the integrator's
+/// instability by its time step alone (–). Past that, the density diffusion the warning
+/// advises is the cheaper cure (it costs nothing measurable per step, `docs/stability.md`).
+const MAX_STEP_FACTOR: f64 = 8.0;
+
+/// The time step (s) the linear analysis sets where the spec gives none: its largest stable
+/// dt, where at the limits' `dt` (s) the integrator's own mode would break the lattice before
+/// `t_end` (s) and the stable dt costs at most [`MAX_STEP_FACTOR`] times the steps.
+fn integrator_step(p: &Predicted, dt: f64, t_end: f64) -> Option<f64> {
+    let s = p.stability.as_ref()?;
+    let breaks = s.mode == Mode::Integrator && s.time_to_break.is_some_and(|t| t < t_end);
+    let stable = s.largest_stable_dt?;
+    (breaks && stable < dt && stable >= dt / MAX_STEP_FACTOR).then_some(stable)
 }
 
 /// The pre-flight's warning when the linear analysis has the lattice break before `t_end` (s).

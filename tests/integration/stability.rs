@@ -93,3 +93,35 @@ fn the_lammps_export_refuses_a_stabiliser_lammps_lacks_by_name() {
         .to_string();
     assert!(e.contains("lattice.kernel"), "{e}");
 }
+
+#[test]
+fn the_default_step_is_the_largest_stable_one_where_that_costs_at_most_eight_times_the_steps() {
+    // The research box at c = 10 m/s, μ = 1 Pa s (c h/ν = 97.5): both engines break it at
+    // 0.48 s at 0.1 h/c; the analysis finds it stable at 0.22 of that.
+    let spec = |run: Value| {
+        Spec::from_value(json!({
+            "scene": "oscillatory_shear",
+            "fluid": {"rho0": 1000.0, "c": 10.0, "viscosity": {"model": "morris", "mu": 1.0}, "eps_cs": 0.0},
+            "lattice": {"kind": "fcc", "dl": 0.005},
+            "geometry": {"gap": 0.12, "length_x": 0.03, "length_z": 0.02},
+            "drive": {"strain_amplitude": 1e-4, "angular_frequency": 6.28, "periods": 1, "discard_periods": 0},
+            "run": run
+        }))
+        .unwrap()
+    };
+    let verdict = run::check(&spec(json!({"walls": "lammps"}))).unwrap();
+    assert_eq!(verdict.limiting, "integrator", "{:?}", verdict.warnings);
+    let acoustic = verdict.limits["acoustic"];
+    assert!(verdict.dt < 0.3 * acoustic && verdict.dt >= acoustic / 8.0, "dt {} against {acoustic}", verdict.dt);
+    assert!(verdict.warnings.iter().any(|w| w.contains("the largest the linear stability analysis finds stable")));
+    let s = verdict.predicted.stability.unwrap();
+    assert_eq!((s.mode, s.time_to_break), (Mode::Stable, None));
+    // A dt the spec gives is kept, and the analysis warns of the break instead.
+    let given = run::check(&spec(json!({"walls": "lammps", "dt": acoustic}))).unwrap();
+    // Shrunk only to divide the period into whole steps (10,262 of them: by 4e-5 of itself).
+    assert!(given.limiting == "acoustic" && given.dt <= acoustic && given.dt > 0.9999 * acoustic, "{}", given.dt);
+    assert_eq!(given.predicted.stability.unwrap().mode, Mode::Integrator);
+    // At c = 40 m/s the stable step is past the factor of 8: the limits' step and the advice.
+    let far = run::check(&fast_breaking(json!({}), 1)).unwrap();
+    assert_eq!(far.limiting, "acoustic");
+}
