@@ -104,7 +104,7 @@ fn the_default_step_is_the_largest_stable_one_where_that_costs_at_most_eight_tim
             "fluid": {"rho0": 1000.0, "c": 10.0, "viscosity": {"model": "morris", "mu": 1.0}, "eps_cs": 0.0},
             "lattice": {"kind": "fcc", "dl": 0.005},
             "geometry": {"gap": 0.12, "length_x": 0.03, "length_z": 0.02},
-            "drive": {"strain_amplitude": 1e-4, "angular_frequency": 6.28, "periods": 1, "discard_periods": 0},
+            "drive": {"strain_amplitude": 1e-4, "angular_frequency": 2.0 * std::f64::consts::PI, "periods": 1, "discard_periods": 0},
             "run": run
         }))
         .unwrap()
