@@ -93,6 +93,8 @@ pub fn prepare(spec: &Spec) -> Result<(System, Box<dyn Probe>, Verdict), SpecErr
         stepping = stability::plan(&model, mass, Some(dt), false, spec.run.t_end)?;
         stepping.limits.insert("integrator".to_string(), dt);
         stepping.limiting = "integrator".to_string();
+        // The first build goes before the second: a box near the memory limit is not held twice.
+        drop((system, probe));
         (system, probe) = spec.scene.build(spec, &stepping.plan);
         prediction = predicted(spec, &system, probe.scales().velocity);
     }
