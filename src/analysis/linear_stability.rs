@@ -71,8 +71,8 @@ pub struct Stability {
 
 /// Wave vectors per axis of the sampled wedge 0 ≤ k_z ≤ k_y ≤ k_x ≤ 2π/dL: the cube holds the
 /// Brillouin zone of FCC, BCC and SC, and the cubic symmetry makes the wedge enough. 12 steps
-/// resolve the growth's maximum over k to a few per cent (a finer grid of 24 changes the
-/// measured cases' λ by less than 3 %; `docs/stability.md`).
+/// resolve the growth's maximum over k to a few per cent: a grid of 24 changes λ of the
+/// integrator's and of the elastic lattice's modes by less than 5 % (a test).
 const K_STEPS: usize = 12;
 
 /// A growth below this many e-folds per application of a matrix whose entries are O(1) is
@@ -310,9 +310,14 @@ impl Analysis {
 
     /// The sampled wave vectors (1/m), k = 0 left out.
     fn wave_vectors(&self) -> Vec<Vector3<f64>> {
-        let step = 2.0 * PI / (self.dl * K_STEPS as f64);
+        self.wave_vectors_of(K_STEPS)
+    }
+
+    /// The wave vectors (1/m) of the wedge at `steps` to an axis, k = 0 left out.
+    fn wave_vectors_of(&self, steps: usize) -> Vec<Vector3<f64>> {
+        let step = 2.0 * PI / (self.dl * steps as f64);
         let mut out = Vec::new();
-        for i in 1..=K_STEPS {
+        for i in 1..=steps {
             for j in 0..=i {
                 for l in 0..=j {
                     out.push(Vector3::new(i as f64, j as f64, l as f64) * step);
@@ -643,6 +648,23 @@ mod tests {
         );
         let (av, rho_v) = (b.av * u * 10.0, b.rho_v.dot(&u) * 10.0);
         check("velocity", moving, &|ph| av * ph.cos(), &|ph| -rho_v * ph.sin());
+    }
+
+    #[test]
+    fn the_sampled_wedge_resolves_the_fastest_modes() {
+        let lattice = fcc();
+        let mass = lattice.particle_mass(1000.0);
+        for m in [model(10.0, 1.0, None), model(10.0, 0.0, Some(Elastic::paper_fcc(1e-5, DL, false)))] {
+            let a = Analysis::new(&m, &lattice, mass);
+            let dt = 0.1 * m.h / 10.0;
+            let coarse = a.fastest_stepped(dt).0;
+            let fine = a.wave_vectors_of(2 * K_STEPS).iter().map(|k| a.stepped(k, dt)).fold(0.0, f64::max);
+            // The claim of K_STEPS's comment.
+            assert!(
+                coarse <= fine * (1.0 + 1e-9) && coarse > 0.95 * fine,
+                "{coarse} /s on the grid, {fine} /s on one twice as fine"
+            );
+        }
     }
 
     #[test]
