@@ -42,7 +42,7 @@ pub type Case = (&'static str, usize, Box<dyn Fn() -> Row + Send + Sync>);
 pub fn cases(quick: bool, with: &[(String, Value)]) -> Result<Vec<Case>, SpecErrors> {
     let resolutions: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40] };
     let mut out: Vec<Case> = Vec::new();
-    let spec_case = |name, resolution, spec: Spec| -> Result<Case, SpecErrors> {
+    let case = |name, resolution, spec: Spec| -> Result<Case, SpecErrors> {
         let mut v = spec.to_value();
         for (field, value) in with {
             let mut node = &mut v;
@@ -54,8 +54,8 @@ pub fn cases(quick: bool, with: &[(String, Value)]) -> Result<Vec<Case>, SpecErr
         Ok(spec_case(name, resolution, Spec::from_value(v)?))
     };
     for &cells in resolutions {
-        out.push(spec_case("poiseuille_startup", cells, channel(cells, json!({"body_force": 8e-3})))?);
-        out.push(spec_case("couette_startup", cells, channel(cells, json!({"wall_velocity": 1e-3})))?);
+        out.push(case("poiseuille_startup", cells, channel(cells, json!({"body_force": 8e-3})))?);
+        out.push(case("couette_startup", cells, channel(cells, json!({"wall_velocity": 1e-3})))?);
         if !with.is_empty() {
             continue;
         }
@@ -78,15 +78,15 @@ pub fn cases(quick: bool, with: &[(String, Value)]) -> Result<Vec<Case>, SpecErr
     }
     let pipes: &[usize] = if quick { &[6, 10] } else { &[6, 10, 14] };
     for &cells in pipes {
-        out.push(spec_case("pipe_startup", cells, pipe_spec(cells))?);
+        out.push(case("pipe_startup", cells, pipe_spec(cells))?);
     }
     let gaps: &[usize] = if quick { &[8, 12] } else { &[8, 12, 16] };
     for &cells in gaps {
-        out.push(spec_case("oscillatory_newtonian", cells, oscillatory_spec(cells))?);
+        out.push(case("oscillatory_newtonian", cells, oscillatory_spec(cells))?);
     }
     for cells in [10, 20] {
         for walls in [WallModel::NoSlip, WallModel::Lammps] {
-            out.push(spec_case("lammps_poiseuille", cells, lammps_poiseuille(cells, walls))?);
+            out.push(case("lammps_poiseuille", cells, lammps_poiseuille(cells, walls))?);
         }
     }
     let synthetic: &[usize] = if with.is_empty() { &[10, 40, 160] } else { &[] };

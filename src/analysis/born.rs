@@ -19,25 +19,9 @@ const YIELD_SCAN_STEP: f64 = 0.005;
 /// The pair energy per particle E(γ) (J) of `lattice` sheared affinely by γ, for the pair
 /// energy `energy(r)` (J), zero beyond `cutoff` (m); for |γ| ≤ 1.
 fn energy_curve(lattice: &Lattice, energy: impl Fn(f64) -> f64, cutoff: f64) -> impl Fn(f64) -> f64 {
-    let dl = lattice.dl;
     // x → x + γy shortens no vector by more than a factor 0.618 for |γ| ≤ 1: pairs up to
     // cutoff/0.618 may shear into the cutoff.
-    let reach_m = 1.7 * cutoff;
-    let reach = (reach_m / dl).ceil() as i64 + 1;
-    let mut neighbours = Vec::new();
-    for k in -reach..=reach {
-        for j in -reach..=reach {
-            for i in -reach..=reach {
-                for b in lattice.kind.basis() {
-                    let r = [(i as f64 + b[0]) * dl, (j as f64 + b[1]) * dl, (k as f64 + b[2]) * dl];
-                    let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-                    if d > 0.0 && d < reach_m {
-                        neighbours.push(r);
-                    }
-                }
-            }
-        }
-    }
+    let neighbours = lattice.vectors_within(1.7 * cutoff);
     move |gamma: f64| -> f64 {
         neighbours
             .iter()

@@ -166,47 +166,35 @@ impl Analysis {
         let elastic = model.elastic.filter(|_| elastic);
         let without_elastic = elastic.map(|_| Box::new(Self::build(model, lattice, mass, false)));
         let reach = elastic.map_or(model.h, |e| model.h.max(e.cutoff()));
-        let n = (reach / lattice.dl).ceil() as i64 + 1;
         let mut bonds = Vec::new();
-        for i in -n..=n {
-            for j in -n..=n {
-                for k in -n..=n {
-                    for b in lattice.kind.basis() {
-                        let r = Vector3::new(i as f64 + b[0], j as f64 + b[1], k as f64 + b[2]) * lattice.dl;
-                        let d = r.norm();
-                        if d == 0.0 || d >= reach {
-                            continue;
-                        }
-                        let (wfd, wfd_slope) =
-                            if d < model.h { (kernel.wfd(d), kernel.wfd_slope(d)) } else { (0.0, 0.0) };
-                        let mm = mass * mass;
-                        let mut phi = -2.0 * mm * q0 * wfd;
-                        let mut phi_slope = -2.0 * mm * q0 * wfd_slope;
-                        if let Some(e) = elastic {
-                            // F = −U' (N) and F' = −U'' (N/m) of the two terms within their cutoffs.
-                            let (mut f, mut f_slope) = (0.0, 0.0);
-                            if d < e.cs.rc {
-                                (f, f_slope) = (f + e.cs.force(d), f_slope - e.cs.curvature(d));
-                            }
-                            if d < e.soft.rc {
-                                (f, f_slope) = (f + e.soft.force(d), f_slope - e.soft.curvature(d));
-                            }
-                            phi += f / d;
-                            phi_slope += f_slope / d - f / (d * d);
-                        }
-                        let (damping, damping_along) = match model.viscosity {
-                            ViscosityModel::Morris { mu } => (2.0 * mu * mm * wfd / (rho0 * rho0), 0.0),
-                            // Monaghan's term acts on approaching pairs only: on a small
-                            // oscillation, half of each cycle, hence ½.
-                            ViscosityModel::Artificial { alpha } => (
-                                0.0,
-                                0.5 * alpha * c * model.h * mm * wfd / (rho0 * (d * d + 0.01 * model.h * model.h)),
-                            ),
-                        };
-                        bonds.push(Bond { r, phi, phi_slope_over_r: phi_slope / d, wfd, damping, damping_along });
-                    }
+        for r in lattice.vectors_within(reach) {
+            let r = Vector3::from(r);
+            let d = r.norm();
+            let (wfd, wfd_slope) = if d < model.h { (kernel.wfd(d), kernel.wfd_slope(d)) } else { (0.0, 0.0) };
+            let mm = mass * mass;
+            let mut phi = -2.0 * mm * q0 * wfd;
+            let mut phi_slope = -2.0 * mm * q0 * wfd_slope;
+            if let Some(e) = elastic {
+                // F = −U' (N) and F' = −U'' (N/m) of the two terms within their cutoffs.
+                let (mut f, mut f_slope) = (0.0, 0.0);
+                if d < e.cs.rc {
+                    (f, f_slope) = (f + e.cs.force(d), f_slope - e.cs.curvature(d));
                 }
+                if d < e.soft.rc {
+                    (f, f_slope) = (f + e.soft.force(d), f_slope - e.soft.curvature(d));
+                }
+                phi += f / d;
+                phi_slope += f_slope / d - f / (d * d);
             }
+            let (damping, damping_along) = match model.viscosity {
+                ViscosityModel::Morris { mu } => (2.0 * mu * mm * wfd / (rho0 * rho0), 0.0),
+                // Monaghan's term acts on approaching pairs only: on a small
+                // oscillation, half of each cycle, hence ½.
+                ViscosityModel::Artificial { alpha } => {
+                    (0.0, 0.5 * alpha * c * model.h * mm * wfd / (rho0 * (d * d + 0.01 * model.h * model.h)))
+                }
+            };
+            bonds.push(Bond { r, phi, phi_slope_over_r: phi_slope / d, wfd, damping, damping_along });
         }
         let diffusion_per_delta = 2.0 * model.h * c * mass / rho0;
         let delta = model.density_diffusion;
@@ -404,23 +392,14 @@ impl Analysis {
     fn smallest_density_diffusion(&self, dt: f64) -> Option<f64> {
         let stable = |delta: f64| Self { delta, ..self.clone() }.fastest_stepped(dt).0 <= 0.0;
         let mut lo = self.delta;
-        let hi = DELTA_LADDER.iter().copied().filter(|&d| d > self.delta).find(|&d| {
+        let stable_rung = DELTA_LADDER.iter().copied().filter(|&d| d > self.delta).find(|&d| {
             let ok = stable(d);
             if !ok {
                 lo = d;
             }
             ok
         })?;
-        let mut hi = hi;
-        while hi - lo > DELTA_TOLERANCE * hi {
-            let mid = 0.5 * (lo + hi);
-            if stable(mid) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Some(hi)
+        Some(bisect(stable_rung, lo, DELTA_TOLERANCE, stable))
     }
 
     /// What makes the continuous system grow: the elastic pairs if it is stable without them,
@@ -447,17 +426,23 @@ impl Analysis {
         if stable(cap) {
             return cap;
         }
-        let (mut lo, mut hi) = (0.0, cap);
-        while hi - lo > DT_TOLERANCE * hi {
-            let mid = 0.5 * (lo + hi);
-            if stable(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        lo
+        bisect(0.0, cap, DT_TOLERANCE, stable)
     }
+}
+
+/// Bisection between a `stable` end and an `unstable` one (in either order) of a parameter
+/// whose stability `is_stable` tells, until they are within `tolerance` of the larger: the
+/// stable end.
+fn bisect(mut stable: f64, mut unstable: f64, tolerance: f64, is_stable: impl Fn(f64) -> bool) -> f64 {
+    while (stable - unstable).abs() > tolerance * stable.max(unstable) {
+        let mid = 0.5 * (stable + unstable);
+        if is_stable(mid) {
+            stable = mid;
+        } else {
+            unstable = mid;
+        }
+    }
+    stable
 }
 
 /// Squarings of a matrix M in [`dominant`]: ln‖M^(2^n)‖ / 2^n approaches ln ρ(M) to within

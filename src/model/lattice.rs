@@ -105,6 +105,27 @@ impl Lattice {
         self.dl.powi(3) / self.kind.basis().len() as f64
     }
 
+    /// The lattice vectors (m) from a site to every other site closer than `reach` (m),
+    /// ordered by cell z, y, x, then basis; the origin does not enter.
+    pub fn vectors_within(&self, reach: f64) -> Vec<[f64; 3]> {
+        let (dl, n) = (self.dl, (reach / self.dl).ceil() as i64 + 1);
+        let mut out = Vec::new();
+        for k in -n..=n {
+            for j in -n..=n {
+                for i in -n..=n {
+                    for b in self.kind.basis() {
+                        let r = [(i as f64 + b[0]) * dl, (j as f64 + b[1]) * dl, (k as f64 + b[2]) * dl];
+                        let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+                        if d > 0.0 && d < reach {
+                            out.push(r);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The sites inside `region`, ordered by cell z, y, x, then basis.
     pub fn fill(&self, region: &Region) -> Vec<[f64; 3]> {
         let (lo, hi) = region.bounds();
