@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command of the README: installs what the tests need when it is missing, then runs
 # the tests: `cargo nextest run` and the doc tests where nextest is installed, else `cargo
-# test` (any arguments go to `cargo test`, e.g. `tools/test.sh --lib kernel`).
+# test` (any arguments go to `cargo test`, e.g. `tools/test.sh --lib kernel`), and, without
+# arguments, the Python client's tests (tools/python-client.sh) after the Rust ones.
 #
 # What it installs, only when absent:
 #   - Debian's `postgresql`: the server programs (initdb, pg_ctl) with which the
@@ -15,6 +16,10 @@
 #     (tests/integration/fuzz.rs) runs it against the real server;
 #   - PyPI `meshio` and `numpy` in the venv target/python-venv: the snapshot test reads the
 #     .vtu series back through it;
+#   - the Python client (clients/python, with its `plot` extra) and PyPI `httpx`, `pandas`,
+#     `tqdm`, `matplotlib`, `pytest` and `setuptools` (the versions pinned in
+#     tools/python-client.sh) in the venv target/client-venv: its tests run against the real
+#     server, target/debug/rheolab;
 #   - Debian's `libmpich12` and LAMMPS (PyPI `lammps`, by tools/lammps-venv.sh into
 #     ~/.cache/rheolab-lammps) unless RHEOLAB_LAMMPS names one: tests/integration/lammps_engine.rs
 #     runs it.
@@ -91,6 +96,11 @@ fi
 # under nextest (one machine, one day).
 if [ $# -eq 0 ] && cargo nextest --version >/dev/null 2>&1; then
   cargo nextest run --no-fail-fast
+  tools/python-client.sh
   exec cargo test --doc
 fi
-exec cargo test "$@"
+if [ $# -gt 0 ]; then
+  exec cargo test "$@"
+fi
+cargo test
+exec tools/python-client.sh
