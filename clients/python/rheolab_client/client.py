@@ -27,10 +27,6 @@ from .contract import ROW_COLUMNS
 # A spec (see the `Spec` schema): a JSON object, as a dict.
 Spec = Mapping[str, Any]
 
-# The states a run ends in.
-ENDED = frozenset({"completed", "unstable", "failed", "cancelled"})
-
-
 class RheolabError(Exception):
     """An error answer of the service, with its problem+json (RFC 9457).
 
@@ -179,24 +175,25 @@ class Lab:
         url = path.format(**{k: quote(str(v), safe="") for k, v in path_params.items()})
         if method == "POST" and json is None:
             json = {}
+        query = _query(params or {})
         try:
-            response = self._http.request(method, url, params=_query(params or {}), json=json)
+            response = self._http.request(method, url, params=query, json=json)
         except httpx.RemoteProtocolError:
             # The server may close a kept-alive connection just as it is reused (it does after
-            # refusing a write before reading its body, a 401 or 415): a GET is safe to send
-            # again, on a new connection.
+            # a 401, a write it refused before reading its body): a GET is safe to send again,
+            # on a new connection.
             if method != "GET":
                 raise
-            response = self._http.request(method, url, params=_query(params or {}))
+            response = self._http.request(method, url, params=query, json=json)
         if response.is_error:
             raise RheolabError(_problem(response))
         return response
 
     def _stream(self, method: str, path: str, **path_params: Any) -> Iterator[str]:
-        """The lines of a streamed answer (server-sent events), as `_request` makes it; no
-        read timeout, since a stream may stay quiet while a run is queued."""
+        """The lines of a streamed answer (server-sent events), the request made as
+        `_request` makes it."""
         url = path.format(**{k: quote(str(v), safe="") for k, v in path_params.items()})
-        with self._http.stream(method, url, timeout=httpx.Timeout(self._http.timeout.connect, read=None)) as response:
+        with self._http.stream(method, url) as response:
             if response.is_error:
                 response.read()
                 raise RheolabError(_problem(response))
@@ -364,6 +361,13 @@ class Run:
         ``wall_time_s`` (s), its normalised ``spec``, and its ``report`` once it ended (the
         scene's measurements in SI units, the stability verdict)."""
         return self._lab._request("GET", "/api/v1/runs/{id}", id=self.id).json()
+
+    def report(self) -> dict[str, Any] | None:
+        """The run's report (the `Report` schema), None until it ended with one: its
+        ``status``, the scene's ``result`` (its measurements, SI units: stresses in Pa,
+        moduli in Pa, times in s), the stability verdict, ``particles``, ``steps`` and
+        ``wall_time_s`` (s)."""
+        return self.show()["report"]
 
     def cancel(self) -> dict[str, Any]:
         """Cancels the run: at once if queued, within a second if running. An ended run is

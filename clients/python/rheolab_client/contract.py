@@ -49,7 +49,7 @@ FIELDS_READ: dict[str, frozenset[str]] = {
     "Submitted": frozenset({"id"}),
     "SweepCreated": frozenset({"id", "runs"}),
     "Summary": frozenset({"state", "progress", "runs", "counts"}),
-    "RunRow": frozenset({"state", "progress", "eta_s"}),
+    "RunRow": frozenset({"state", "progress", "eta_s", "report"}),
     "RunPage": frozenset({"runs"}),
     "SweepPage": frozenset({"sweeps"}),
     "PlotNames": frozenset({"plots"}),

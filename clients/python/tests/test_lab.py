@@ -118,7 +118,7 @@ def test_an_experiment_streams_its_events_until_it_ends(lab: Lab):
     assert events[-1]["event"] == "end" and events[-1]["state"] == "completed"
     fractions = [e["progress"] for e in events]
     assert fractions == sorted(fractions) and fractions[-1] == 1.0
-    assert run.wait()["report"]["status"] == "completed"
+    assert run.wait()["state"] == "completed" and run.report()["status"] == "completed"
     # The same spec again is that run, from the store.
     again = lab.submit_experiment(spec)
     assert (again.id, again.submitted["cached"]) == (run.id, True)
