@@ -12,8 +12,9 @@ from cases import REPO, TOKEN, cell, water_between_plates
 
 from rheolab_client import Lab, RheolabError, Sweep
 
-# How long a test waits for a sweep or calibration of a few one-second runs (s): ten times
-# what they take on 2 cores, so that only a hung server fails it.
+# How long a test waits for a sweep or a calibration (s): the longest, the calibration's 10
+# runs, takes about 20 s on 2 cores, so that only a hung server (or a machine six times
+# slower) fails it.
 WAIT_S = 120.0
 
 
@@ -143,8 +144,9 @@ def test_a_shear_rate_sweep_gives_its_flow_curve_with_fits(server, lab: Lab):
     newtonian = next(f for f in curve.fits if f["model"] == "newtonian")
     mu = newtonian["parameters"][0]
     assert (mu["name"], mu["unit"]) == ("mu", "Pa s") and mu["se"] > 0
-    # Two points fit the Newtonian law only: the others need more.
-    assert {u["model"] for u in curve.unfitted} >= {"herschel_bulkley", "carreau"}
+    # Two points fit the Newtonian law (one parameter) only: the others need more.
+    assert [f["model"] for f in curve.fits] == ["newtonian"]
+    assert {u["model"] for u in curve.unfitted} == {"bingham", "herschel_bulkley", "carreau"}
     assert set(curve.same_material) == {"cox_merz", "pipe_yield"}
     assert sweep.figure("flow-curve").startswith("<svg")
 
