@@ -250,8 +250,12 @@ class Lab:
         ``limit`` (at most 500) rows from ``offset``."""
         ranges = {f"min.{p}": v for p, v in (minimum or {}).items()}
         ranges.update({f"max.{p}": v for p, v in (maximum or {}).items()})
-        params = {"sweep": sweep, "scene": scene, "state": state, "limit": limit, "offset": offset, **ranges}
-        return self._request("GET", "/api/v1/runs", params=params).json()["runs"]
+        page = self._request(
+            "GET",
+            "/api/v1/runs",
+            params={"sweep": sweep, "scene": scene, "state": state, "limit": limit, "offset": offset, **ranges},
+        ).json()
+        return page["runs"]
 
     # Sweeps.
 
@@ -270,8 +274,12 @@ class Lab:
         characters) and ``note`` are shown in the lists; ``lve_tolerance`` (–, a fraction,
         default 0.05) is how far G′ may leave its plateau in the linear region. Points whose
         spec already completed take that run's results (unless ``rerun``)."""
-        body = {"base": base_spec, "axes": axes, "name": name, "note": note, "lve_tolerance": lve_tolerance}
-        created = self._request("POST", "/api/v1/sweeps", params={"rerun": rerun}, json=body).json()
+        created = self._request(
+            "POST",
+            "/api/v1/sweeps",
+            params={"rerun": rerun},
+            json={"base": base_spec, "axes": axes, "name": name, "note": note, "lve_tolerance": lve_tolerance},
+        ).json()
         return Sweep(self, created["id"], created["runs"])
 
     def sweep(self, sweep_id: int) -> Sweep:
@@ -281,8 +289,7 @@ class Lab:
     def sweeps(self, limit: int | None = None, offset: int | None = None) -> list[dict[str, Any]]:
         """The newest sweeps (each a `Summary`: ``state``, ``progress`` (0 to 1), ``counts``
         of runs by state), ``limit`` (at most 500) from ``offset``."""
-        params = {"limit": limit, "offset": offset}
-        return self._request("GET", "/api/v1/sweeps", params=params).json()["sweeps"]
+        return self._request("GET", "/api/v1/sweeps", params={"limit": limit, "offset": offset}).json()["sweeps"]
 
     # Datasets.
 
@@ -311,8 +318,7 @@ class Lab:
     def datasets(self, limit: int | None = None, offset: int | None = None) -> list[dict[str, Any]]:
         """The datasets, newest first (each a `DatasetSummary`: ``id``, ``name``,
         ``created_ms`` (ms since the Unix epoch), ``points``)."""
-        params = {"limit": limit, "offset": offset}
-        return self._request("GET", "/api/v1/datasets", params=params).json()["datasets"]
+        return self._request("GET", "/api/v1/datasets", params={"limit": limit, "offset": offset}).json()["datasets"]
 
     # Calibrations.
 
@@ -330,8 +336,11 @@ class Lab:
         most runs it may spend (evaluations × the dataset's points; default 60; two
         parameters need at least 5 evaluations). Each evaluation is a sweep named after
         ``name``. The same calibration still running is answered by that one."""
-        body = {"dataset": dataset, "base": base_spec, "budget": budget, "soft": soft, "name": name}
-        created = self._request("POST", "/api/v1/calibrations", json=body).json()
+        created = self._request(
+            "POST",
+            "/api/v1/calibrations",
+            json={"dataset": dataset, "base": base_spec, "budget": budget, "soft": soft, "name": name},
+        ).json()
         return Calibration(self, created["id"])
 
     def calibration(self, calibration_id: int) -> Calibration:
@@ -340,8 +349,8 @@ class Lab:
 
     def calibrations(self, limit: int | None = None, offset: int | None = None) -> list[dict[str, Any]]:
         """The calibrations, newest first (each a `CalibrationBody`)."""
-        params = {"limit": limit, "offset": offset}
-        return self._request("GET", "/api/v1/calibrations", params=params).json()["calibrations"]
+        page = self._request("GET", "/api/v1/calibrations", params={"limit": limit, "offset": offset}).json()
+        return page["calibrations"]
 
 
 class Run:
@@ -505,8 +514,9 @@ class Sweep:
         """One row per run: ``run_id``, ``x`` and ``y`` (the values of the spec paths, groups
         or results named, in their units), ``color`` (default the run's status) and
         ``state``."""
-        params = {"x": x, "y": y, "color": color}
-        points = self._lab._request("GET", "/api/v1/sweeps/{id}/phase-map", params=params, id=self.id).json()["points"]
+        points = self._lab._request(
+            "GET", "/api/v1/sweeps/{id}/phase-map", params={"x": x, "y": y, "color": color}, id=self.id
+        ).json()["points"]
         return pd.DataFrame(points, columns=ROW_COLUMNS["MapPointBody"])
 
     def figure(
@@ -522,8 +532,13 @@ class Sweep:
         """The sweep's figure ``name`` as SVG text: ``moduli`` (``against`` ``gamma0`` or
         ``omega``; a model's ``fit`` over it, a measured ``dataset`` id drawn beside it),
         ``phase-map`` (``x``, ``y``, ``color``), ``convergence``, ``flow-curve``, ``laos``."""
-        params = {"against": against, "x": x, "y": y, "color": color, "fit": fit, "dataset": dataset}
-        return self._lab._request("GET", "/api/v1/sweeps/{id}/plots/{name}", params=params, id=self.id, name=name).text
+        return self._lab._request(
+            "GET",
+            "/api/v1/sweeps/{id}/plots/{name}",
+            params={"against": against, "x": x, "y": y, "color": color, "fit": fit, "dataset": dataset},
+            id=self.id,
+            name=name,
+        ).text
 
 
 class Dataset:

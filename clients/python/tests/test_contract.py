@@ -57,8 +57,9 @@ def made(call: ast.Call) -> tuple[str, str]:
 
 
 def literal_keys(call: ast.Call, keyword: str) -> set[str] | None:
-    """The literal keys of a call's `keyword=` dict (None where it passes no dict literal);
-    a `**mapping` inside it adds none."""
+    """The literal keys of a call's `keyword=` dict (None where it passes no dict literal:
+    the client writes each request body it builds as one, so that this test reads it); a
+    `**mapping` inside it adds none."""
     for k in call.keywords:
         if k.arg == keyword and isinstance(k.value, ast.Dict):
             return {key.value for key in k.value.keys if isinstance(key, ast.Constant)}
@@ -90,11 +91,14 @@ def test_the_client_sends_only_what_the_contract_declares():
         assert operation in ops, f"{ast.unparse(call)}: {operation} is not in the contract"
         op = ops[operation]
         declared = {(p["in"], p["name"]) for p in op.get("parameters", [])}
-        path_args = {k.arg for k in call.keywords if k.arg not in {"params", "json"}}
-        assert path_args == {n for where, n in declared if where == "path"}, ast.unparse(call)
-        query = literal_keys(call, "params") or set()
-        assert query <= {n for where, n in declared if where == "query"}, ast.unparse(call)
+        keywords = {k.arg for k in call.keywords}
+        assert keywords - {"params", "json"} == {n for where, n in declared if where == "path"}, ast.unparse(call)
+        query = literal_keys(call, "params")
+        # A query is always one the client builds: a dict literal, so that this test reads it.
+        assert query is not None or "params" not in keywords, ast.unparse(call)
+        assert (query or set()) <= {n for where, n in declared if where == "query"}, ast.unparse(call)
         body = literal_keys(call, "json")
+        # A body passed whole (a spec) is the caller's: only those the client builds are read.
         if body is not None:
             schema = op["requestBody"]["content"]["application/json"]["schema"]
             assert body <= properties(schema), f"{ast.unparse(call)}: {body - properties(schema)}"
