@@ -25,13 +25,14 @@ START_S = 30.0
 @dataclass
 class Server:
     url: str
-    log: Path
 
 
 def _serve(directory: Path, token: str | None) -> Iterator[Server]:
     """Starts a server in `directory`, yields it once /api/v1/health answers, stops it."""
     directory.mkdir()
     log = directory / "serve.log"
+    # Port 0: the system picks a free one, which the server prints. Two workers whatever the
+    # machine's cores, so that a sweep's points run side by side everywhere alike.
     args = [str(BINARY), "serve", "--db", str(directory / "lab.db"), "--addr", "127.0.0.1:0", "--workers", "2"]
     # The server reads its token from RHEOLAB_TOKEN too: the caller's must not reach it.
     env = {k: v for k, v in os.environ.items() if k != "RHEOLAB_TOKEN"}
@@ -40,8 +41,7 @@ def _serve(directory: Path, token: str | None) -> Iterator[Server]:
     with log.open("w") as out:
         process = subprocess.Popen(args, stdout=out, stderr=subprocess.STDOUT, env=env)
     try:
-        url = _wait_until_up(process, log)
-        yield Server(url, log)
+        yield Server(_wait_until_up(process, log))
     finally:
         process.terminate()
         try:
