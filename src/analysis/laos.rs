@@ -150,6 +150,32 @@ impl Laos {
     }
 }
 
+/// The errors of the first harmonics e1 = G′_1 (Pa) and v1 = G″_1/ω (Pa s) of a run at ω
+/// (rad/s): twice the standard errors `se` of G′_1 and G″_1 (Pa), or, where larger, the run's
+/// relative error against an exact solution (–) times its |G*| (Pa); NaN where neither is known.
+/// The standard errors measure the scatter from period to period only, which a steady
+/// deterministic run hardly has; its bias shows against the exact solution alone (water's
+/// corrected G′ is 7.3e-8 Pa, 600 standard errors, but 0.08 of the 9e-7 Pa its 0.72 % error
+/// in G* allows).
+pub fn first_harmonic_errors(
+    se: (Option<f64>, Option<f64>),
+    g_abs: f64,
+    relative_error: Option<f64>,
+    omega: f64,
+) -> (f64, f64) {
+    let bias = relative_error.map_or(f64::NAN, |e| e * g_abs);
+    let error = |se: Option<f64>| se.map_or(f64::NAN, |s| 2.0 * s).max(bias);
+    (error(se.0), error(se.1) / omega)
+}
+
+/// The ratio e3/e1 or v3/v1 of two Chebyshev coefficients, `numerator / denominator`, or `None`
+/// where the denominator is not known to differ from zero: zero, not finite, or within
+/// `error` of zero (the denominator's error, in its unit: a ratio over noise is no measure).
+pub fn ratio(numerator: f64, denominator: f64, error: f64) -> Option<f64> {
+    let defined = denominator.is_finite() && denominator != 0.0 && !(denominator.abs() <= error);
+    defined.then_some(numerator / denominator)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -159,6 +185,29 @@ mod tests {
     fn times(t0: f64, omega: f64, periods: usize, per_period: usize) -> Vec<f64> {
         let dt = 2.0 * PI / omega / per_period as f64;
         (0..periods * per_period).map(|i| t0 + i as f64 * dt).collect()
+    }
+
+    #[test]
+    fn the_first_harmonics_error_is_the_larger_of_two_standard_errors_and_the_bias() {
+        // Water (cases/newtonian_oscillatory.json): the bias of 0.72 % of |G*| wins.
+        let (e1, v1) = first_harmonic_errors((Some(8.4e-11), Some(1.2e-11)), 1.241e-4, Some(0.0072), 0.125);
+        assert!((e1 - 0.0072 * 1.241e-4).abs() < 1e-15 && (v1 - e1 / 0.125).abs() < 1e-15, "{e1} {v1}");
+        // No exact solution: twice the standard errors.
+        assert_eq!(first_harmonic_errors((Some(0.5), Some(0.25)), 10.0, None, 2.0), (1.0, 0.25));
+        let (e1, v1) = first_harmonic_errors((None, None), 10.0, None, 2.0);
+        assert!(e1.is_nan() && v1.is_nan());
+    }
+
+    #[test]
+    fn a_ratio_over_a_denominator_within_its_error_of_zero_is_not_defined() {
+        assert_eq!(ratio(0.4, 2.0, 0.1), Some(0.2));
+        assert_eq!(ratio(0.4, -2.0, 0.0), Some(-0.2));
+        // Water: e1 = 7.3e-8 Pa against an error of 9e-7 Pa.
+        assert_eq!(ratio(1.8e-8, 7.3e-8, 9e-7), None);
+        assert_eq!(ratio(1.0, 0.0, 0.0), None);
+        assert_eq!(ratio(1.0, f64::NAN, 0.0), None);
+        // An error not known (NaN) does not make a non-zero denominator undefined.
+        assert_eq!(ratio(1.0, 2.0, f64::NAN), Some(0.5));
     }
 
     #[test]

@@ -6,6 +6,7 @@ use serde_json::Value;
 use super::svg::{number, Axis, Figure, Mark, Point, Series, Style};
 use crate::analysis::fit::Fit;
 use crate::analysis::flow_curve::Fits;
+use crate::analysis::laos;
 use crate::analysis::measured::Measured;
 use crate::analysis::sweep;
 use crate::report::Report;
@@ -21,9 +22,9 @@ pub fn run_figure_names(report: &Report) -> Vec<String> {
 }
 
 /// One figure of a run by name (see [`run_figure_names`]), or `None` for a name the run has
-/// not.
+/// not; drawn knowing the run's error against its exact solution, if it has one.
 pub fn run_figure(report: &Report, name: &str) -> Option<Figure> {
-    report.result.readout().figure(name)
+    report.result.readout().figure_knowing(name, report.reference.as_ref())
 }
 
 /// One run of a sweep as the sweep figures need it.
@@ -315,7 +316,9 @@ pub fn flow_curve(points: &[FlowPoint], fits: &Fits, beside: &SameMaterial) -> F
 
 /// The LAOS ratios e3/e1 and v3/v1 of each run's `result.laos` against its strain amplitude
 /// γ0 (log x, linear y: the ratios change sign between stiffening and softening, thickening
-/// and thinning); points link to their runs.
+/// and thinning); points link to their runs. A ratio whose denominator is within its error of
+/// zero (`laos::first_harmonic_errors`) is no measure: it is left out, and the series' legend
+/// counts the runs left out.
 pub fn laos(runs: &[SweepRun<'_>]) -> Figure {
     let mut f = Figure::new(
         "laos",
@@ -324,30 +327,47 @@ pub fn laos(runs: &[SweepRun<'_>]) -> Figure {
         Axis::linear("e3/e1, v3/v1 (–)"),
     );
     f.empty_note = "no LAOS measures yet".into();
-    let mut rows: Vec<(i64, f64, f64, f64)> = runs
+    let mut rows: Vec<(i64, f64, Option<f64>, Option<f64>)> = runs
         .iter()
         .filter_map(|r| {
-            let result = &r.report?["result"];
+            let report = r.report?;
+            let result = &report["result"];
             let l = &result["laos"];
-            let ratio = |a: &str, b: &str| Some(num(l, a)? / num(l, b)?);
-            Some((r.id, num(result, "strain_amplitude")?, ratio("e3", "e1")?, ratio("v3", "v1")?))
+            let (e1, v1) = (num(l, "e1")?, num(l, "v1")?);
+            let (e3, v3) = (num(l, "e3")?, num(l, "v3")?);
+            // The moduli the first harmonic is (see the scene), with their errors.
+            let corrected = l["first_harmonic_corrected"].as_bool() == Some(true);
+            let m = &result[if corrected { "corrected" } else { "apparent" }];
+            let se = (num(m, "g_storage_se"), num(m, "g_loss_se"));
+            let g_abs = num(m, "g_complex_abs").unwrap_or(f64::NAN);
+            let omega = num(result, "angular_frequency").unwrap_or(f64::NAN);
+            let (e1_error, v1_error) =
+                laos::first_harmonic_errors(se, g_abs, num(&report["reference"], "error"), omega);
+            let (e, v) = (laos::ratio(e3, e1, e1_error), laos::ratio(v3, v1, v1_error));
+            Some((r.id, num(result, "strain_amplitude")?, e, v))
         })
         .collect();
     rows.sort_by(|a, b| a.1.total_cmp(&b.1));
-    for (name, pick) in [("e3/e1 elastic", 2), ("v3/v1 viscous", 3)] {
-        let points = rows
-            .iter()
-            .map(|&(id, gamma0, e, v)| {
-                let y = if pick == 2 { e } else { v };
-                Point {
+    for (name, pick, first) in [("e3/e1 elastic", 2, "e1"), ("v3/v1 viscous", 3, "v1")] {
+        let ratios = rows.iter().map(|&(id, gamma0, e, v)| (id, gamma0, if pick == 2 { e } else { v }));
+        let points: Vec<Point> = ratios
+            .clone()
+            .filter_map(|(id, gamma0, y)| {
+                let y = y?;
+                Some(Point {
                     label: Some(format!("run {id}: γ0 = {}, {name} = {}", number(gamma0), number(y))),
                     href: Some(format!("/run.html?id={id}")),
                     data: vec![("run".into(), id.to_string())],
                     ..Point::at(gamma0, y)
-                }
+                })
             })
             .collect();
-        f.series.push(Series::new(name, Style::LineAndMarkers, points));
+        let undefined = ratios.filter(|r| r.2.is_none()).count();
+        let legend = match undefined {
+            0 => name.to_string(),
+            k => format!("{name} ({k} of {} not defined: {first} within its error of zero)", rows.len()),
+        };
+        f.series.push(Series::new(&legend, Style::LineAndMarkers, points));
     }
     f
 }
@@ -495,5 +515,16 @@ mod tests {
         assert!(!svg.contains("id=3") && !svg.contains("id=4"), "{svg}");
         // e3/e1 of run 1 is −0.2/2 and v3/v1 is 4/8.
         assert!(svg.contains("e3/e1 elastic = -0.1") && svg.contains("v3/v1 viscous = 0.5"), "{svg}");
+        // Water: e1 within its error of zero (its 0.72 % error against the exact solution of
+        // |G*|), v1 not: no e3/e1 point, and the legend says why.
+        let water = serde_json::json!({"reference": {"name": "exact", "error": 0.0072},
+            "result": {"strain_amplitude": 0.05, "angular_frequency": 0.125,
+                "corrected": {"g_storage_se": 8.4e-11, "g_loss_se": 1.2e-11, "g_complex_abs": 1.241e-4},
+                "laos": {"e1": 7.3e-8, "e3": 1.8e-8, "v1": 9.9e-4, "v3": -2.3e-7, "first_harmonic_corrected": true}}});
+        let runs = [SweepRun { id: 5, spec: &spec, report: Some(&water) }];
+        let svg = laos(&runs).to_svg();
+        assert_eq!(svg.matches(r#"href="/run.html?id=5""#).count(), 1, "{svg}");
+        assert!(svg.contains("e3/e1 elastic (1 of 1 not defined: e1 within its error of zero)"), "{svg}");
+        assert!(!svg.contains("e3/e1 elastic =") && svg.contains("v3/v1 viscous ="), "{svg}");
     }
 }

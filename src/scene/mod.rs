@@ -116,6 +116,12 @@ pub trait Readout {
     fn figure_names(&self) -> Vec<String>;
     /// One figure by name, `None` for a name it has not.
     fn figure(&self, name: &str) -> Option<Figure>;
+    /// One figure by name, knowing the run's error against its exact solution (`reference`),
+    /// which bounds what a figure may claim of a measure near zero; [`Readout::figure`] for a
+    /// scene whose figures need no such bound.
+    fn figure_knowing(&self, name: &str, _reference: Option<&Reference>) -> Option<Figure> {
+        self.figure(name)
+    }
     /// Its rows of the result tables.
     fn tables(&self) -> Tables {
         Tables::default()

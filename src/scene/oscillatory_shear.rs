@@ -165,6 +165,7 @@ impl Scene for OscillatoryShear {
             t: Vec::new(),
             stress: Vec::new(),
             normal: Vec::new(),
+            moving: Vec::new(),
             per_period: Vec::new(),
         };
         (system, Box::new(probe))
@@ -188,9 +189,15 @@ struct Rheometer {
     stress: Vec<f64>,
     /// F_y / A on the fixed wall (Pa), per sample.
     normal: Vec<f64>,
+    /// −F_x / A of the fluid on the moving plate (Pa), per sample: the stress the plate
+    /// puts into the fluid.
+    moving: Vec<f64>,
     /// G* (Pa) fitted to each whole period alone, from t = 0.
     per_period: Vec<Complex64>,
 }
+
+/// The fewest samples a moduli fit is made of: three coefficients and room for residuals.
+const MIN_SAMPLES: usize = 8;
 
 /// Largest change of the stress amplitude (relative) and phase (rad) from one period to the
 /// next that counts as the stationary response (–): 2 %, the accuracy the rheometer aims at.
@@ -224,6 +231,18 @@ impl Rheometer {
             .filter(|&k| self.t[k] > lo && self.t[k] <= hi + 1e-12 * period)
             .map(|k| (self.t[k], signal[k]))
             .unzip()
+    }
+
+    /// The moduli of the moving plate's stress fitted over every sample from t = 0 to the
+    /// run's end, whole periods or not; `None` with fewer than [`MIN_SAMPLES`] samples or
+    /// an ill-conditioned fit (a window too short for sin ωt and cos ωt to part).
+    fn moving_plate(&self) -> Option<Moduli> {
+        if self.t.len() < MIN_SAMPLES {
+            return None;
+        }
+        let fit = oscillation::fit_moduli(&self.t, &self.moving, self.gamma0, self.omega);
+        let g = Complex64::new(fit.g_storage, fit.g_loss);
+        g.is_finite().then(|| Moduli::of(g, self.omega))
     }
 
     /// The change between the last two fitted periods after the discarded ones, or `None`
@@ -260,6 +279,7 @@ impl Probe for Rheometer {
         let f = system.force_on(Kind::Wall);
         self.stress.push(f[0] / self.area);
         self.normal.push(f[1] / self.area);
+        self.moving.push(-system.force_on(Kind::Driven)[0] / self.area);
         let k = self.per_period.len();
         if t >= (k + 1) as f64 * self.period() * (1.0 - 1e-12) {
             let (t, tau) = self.periods(k, k + 1);
@@ -307,9 +327,10 @@ impl Probe for Rheometer {
             clean: false,
             steady_state,
             series: downsample(&self.t, &self.stress, self.gamma0, self.omega, 400),
+            moving_plate: self.moving_plate(),
         };
         let (t, tau) = self.periods(from, whole);
-        if whole <= from || t.len() < 8 {
+        if whole <= from || t.len() < MIN_SAMPLES {
             return (super::Result::OscillatoryShear(result), None);
         }
         let fit = oscillation::fit_moduli(&t, &tau, self.gamma0, self.omega);
@@ -500,6 +521,14 @@ pub struct Result {
     pub steady_state: steady::SteadyState,
     /// The stress and strain over time.
     pub series: StressSeries,
+    /// The moduli the moving plate shows: −F_x/A of the fluid on it, fitted over the whole
+    /// run from t = 0 (start-up included, whole periods or not) with no inertia correction.
+    /// This is the stress the paper's set-up plots (its τ–γ figures 10, 15 and 18 are of the
+    /// first instants, when nothing has crossed the gap to the fixed plate): what a run shows
+    /// at the moving plate, not the material's moduli. Null without a fit (fewer than 8
+    /// samples, or a run too short to tell sin ωt from cos ωt), and in reports older than it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub moving_plate: Option<Moduli>,
 }
 
 impl Result {
@@ -543,10 +572,23 @@ impl Result {
         f
     }
 
+    /// The errors of the first harmonics of `laos`, e1 = G′_1 (Pa) and v1 = G″_1/ω (Pa s), by
+    /// [`laos::first_harmonic_errors`] from the moduli they are (the corrected ones where
+    /// `first_harmonic_corrected`, else the apparent ones) and the run's error against its
+    /// exact solution (`reference`).
+    pub fn first_harmonic_errors(&self, laos: &Laos, reference: Option<&Reference>) -> (f64, f64) {
+        let moduli = if laos.first_harmonic_corrected { self.corrected } else { self.apparent };
+        let Some(m) = moduli else { return (f64::NAN, f64::NAN) };
+        let se = (m.g_storage_se, m.g_loss_se);
+        laos::first_harmonic_errors(se, m.g_complex_abs, reference.map(|r| r.error), self.angular_frequency)
+    }
+
     /// The elastic (σ against γ) or viscous (σ against γ̇) Lissajous–Bowditch curve of the
     /// fitted periods' wall stress, with the lines of slope G′_M and G′_L (η′_M and η′_L)
-    /// through the origin.
-    fn lissajous_figure(&self, viscous: bool) -> Figure {
+    /// through the origin. The title gives e3/e1 (v3/v1), or says it is not defined where e1
+    /// (v1) is within its error of zero ([`Result::first_harmonic_errors`], knowing the run's
+    /// `reference`): a ratio over noise.
+    fn lissajous_figure(&self, viscous: bool, reference: Option<&Reference>) -> Figure {
         let (gamma0, omega) = (self.strain_amplitude, self.angular_frequency);
         let period = 2.0 * std::f64::consts::PI / omega;
         let from = self.periods_discarded as f64 * period;
@@ -563,8 +605,18 @@ impl Result {
         };
         let laos = self.laos.as_deref().copied();
         let title = match laos {
-            Some(l) if viscous => format!("{title}: v3/v1 = {}", number(l.v3 / l.v1)),
-            Some(l) => format!("{title}: e3/e1 = {}", number(l.e3 / l.e1)),
+            Some(l) => {
+                let (e1_error, v1_error) = self.first_harmonic_errors(&l, reference);
+                let (ratio, first, value) = if viscous {
+                    ("v3/v1", "v1", laos::ratio(l.v3, l.v1, v1_error))
+                } else {
+                    ("e3/e1", "e1", laos::ratio(l.e3, l.e1, e1_error))
+                };
+                match value {
+                    Some(r) => format!("{title}: {ratio} = {}", number(r)),
+                    None => format!("{title}: {ratio} not defined: {first} is within its error of zero"),
+                }
+            }
             None => title.into(),
         };
         let mut f = Figure::new(name, &title, Axis::linear(x_axis), Axis::linear("shear stress σ (Pa)"));
@@ -595,10 +647,14 @@ impl Readout for Result {
     }
 
     fn figure(&self, name: &str) -> Option<Figure> {
+        self.figure_knowing(name, None)
+    }
+
+    fn figure_knowing(&self, name: &str, reference: Option<&Reference>) -> Option<Figure> {
         match name {
             "stress" => Some(self.stress_figure()),
             "lissajous-elastic" | "lissajous-viscous" if self.periods_fitted > 0 => {
-                Some(self.lissajous_figure(name == "lissajous-viscous"))
+                Some(self.lissajous_figure(name == "lissajous-viscous", reference))
             }
             _ => None,
         }
@@ -710,6 +766,7 @@ mod tests {
             clean: true,
             steady_state: steady::SteadyState::default(),
             series: StressSeries { t: vec![], strain: vec![], stress: vec![] },
+            moving_plate: None,
         };
         let row = r.tables().moduli[0].clone();
         assert_eq!((row.g_storage, row.g_loss, row.tan_delta, row.corrected), (Some(2.0), Some(1.0), Some(0.5), true));
