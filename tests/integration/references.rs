@@ -1,10 +1,11 @@
-//! Every file a comment names is in the repository, and every function the README's equation
-//! table names exists.
+//! Every file a comment names is in the repository, every link of the Markdown pages leads to
+//! a file and heading that exist, and every function the README's equation table names exists.
 //!
 //! The comments of `src/` and `tests/` (Rust `//` and `/* */` comments, `#` lines of LAMMPS
 //! inputs and Python, `//` lines of JavaScript, Python docstrings) and the Markdown of `src/`,
 //! `tests/` and `docs/` are scanned for file names: words ending in an extension that some
-//! file of the repository has (`.md`, `.rs`, `.json`, `.sql`, `.in`, `.lmp`, `.yaml`, …). A
+//! file of the repository has (`.md`, `.rs`, `.json`, `.sql`, `.in`, `.lmp`, `.yaml`, …); so
+//! is the README's text. A
 //! name with a `/` must be a file relative to the repository root or to the citing file's
 //! folder; a bare name must be the name of some file of the repository, or of a file the
 //! program writes (a string literal of `src/`, such as `report.json`). A name starting with
@@ -17,8 +18,24 @@ use std::path::{Component, Path, PathBuf};
 /// Folders that hold no file of the project's own.
 const SKIP_DIRS: &[&str] = &[".git", "target", "node_modules"];
 
-/// Words that end like a file name but name none.
-const NOT_FILES: &[&str] = &["Node.js"];
+/// Endings of folders that tools build and git ignores: a package's metadata and caches
+/// (whose `.txt` files would make every `.txt` a prose names a file to check).
+const SKIP_DIR_ENDINGS: &[&str] = &[".egg-info", "__pycache__", ".pytest_cache", ".venv"];
+
+/// Words that end like a file name but name none: the command line's placeholders
+/// (`rheolab run SPEC.json`) and the user's own files in examples.
+const NOT_FILES: &[&str] = &[
+    "Node.js",
+    "SPEC.json",
+    "SWEEP.json",
+    "REPORT.json",
+    "TABLE.csv",
+    "MEASURED.csv",
+    "FILE.lock",
+    "gel.txt",
+    "moduli.svg",
+    "workers.sh",
+];
 
 /// Characters of a file name or path in running text.
 fn name_char(c: char) -> bool {
@@ -247,7 +264,7 @@ fn walk(root: &Path, dir: &Path, out: &mut BTreeSet<String>) {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_str().unwrap();
         if path.is_dir() {
-            if !SKIP_DIRS.contains(&name) {
+            if !SKIP_DIRS.contains(&name) && !SKIP_DIR_ENDINGS.iter().any(|e| name.ends_with(e)) {
                 walk(root, &path, out);
             }
         } else if name != ".git" {
@@ -264,7 +281,12 @@ fn every_file_a_comment_names_is_in_the_repository() {
     walk(&root, &root, &mut files);
     let scanned: Vec<&String> = files
         .iter()
-        .filter(|f| f.starts_with("src/") || f.starts_with("tests/") || (f.starts_with("docs/") && f.ends_with(".md")))
+        .filter(|f| {
+            f.starts_with("src/")
+                || f.starts_with("tests/")
+                || (f.starts_with("docs/") && f.ends_with(".md"))
+                || *f == "README.md"
+        })
         .collect();
     let mut comments: Vec<(String, usize, String)> = Vec::new();
     let mut written = BTreeSet::new();
@@ -319,6 +341,134 @@ fn the_scan_reads_comments_only_and_reports_what_is_missing() {
     let py = "\"\"\"Docs: see a.md\nand b.md\n\"\"\"\nx = \"c.md\"\n# d.md\n";
     let lines: Vec<usize> = other_comments(py, "py").iter().map(|(n, _)| *n).collect();
     assert_eq!(lines, [1, 2, 3, 5]);
+}
+
+/// The anchors GitHub gives the headings of a Markdown page: the heading's text (a link's
+/// label for the link) in lower case, everything but letters, digits, spaces, `-` and `_`
+/// dropped, spaces as `-`; a repeated one gets `-1`, `-2`, ….
+fn heading_anchors(markdown: &str) -> BTreeSet<String> {
+    let mut anchors = BTreeSet::new();
+    let mut fenced = false;
+    for line in markdown.lines() {
+        if line.starts_with("```") {
+            fenced = !fenced;
+        }
+        let hashes = line.chars().take_while(|&c| c == '#').count();
+        if fenced || hashes == 0 || !line[hashes..].starts_with(' ') {
+            continue;
+        }
+        let mut text = line[hashes..].trim().to_string();
+        while let Some((at, end)) = markdown_link(&text, 0) {
+            let label = text[at + 1..].split_once("](").map_or("", |(l, _)| l).to_string();
+            text.replace_range(at..end, &label);
+        }
+        let slug: String = text
+            .to_lowercase()
+            .chars()
+            .filter(|&c| c.is_alphanumeric() || matches!(c, ' ' | '-' | '_'))
+            .map(|c| if c == ' ' { '-' } else { c })
+            .collect();
+        let mut anchor = slug.clone();
+        for k in 1.. {
+            if !anchors.contains(&anchor) {
+                break;
+            }
+            anchor = format!("{slug}-{k}");
+        }
+        anchors.insert(anchor);
+    }
+    anchors
+}
+
+/// The first Markdown link `[label](target)` in `text` from byte `from`: its start and end.
+fn markdown_link(text: &str, from: usize) -> Option<(usize, usize)> {
+    let open = from + text[from..].find("](")?;
+    let start = text[..open].rfind('[')?;
+    let close = open + 2 + text[open + 2..].find(')')?;
+    Some((start, close + 1))
+}
+
+/// The link targets of a Markdown page outside code blocks and code spans, with their lines.
+fn markdown_targets(markdown: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    let mut fenced = false;
+    for (n, line) in markdown.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            fenced = !fenced;
+            continue;
+        }
+        if fenced {
+            continue;
+        }
+        // Code spans hide their brackets: only the text between them is read.
+        for (k, part) in line.split('`').enumerate() {
+            if k % 2 == 1 {
+                continue;
+            }
+            let mut at = 0;
+            while let Some(open) = part[at..].find("](").map(|i| at + i) {
+                let Some(close) = part[open + 2..].find(')').map(|i| open + 2 + i) else { break };
+                out.push((n + 1, part[open + 2..close].to_string()));
+                at = close;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_link_of_the_markdown_pages_leads_to_a_file_and_heading() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut files = BTreeSet::new();
+    walk(&root, &root, &mut files);
+    let pages: Vec<&String> = files.iter().filter(|f| f.ends_with(".md")).collect();
+    assert!(pages.iter().any(|p| *p == "README.md") && pages.len() > 8, "{pages:?}");
+    let mut broken = Vec::new();
+    let mut checked = 0;
+    for page in &pages {
+        let text = std::fs::read_to_string(root.join(page)).unwrap();
+        let dir = Path::new(page.as_str()).parent().unwrap_or(Path::new(""));
+        for (line, target) in markdown_targets(&text) {
+            if target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            checked += 1;
+            let (path, anchor) = target.split_once('#').map_or((target.as_str(), None), |(p, a)| (p, Some(a)));
+            let file = if path.is_empty() { Some(page.to_string()) } else { normalise(&dir.join(path)) };
+            let Some(file) = file.filter(|f| root.join(f).exists()) else {
+                broken.push(format!("{page}:{line}: `{target}`: no such file"));
+                continue;
+            };
+            if let Some(anchor) = anchor.filter(|_| file.ends_with(".md")) {
+                let target_text = std::fs::read_to_string(root.join(&file)).unwrap();
+                if !heading_anchors(&target_text).contains(anchor) {
+                    broken.push(format!("{page}:{line}: `{target}`: no heading of {file} has that anchor"));
+                }
+            }
+        }
+    }
+    assert!(checked > 100, "only {checked} links found: the scan is broken");
+    assert!(broken.is_empty(), "Markdown links that lead nowhere:\n{}", broken.join("\n"));
+}
+
+#[test]
+fn heading_anchors_are_githubs() {
+    let page = "# Eq. 6–12: kernel interpolation\n## §7.4 No-slip walls (rheolab's default)\n\
+                ```\n# not a heading\n```\n### What `rheolab validate` shows\n## [Eq. 32](x.md): π1\n## Eq. 32: π1\n";
+    let anchors: Vec<String> = heading_anchors(page).into_iter().collect();
+    assert_eq!(
+        anchors,
+        [
+            "74-no-slip-walls-rheolabs-default",
+            "eq-32-π1",
+            "eq-32-π1-1",
+            "eq-612-kernel-interpolation",
+            "what-rheolab-validate-shows"
+        ]
+    );
+    let targets: Vec<String> =
+        markdown_targets("[a](b.md#c) `[no](d.md)` [e](f/)\n```\n[g](h)\n```\n").into_iter().map(|t| t.1).collect();
+    assert_eq!(targets, ["b.md#c", "f/"]);
 }
 
 /// Whether the README's `path::name` exists: the Rust file of the longest module prefix that
