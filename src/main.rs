@@ -282,17 +282,25 @@ enum Command {
         out: Option<std::path::PathBuf>,
     },
     /// The paper's figures on reduced cases (`cases/paper/reduced/`): per figure the paper's
-    /// claim, what rheolab measured, and whether the claim holds (`docs/paper.md`).
+    /// claim, what rheolab measured, and whether the claim holds as the figure shows it, as
+    /// physics, stabilised and on a twin (`docs/paper.md`).
     Paper {
-        /// Fewer points per sweep and a coarser collapse: under 10 minutes on 2 cores.
-        #[arg(long)]
+        /// Fewer points per sweep and a coarser collapse.
+        #[arg(long, conflicts_with = "full")]
         quick: bool,
+        /// The full-size pipes and collapses of `cases/paper/` (the oscillatory sweeps stay
+        /// reduced: their pre-flight cost is printed instead).
+        #[arg(long)]
+        full: bool,
         /// Print the rows as a JSON array.
         #[arg(long)]
         json: bool,
         /// Only these figures, by number (e.g. `--only 23 --only 31`).
         #[arg(long)]
         only: Vec<String>,
+        /// Write every run's report here, as `CASE[.stabilised|.twin][.LABEL].json`.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
     },
     /// Print the service's OpenAPI 3.1 contract (what `GET /api/v1/openapi.json` serves), as
     /// `api/openapi.json` holds it: `rheolab openapi > api/openapi.json`.
@@ -328,7 +336,14 @@ fn main() -> Result<()> {
             run_bench(threads, repeats.max(1), lammps, separate, json)
         }
         Command::Validate { quick, json, with } => run_validate(quick, json, &with),
-        Command::Paper { quick, json, only } => run_paper(quick, json, &only),
+        Command::Paper { quick, full, json, only, out } => {
+            let size = match (quick, full) {
+                (true, _) => paper::Size::Quick,
+                (_, true) => paper::Size::Full,
+                _ => paper::Size::Reduced,
+            };
+            run_paper(size, json, &only, out.as_deref())
+        }
         Command::Run { spec, json, out } => cli_run::run(&spec, json, out.as_deref()),
         Command::Check { spec, json } => cli_run::check(&spec, json),
         Command::Sweep { sweep, json } => cli_run::sweep(&sweep, json),
@@ -596,22 +611,52 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
     Ok(())
 }
 
-fn run_paper(quick: bool, json: bool, only: &[String]) -> Result<()> {
-    let points = paper::points(quick, only).map_err(anyhow::Error::msg)?;
-    let jobs = points.into_iter().map(|p| (format!("{} {}", p.case, p.label), move || Ok(paper::run(p))));
+fn run_paper(size: paper::Size, json: bool, only: &[String], out: Option<&std::path::Path>) -> Result<()> {
+    if size == paper::Size::Full {
+        for (case, points, seconds) in paper::reduced_only_cost(only) {
+            eprintln!("{case}: stays reduced; at full size its {points} points would take about {seconds:.0} s by the pre-flight's estimate");
+        }
+    }
+    let points = paper::points(size, only).map_err(anyhow::Error::msg)?;
+    let jobs =
+        points.into_iter().map(|p| (format!("{} {:?} {}", p.case, p.variant, p.label), move || Ok(paper::run(p))));
     let outcomes = run_jobs(jobs)?;
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+        for o in &outcomes {
+            if let Some((name, report)) = o.file_name().zip(o.report.as_ref()) {
+                let path = dir.join(name);
+                std::fs::write(&path, serde_json::to_string_pretty(report)?)
+                    .with_context(|| format!("writing {}", path.display()))?;
+            }
+        }
+    }
     let rows = paper::judge(&outcomes, only);
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
     }
+    let show = |v: &paper::Verdict| match v.holds {
+        Some(true) => "holds",
+        Some(false) => "fails",
+        None => "–",
+    };
     for r in &rows {
-        println!("{:<7} {:<5} {}", r.figure, if r.holds { "holds" } else { "fails" }, r.claim);
-        println!("{:13} measured: {} ({:.0} s)", "", r.measured, r.wall_time_s);
-        println!("{:13} judged: {}", "", r.note);
+        println!("{:<8} {} ({:.0} s)", r.figure, r.claim, r.wall_time_s);
+        for (column, v) in
+            [("as shown", &r.as_shown), ("as physics", &r.as_physics), ("stabilised", &r.stabilised), ("twin", &r.twin)]
+        {
+            println!("  {column:<11} {:<5} {}", show(v), v.criterion);
+            if !v.measured.is_empty() {
+                println!("  {:17} measured: {}", "", v.measured);
+            }
+        }
     }
-    let held = rows.iter().filter(|r| r.holds).count();
-    println!("{held} of {} claims hold", rows.len());
+    for (column, pick) in paper::COLUMNS {
+        let held = rows.iter().filter(|r| pick(r).holds == Some(true)).count();
+        let judged = rows.iter().filter(|r| pick(r).holds.is_some()).count();
+        println!("{column}: {held} of {judged} judged claims hold");
+    }
     Ok(())
 }
 

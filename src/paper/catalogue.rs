@@ -102,7 +102,7 @@ pub fn catalogue() -> &'static Catalogue {
     static CATALOGUE: OnceLock<Catalogue> = OnceLock::new();
     CATALOGUE.get_or_init(|| {
         let rows = doc_rows(DOC);
-        let quick = super::points(true, &[]).unwrap_or_default();
+        let quick = super::as_made(super::Size::Quick, &[]).unwrap_or_default();
         let cases = FILES
             .iter()
             .map(|f| {
@@ -226,7 +226,7 @@ mod tests {
 
     #[test]
     fn a_reduced_quick_point_is_recognised_as_its_case() {
-        let quick = super::super::points(true, &["23".into()]).unwrap();
+        let quick = super::super::as_made(super::super::Size::Quick, &["23".into()]).unwrap();
         let hash = quick[0].spec.canonical_hash();
         let case = catalogue().cases.iter().find(|c| c.spec_hashes.contains(&hash)).expect("the quick point's case");
         assert_eq!(case.name, "fig23_newtonian_pipe");

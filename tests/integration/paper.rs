@@ -3,26 +3,38 @@
 use rheolab::paper;
 
 /// Fig 26 is the cheapest figure: its lattice breaks up within the first 0.05 s of 0.4 s,
-/// so the run stops after a few hundred steps. The row must say so, and the claim (a break-up by
-/// 0.4 s) must hold; a run that completed or stopped later would fail it.
+/// so the run stops after a few hundred steps. The row must say so in each column: as physics
+/// the claim (a break-up by 0.4 s) holds; as the figure shows it (rings from 0.16 s) it does
+/// not, the break being three times too early; the elastic mode that breaks it has no
+/// stabiliser, and the column says so; there is no twin.
 #[test]
-fn the_paper_command_judges_the_break_up_of_fig_26_on_its_run() {
+fn the_paper_command_judges_the_break_up_of_fig_26_on_its_run_in_four_columns() {
     let only = ["26".to_string()];
-    let points = paper::points(true, &only).expect("the reduced Fig 26 case expands");
-    assert_eq!(points.len(), 1, "Fig 26 is one run");
+    let points = paper::points(paper::Size::Quick, &only).expect("the reduced Fig 26 case expands");
+    assert_eq!(
+        points.len(),
+        1,
+        "Fig 26 is one run, with no stabilised run: {:?}",
+        points.iter().map(|p| p.variant).collect::<Vec<_>>()
+    );
     let outcomes: Vec<_> = points.into_iter().map(paper::run).collect();
     let rows = paper::judge(&outcomes, &only);
     assert_eq!(rows.len(), 1);
     let row = &rows[0];
     assert_eq!(row.figure, "Fig 26");
-    assert!(row.measured.starts_with("unstable at t = "), "{}", row.measured);
-    assert!(row.holds, "{row:?}");
+    assert!(row.as_physics.measured.starts_with("unstable at t = "), "{}", row.as_physics.measured);
+    assert_eq!(row.as_physics.holds, Some(true), "{row:?}");
+    assert_eq!(row.as_shown.holds, Some(false), "{row:?}");
+    assert!(row.as_shown.criterion.contains("0.16 s"), "{}", row.as_shown.criterion);
+    assert_eq!(row.stabilised.holds, None);
+    assert!(row.stabilised.criterion.contains("Elastic mode"), "{}", row.stabilised.criterion);
+    assert_eq!(row.twin.holds, None);
     assert!(row.wall_time_s > 0.0);
 }
 
 #[test]
 fn an_unknown_figure_is_refused_with_the_list_of_figures() {
-    let refused = paper::points(true, &["99".to_string()]).err().expect("no Fig 99");
+    let refused = paper::points(paper::Size::Quick, &["99".to_string()]).err().expect("no Fig 99");
     assert!(refused.contains("Fig 11") && refused.contains("Fig 37"), "{refused}");
 }
 
