@@ -4,6 +4,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod calibrate;
+mod cases;
 mod contract;
 mod dashboard;
 mod engine;
