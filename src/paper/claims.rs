@@ -93,8 +93,10 @@ fn table_moduli(f: &Facts) -> Option<(f64, f64)> {
     f.moduli
 }
 
-/// "δ ≈ 90°" read off a τ–γ plot: within 10° of it, a ninth of the way to elastic.
-const VISCOUS_PHASE_DEG: f64 = 80.0;
+/// "δ ≈ 90°" read off a τ–γ plot: within 10° of it, a ninth of the way to elastic (degrees).
+/// A moving plate over a deep Stokes layer shows up to 135° (the layer's impedance √(iωρμ)
+/// puts the stress 45° ahead of the plate's velocity): that is not ≈ 90° either.
+const VISCOUS_PHASE_DEG: std::ops::RangeInclusive<f64> = 80.0..=100.0;
 
 /// Fig 19: δ strictly between the limits at every point, and varying with ω (or γ0).
 fn viscoelastic(runs: &Runs, of: fn(&Facts) -> Option<(f64, f64)>) -> (String, bool) {
@@ -158,7 +160,8 @@ fn core_text(f: &Facts) -> String {
 fn plug_shown(case: &'static str, runs: &Runs) -> (String, bool) {
     let all = runs.of(case);
     let Some(f) = all.first().and_then(|o| o.facts()) else { return ("not run".into(), false) };
-    (format!("{}{}", core_text(f), stops(all)), f.core.is_some_and(|c| c >= PLUG_CORE))
+    // A run that stopped before the figure's instant shows nothing at it.
+    (format!("{}{}", core_text(f), stops(all)), f.completed && f.core.is_some_and(|c| c >= PLUG_CORE))
 }
 
 /// Fig 26 as shown: the disruption starts about 0.16 s (rings then, voids by 0.4 s).
@@ -484,8 +487,8 @@ pub(super) const CLAIMS: &[Claim] = &[
         claim: "a purely viscous sample shows G″ > G′ at every frequency and amplitude (δ ≈ 90°, Figs 14–15)",
         cases: &[VISCOUS],
         shown: judged!(
-            "the moving plate's stress over the whole run, as the paper's set-up plots it (at the paper's 0.12 m gap |q| ≥ 134: the fixed plate sees a Stokes layer's tail): δ within 10° of 90° at every point",
-            |r| phases_within(r, VISCOUS, moving_plate, VISCOUS_PHASE_DEG..=90.0)
+            "the moving plate's stress over the whole run, as the paper's set-up plots it (at the paper's 0.12 m gap |q| ≥ 134: the fixed plate sees a Stokes layer's tail), a quarter period at least: δ within 10° of 90° at every point",
+            |r| phases_within(r, VISCOUS, moving_plate, VISCOUS_PHASE_DEG)
         ),
         physics: judged!(
             "the steady moduli at the fixed plate of completed runs: G″ > G′ (δ > 45°) at every point, and every point completed",
@@ -532,7 +535,7 @@ pub(super) const CLAIMS: &[Claim] = &[
         claim: "ε_CS = 1e-14 J gives a plug (Bingham flow), with the caption's μ = 1e-4 Pa s",
         cases: &["fig24_plug_pipe_caption"],
         shown: judged!(
-            "the profile at 0.4032 s has a flat core (within 5 % of the fastest bin) past 0.5 R, twice a parabola's 0.22 R; the start-up series' own core at that instant is given beside it",
+            "the profile at 0.4032 s (the run reaching it) has a flat core (within 5 % of the fastest bin) past 0.5 R, twice a parabola's 0.22 R; the start-up series' own core at that instant is given beside it",
             |r| plug_shown("fig24_plug_pipe_caption", r)
         ),
         physics: judged!("a steady plug: regime bingham in a completed, steady run", |r| regime(

@@ -133,9 +133,11 @@ enum Recommended {
 }
 
 impl Outcome {
-    /// The value of the axis `path` at this point.
+    /// The value of `path` at this point: its axis value, else its run's normalised spec's.
     fn axis(&self, path: &str) -> f64 {
-        self.values.iter().find(|(p, _)| p == path).and_then(|(_, v)| v.as_f64()).unwrap_or(f64::NAN)
+        let axis = self.values.iter().find(|(p, _)| p == path).map(|(_, v)| v);
+        let spec = || self.report.as_ref().and_then(|r| path.split('.').try_fold(&r.spec, |v, key| v.get(key)));
+        axis.or_else(spec).and_then(Value::as_f64).unwrap_or(f64::NAN)
     }
 
     fn facts(&self) -> Option<&Facts> {

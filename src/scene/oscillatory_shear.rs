@@ -235,9 +235,10 @@ impl Rheometer {
 
     /// The moduli of the moving plate's stress fitted over every sample from t = 0 to the
     /// run's end, whole periods or not; `None` with fewer than [`MIN_SAMPLES`] samples or
-    /// an ill-conditioned fit (a window too short for sin ωt and cos ωt to part).
+    /// under a quarter period, where sin ωt and cos ωt (strain and rate) do not yet part.
     fn moving_plate(&self) -> Option<Moduli> {
-        if self.t.len() < MIN_SAMPLES {
+        let end = self.t.last().copied().unwrap_or(0.0);
+        if self.t.len() < MIN_SAMPLES || end < 0.25 * self.period() {
             return None;
         }
         let fit = oscillation::fit_moduli(&self.t, &self.moving, self.gamma0, self.omega);
@@ -526,7 +527,8 @@ pub struct Result {
     /// This is the stress the paper's set-up plots (its τ–γ figures 10, 15 and 18 are of the
     /// first instants, when nothing has crossed the gap to the fixed plate): what a run shows
     /// at the moving plate, not the material's moduli. Null without a fit (fewer than 8
-    /// samples, or a run too short to tell sin ωt from cos ωt), and in reports older than it.
+    /// samples, or a run shorter than a quarter period, too short to tell sin ωt from
+    /// cos ωt), and in reports older than it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moving_plate: Option<Moduli>,
 }
