@@ -5,6 +5,9 @@
 //! Writes `$OUT_DIR/migrations.rs`: for each backend a `&[(version, description, sql)]`, the
 //! files `NNNN_description.sql` in version order, the description with `_` read as a space
 //! (sqlx's own naming, so a database migrated by either agrees).
+//!
+//! Writes `$OUT_DIR/docs.rs`: the pages of `docs/` as `&[(file name, text)]` in name order, which
+//! the dashboard serves beside its own files (so a page added to `docs/` is served unedited).
 
 use std::fmt::Write;
 use std::path::Path;
@@ -35,6 +38,24 @@ fn main() {
         }
         writeln!(out, "];").unwrap();
     }
-    let target = Path::new(&std::env::var("OUT_DIR").expect("OUT_DIR")).join("migrations.rs");
-    std::fs::write(target, out).expect("writing migrations.rs");
+    let out_dir = std::env::var("OUT_DIR").expect("OUT_DIR");
+    std::fs::write(Path::new(&out_dir).join("migrations.rs"), out).expect("writing migrations.rs");
+
+    println!("cargo:rerun-if-changed=docs");
+    let mut pages: Vec<(String, String)> = std::fs::read_dir("docs")
+        .expect("reading docs")
+        .map(|entry| entry.expect("a directory entry").path())
+        .filter(|path| path.extension().is_some_and(|e| e == "md"))
+        .map(|path| {
+            let name = path.file_name().and_then(|n| n.to_str()).expect("a UTF-8 file name").to_string();
+            (name, std::fs::canonicalize(&path).expect("the page's path").display().to_string())
+        })
+        .collect();
+    pages.sort();
+    let mut docs = String::from("pub const DOCS: &[(&str, &str)] = &[\n");
+    for (name, path) in pages {
+        writeln!(docs, "    ({name:?}, include_str!({path:?})),").unwrap();
+    }
+    docs.push_str("];\n");
+    std::fs::write(Path::new(&out_dir).join("docs.rs"), docs).expect("writing docs.rs");
 }

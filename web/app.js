@@ -97,7 +97,8 @@ function header() {
     el('a', { href: '/' }, 'Runs and sweeps'),
     el('a', { href: '/new.html' }, 'New sweep'),
     el('a', { href: '/calibrate.html' }, 'Calibrations'),
-    el('a', { href: '/paper.html' }, 'The paper')));
+    el('a', { href: '/paper.html' }, 'The paper'),
+    el('a', { href: '/doc.html?page=README.md' }, 'Docs')));
   document.body.append(el('div', { id: 'hover' }));
 }
 
@@ -112,4 +113,93 @@ async function paperLink(specHash) {
   return el('span', { class: 'paper-case' }, 'paper case ', el('code', {}, 'cases/paper/' + c.name + '.json'), ': ',
     ...rows.flatMap((r, k) => [k ? ', ' : '', el('a', { href: '/paper.html#' + r.anchor }, r.figure)]),
     ' (its row of ' + catalogue.doc + ')');
+}
+
+// Markdown of the docs pages, inline: code spans as code, *emphasis* and **strong**, links as
+// links. `page` is the file of docs/ the text is from, against which a link's target is read:
+// a page of docs/ (`model.md#eq-17-α-as-a-viscosity`, `#anchor` for `page` itself) opens on
+// the dashboard's doc page at its anchor; a file elsewhere in the repository
+// (`../src/model/soft.rs`), which the dashboard does not serve, shows its repository path
+// as text beside the link's text; a URL stays a URL.
+function markdownInline(text, page = 'paper.md') {
+  const out = [];
+  let plain = '';
+  const flush = () => { if (plain) out.push(plain); plain = ''; };
+  let i = 0;
+  while (i < text.length) {
+    const c = text[i];
+    if (c === '`') {
+      const end = text.indexOf('`', i + 1);
+      if (end > i) { flush(); out.push(el('code', {}, text.slice(i + 1, end))); i = end + 1; continue; }
+    }
+    if (c === '[') {
+      const link = markdownLink(text, i);
+      if (link) { flush(); out.push(docLink(link.label, link.target, page)); i = link.end; continue; }
+    }
+    if (c === '*' && (i === 0 || /[\s(]/.test(text[i - 1]))) {
+      const strong = text.startsWith('**', i);
+      const mark = strong ? '**' : '*';
+      const end = text.indexOf(mark, i + mark.length);
+      if (end > i + mark.length && !/\s/.test(text[i + mark.length]) && !/\w/.test(text[end + mark.length] || '')) {
+        flush();
+        out.push(el(strong ? 'strong' : 'em', {}, ...markdownInline(text.slice(i + mark.length, end), page)));
+        i = end + mark.length;
+        continue;
+      }
+    }
+    plain += c;
+    i += 1;
+  }
+  flush();
+  return out;
+}
+
+// The link `[label](target)` starting at `text[at]`, or null: the label may hold brackets and
+// code spans, the target parentheses (balanced).
+function markdownLink(text, at) {
+  let depth = 0;
+  let i = at;
+  for (; i < text.length; i += 1) {
+    if (text[i] === '`') { const end = text.indexOf('`', i + 1); if (end < 0) return null; i = end; continue; }
+    if (text[i] === '[') depth += 1;
+    if (text[i] === ']' && --depth === 0) break;
+  }
+  if (i >= text.length || text[i + 1] !== '(') return null;
+  let parens = 0;
+  for (let j = i + 1; j < text.length; j += 1) {
+    if (text[j] === '(') parens += 1;
+    if (text[j] === ')' && --parens === 0) return { label: text.slice(at + 1, i), target: text.slice(i + 2, j), end: j + 1 };
+  }
+  return null;
+}
+
+// The repository path of a link's target read from docs/PAGE: `model.md#x` is `docs/model.md#x`,
+// `../src/a.rs` is `src/a.rs`.
+function repositoryPath(target, page) {
+  const parts = ('docs/' + page).split('/').slice(0, -1);
+  for (const part of target.split('/')) {
+    if (part === '..') parts.pop(); else if (part !== '.' && part !== '') parts.push(part);
+  }
+  return parts.join('/') + (target.endsWith('/') ? '/' : '');
+}
+
+// A link of a docs page as the dashboard shows it (see markdownInline).
+function docLink(label, target, page) {
+  const children = markdownInline(label, page);
+  if (/^[a-z]+:/i.test(target)) return el('a', { href: target, rel: 'noopener' }, ...children);
+  const [file, anchor] = target.startsWith('#') ? ['docs/' + page, target.slice(1)] : [repositoryPath(target.split('#')[0], page), target.split('#')[1]];
+  const inDocs = /^docs\/[^/]+\.md$/.test(file);
+  if (inDocs) {
+    const href = '/doc.html?page=' + encodeURIComponent(file.slice('docs/'.length)) + (anchor ? '#' + anchor : '');
+    return el('a', { href, class: 'doc-link', title: file + (anchor ? '#' + anchor : '') }, ...children);
+  }
+  const shown = file.replace(/\/$/, '');
+  const same = label.replace(/`/g, '').replace(/\/$/, '') === shown;
+  return el('span', { class: 'repo-path', title: shown + ' in the repository (not served by the dashboard)' },
+    ...children, ...(same ? [] : [' ', el('code', { class: 'path' }, shown)]));
+}
+
+// The anchor GitHub gives a heading: lower case, punctuation dropped, spaces as hyphens.
+function headingAnchor(text) {
+  return text.trim().toLowerCase().replace(/[^\p{L}\p{N}\s_-]/gu, '').replace(/\s/g, '-');
 }

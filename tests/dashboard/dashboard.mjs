@@ -1,11 +1,13 @@
 // Drives the dashboard in Debian's chromium against a running rheolab server that holds a
-// finished sweep and finished pipe and collapse runs; every page kind is checked for its plots
-// and screenshotted. Usage: node dashboard.mjs SITE_URL OUT_DIR SWEEP_ID OSC_RUN PIPE_RUN COLLAPSE_RUN
+// finished sweep, finished pipe and collapse runs and water's oscillatory run
+// (cases/newtonian_oscillatory.json); every page kind is checked for its plots and
+// screenshotted. Usage:
+// node dashboard.mjs SITE_URL OUT_DIR SWEEP_ID OSC_RUN PIPE_RUN COLLAPSE_RUN WATER_RUN
 // Prints one JSON line of what it saw; exits non-zero on the first failed check.
 import { chromium } from 'playwright-core';
 import { mkdirSync } from 'node:fs';
 
-const [site, out, sweep, oscRun, pipeRun, collapseRun] = process.argv.slice(2);
+const [site, out, sweep, oscRun, pipeRun, collapseRun, waterRun] = process.argv.slice(2);
 mkdirSync(out, { recursive: true });
 const seen = { pages: {}, foreign: [] };
 const host = new URL(site).host;
@@ -84,7 +86,12 @@ try {
     const l = run.report && run.report.result.laos;
     if (l && [l.e1, l.e3, l.v1, l.v3].every(Number.isFinite)) withLaos += 1;
   }
-  check(withLaos > 0 && laosPoints === 2 * withLaos, `the LAOS figure has e3/e1 and v3/v1 of every run with LAOS (${laosPoints} for ${withLaos})`);
+  // A ratio whose denominator is within its error of zero is left out, and its legend counts it.
+  const laosText = await page.locator('svg[data-plot="laos"]').textContent();
+  const undefinedRatios = [...laosText.matchAll(/\((\d+) of \d+ not defined: [ev]1 within its error of zero\)/g)]
+    .reduce((n, m) => n + Number(m[1]), 0);
+  check(withLaos > 0 && laosPoints === 2 * withLaos - undefinedRatios,
+    `the LAOS figure has e3/e1 and v3/v1 of every run with LAOS (${laosPoints} for ${withLaos}, ${undefinedRatios} not defined)`);
   seen.pages.sweep = { moduliPoints, laosPoints, rows, phaseMapPoints: await points('svg[data-plot="phase-map"]'), hover };
   await shot('sweep');
   await first.click();
@@ -104,6 +111,23 @@ try {
     seen.pages[name] = { figures: await page.locator('svg.plot').count(), accuracy, stable: await page.locator('#stable').textContent() };
     await shot(`run-${name}`);
   }
+  // The elastic Lissajous curve's title gives e3/e1 only where e1 is known to differ from
+  // zero: the sweep's viscoelastic point (one fitted period, no exact solution) has it; water's
+  // e1 (its G′, 7e-8 Pa) is within its 0.7 % error against the exact solution of zero.
+  const lissajousTitle = () => page.locator('svg[data-plot="lissajous-elastic"] > title').textContent();
+  await page.goto(`${site}/run.html?id=${oscRun}`);
+  await page.waitForSelector('svg[data-plot="lissajous-elastic"] path');
+  const elastic = await lissajousTitle();
+  check(/: e3\/e1 = -?\d/.test(elastic), `the sweep point's elastic Lissajous curve gives e3/e1 (${elastic})`);
+  await page.goto(`${site}/run.html?id=${waterRun}`);
+  await page.waitForSelector('svg[data-plot="lissajous-elastic"] path');
+  const water = await lissajousTitle();
+  check(water.endsWith(': e3/e1 not defined: e1 is within its error of zero') && !water.includes('e3/e1 ='),
+    `water's elastic Lissajous curve gives no e3/e1 (${water})`);
+  const waterViscous = await page.locator('svg[data-plot="lissajous-viscous"] > title').textContent();
+  check(/: v3\/v1 = -?\d/.test(waterViscous), `water's viscous Lissajous curve gives v3/v1 (${waterViscous})`);
+  seen.pages.water = { elastic: water, viscous: waterViscous, sweepPoint: elastic };
+  await shot('run-water');
 
   // The form: check (pre-flight shown), submit, follow the new sweep to its end, find it in the list.
   await page.goto(`${site}/new.html`);
@@ -180,12 +204,61 @@ try {
   await page.waitForSelector(`#calibrations tr[data-calibration="${calibration}"] .state.completed`);
   seen.pages.calibration = { id: calibration, values, runs: await page.locator('#status dd[data-key="runs"]').textContent() };
   await shot('calibration');
-  // The paper page: every figure row of docs/paper.md with its case's buttons.
+  // The paper page, in a window 1,280 px wide: every figure row of docs/paper.md with its
+  // case's buttons, its Markdown links as links, every table's last column in view.
+  await page.setViewportSize({ width: 1280, height: 1000 });
   await page.goto(`${site}/paper.html`);
   await page.waitForSelector('#fig-23 button[data-case="fig23_newtonian_pipe"][data-size="reduced"]');
   const paperRows = await page.locator('table.paper-rows tr[id]').count();
   check(paperRows >= 30, `the paper page shows the rows of docs/paper.md (${paperRows})`);
+  // The cells' links to pages of docs/ are <a> elements opening the doc page at their anchor;
+  // no cell shows Markdown's brackets or backticks.
+  const catalogue = await (await page.request.get(`${site}/api/v1/paper`)).json();
+  const targets = catalogue.rows.flatMap((r) => r.cells).flatMap((c) => [...c.matchAll(/\]\(([^)]+)\)/g)].map((m) => m[1]));
+  const toDocs = targets.filter((t) => /^([^/:#]+\.md)?(#.*)?$/.test(t));
+  const links = await page.locator('table.paper-rows td a.doc-link').evaluateAll((as) => as.map((a) => a.getAttribute('href')));
+  check(toDocs.length >= 1 && links.length === toDocs.length,
+    `every link of a cell to a page of docs/ is an <a> (${links.length} of ${toDocs.length})`);
+  // A link to another file of the repository shows its path (the dashboard does not serve it).
+  const toRepository = targets.filter((t) => !toDocs.includes(t) && !t.includes('://'));
+  const paths = await page.locator('table.paper-rows td .repo-path').count();
+  check(paths === toRepository.length, `every link of a cell to a repository file shows its path (${paths} of ${toRepository.length})`);
+  check(links.every((h) => /^\/doc\.html\?page=[^/]+\.md(#.+)?$/.test(h)), `the links open the doc page (${links.slice(0, 3)})`);
+  const raw = await page.locator('table.paper-rows td').evaluateAll((tds) =>
+    tds.map((td) => td.textContent).filter((t) => /\]\(|`/.test(t)));
+  check(raw.length === 0, `no cell shows raw Markdown (${raw.slice(0, 2)})`);
+  check(await page.locator('table.paper-rows td code').count() > 10, 'code spans are code');
+  // Every table's last column lies inside the window and inside the box that scrolls it.
+  const hiddenColumns = () => page.evaluate(() => {
+    const hidden = [...document.querySelectorAll('table')].flatMap((table, k) => {
+      const cells = table.rows[0].cells;
+      const last = cells[cells.length - 1].getBoundingClientRect();
+      let box = table.parentElement;
+      while (box && getComputedStyle(box).overflowX === 'visible') box = box.parentElement;
+      const right = Math.min(window.innerWidth, box ? box.getBoundingClientRect().right : Infinity);
+      return last.right <= right + 0.5 ? [] : [`table ${k}: last column ends at ${last.right} px, its box at ${right} px`];
+    });
+    const page = document.documentElement;
+    if (page.scrollWidth > window.innerWidth) hidden.push(`the page scrolls sideways (${page.scrollWidth} px)`);
+    return hidden;
+  });
+  const paperTables = await page.locator('table.paper-rows').count();
+  const paperHidden = await hiddenColumns();
+  check(paperTables >= 5 && paperHidden.length === 0, `every table's last column is in view at 1,280 px: ${paperHidden.join('; ')}`);
+  seen.pages.paper = { rows: paperRows, tables: paperTables, links: links.length, paths };
   await shot('paper');
+  // A link opens the doc page at its heading, whose tables fit too.
+  const eq3 = page.locator('table.paper-rows td a.doc-link[href*="#eq-3-and-4"]').first();
+  await eq3.click();
+  await page.waitForURL(/doc\.html\?page=model\.md#eq-3-and-4/);
+  const heading = page.locator('#eq-3-and-4-the-labels-are-swapped');
+  await heading.waitFor();
+  check(await heading.evaluate((h) => h.tagName === 'H3' && h.getBoundingClientRect().top < window.innerHeight),
+    'the link opens docs/model.md at its heading');
+  const docHidden = await hiddenColumns();
+  check(await page.locator('table.doc-table').count() > 0 && docHidden.length === 0, `the doc page's tables fit: ${docHidden.join('; ')}`);
+  seen.pages.paper.opened = page.url();
+  await shot('doc');
   check(errors.length === 0, 'no script errors: ' + errors.join('; '));
   check(seen.foreign.length === 0, 'no request left localhost: ' + seen.foreign.join(', '));
   console.log(JSON.stringify(seen));

@@ -1,6 +1,7 @@
 //! The dashboard in a real browser: Debian's chromium driven by npm `playwright-core`
-//! (`tests/dashboard/dashboard.mjs`) against the real server holding a finished sweep and
-//! finished pipe and collapse runs. Screenshots go to `target/dashboard-screenshots/`.
+//! (`tests/dashboard/dashboard.mjs`) against the real server holding a finished sweep,
+//! finished pipe and collapse runs and water's oscillatory run. Screenshots go to
+//! `target/dashboard-screenshots/`.
 
 use std::path::Path;
 use std::process::Command;
@@ -33,9 +34,14 @@ fn dashboard_pages_render_their_plots_in_chromium() {
         serde_json::from_str(&std::fs::read_to_string(root.join("cases/fluid_collapse.json")).unwrap()).unwrap();
     collapse["run"]["t_end"] = json!(0.01);
     let (_, collapse) = server.post_json("/experiments", &collapse);
+    // Water's oscillatory run: its G′ (e1) is within its error of zero, so no e3/e1 is shown.
+    let water: Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("cases/newtonian_oscillatory.json")).unwrap()).unwrap();
+    let (_, water) = server.post_json("/experiments", &water);
     let (pipe, collapse) = (pipe["id"].as_i64().unwrap(), collapse["id"].as_i64().unwrap());
+    let water = water["id"].as_i64().unwrap();
     server.wait(&format!("/sweeps/{sweep_id}"), |v| v["state"] == "completed");
-    for run in [pipe, collapse] {
+    for run in [pipe, collapse, water] {
         server.wait(&format!("/runs/{run}"), ended);
     }
     // A measured table for the calibration page: two points near the small cell's moduli.
@@ -47,7 +53,7 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     let output = Command::new("node")
         .arg(&script)
         .args([&site, out.to_str().unwrap()])
-        .args([sweep_id, osc, pipe, collapse].map(|n| n.to_string()))
+        .args([sweep_id, osc, pipe, collapse, water].map(|n| n.to_string()))
         .output()
         .expect("node runs (Node.js is on the rust machine image)");
     let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
@@ -59,7 +65,18 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     // The form shows the linear stability analysis of the base point before submission.
     let stability = seen["pages"]["form"]["stability"].as_str().unwrap_or("");
     assert!(stability == "stable" || stability.contains(" mode, λ = "), "{stability}");
-    for page in ["list", "sweep", "run-oscillatory", "run-pipe", "run-collapse", "form", "calibration"] {
+    for page in [
+        "list",
+        "sweep",
+        "run-oscillatory",
+        "run-pipe",
+        "run-collapse",
+        "run-water",
+        "form",
+        "calibration",
+        "paper",
+        "doc",
+    ] {
         assert!(out.join(format!("{page}.png")).is_file(), "screenshot {page}");
     }
 }

@@ -28,6 +28,7 @@ const NOT_FILES: &[&str] = &[
     "Node.js",
     "SPEC.json",
     "SWEEP.json",
+    "NAME.json",
     "REPORT.json",
     "TABLE.csv",
     "MEASURED.csv",
