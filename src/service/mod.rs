@@ -87,7 +87,7 @@ pub struct Config {
 
 impl Config {
     /// A service on the database `db` with one worker on every core, a 10 s lease, and the
-    /// limits stated in the README (`rheolab serve` replaces the workers by its own options:
+    /// limits stated in docs/limits.md (`rheolab serve` replaces the workers by its own options:
     /// by default one per core).
     pub fn new(db: impl Into<String>) -> Config {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
