@@ -29,6 +29,7 @@ macro_rules! files {
 
 files!(
     "fig11_elastic",
+    "fig12_13_soft_threshold",
     "fig16_viscous",
     "fig19_viscoelastic",
     "fig23_newtonian_pipe",
@@ -141,7 +142,7 @@ fn hashes(file: Value) -> Vec<String> {
 
 /// The rows of the figure tables of a Markdown page: a table row whose first cell starts with
 /// `Fig` or `Table`, under the table's heading row and the section heading above it; the
-/// table of a run's verdicts (a `holds` column) is not a figure table.
+/// table of a run's verdicts (a `holds` or an `as physics` column) is not a figure table.
 fn doc_rows(doc: &str) -> Vec<DocRow> {
     let cells = |line: &str| -> Vec<String> {
         line.trim().trim_matches('|').split(" | ").map(|c| c.trim().to_string()).collect()
@@ -154,7 +155,7 @@ fn doc_rows(doc: &str) -> Vec<DocRow> {
         } else if line.starts_with('|') {
             let c = cells(line);
             let first = c.first().map(String::as_str).unwrap_or("");
-            let verdicts = columns.iter().any(|h| h == "holds");
+            let verdicts = columns.iter().any(|h| h == "holds" || h == "as physics");
             if (first.starts_with("Fig") || first.starts_with("Table")) && !verdicts {
                 let mut anchor = anchor_of(first);
                 if rows.iter().any(|r| r.anchor == anchor) {

@@ -113,6 +113,32 @@ fn viscoelastic(runs: &Runs, of: fn(&Facts) -> Option<(f64, f64)>) -> (String, b
 /// validation case).
 const PHASE_MARGIN_DEG: f64 = 5.0;
 
+/// Figs 12–13: a threshold in ε_Soft: every run below it breaks, every run at or above it
+/// completes whole.
+fn soft_threshold(runs: &Runs) -> (String, bool) {
+    let mut all = runs.of(SOFT_THRESHOLD).to_vec();
+    all.sort_by(|a, b| a.axis("fluid.eps_soft").total_cmp(&b.axis("fluid.eps_soft")));
+    let fate: Vec<bool> = all.iter().map(|o| o.completed()).collect();
+    let text = all
+        .iter()
+        .map(|o| {
+            let ratio = o.axis("fluid.eps_soft") / o.axis("fluid.eps_cs");
+            let end = match o.facts().and_then(|f| f.unstable_at) {
+                Some(t) => format!("broke at {t:.3} s"),
+                None if o.completed() => "whole".into(),
+                None => o.stop().unwrap_or_default(),
+            };
+            format!("ε_Soft = {ratio:.2} ε_CS: {end}")
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    let first_whole = fate.iter().position(|&whole| whole);
+    let holds = first_whole.is_some_and(|k| k > 0 && fate[k..].iter().all(|&w| w));
+    (text, holds)
+}
+
+const SOFT_THRESHOLD: &str = "fig12_13_soft_threshold";
+
 // ---- §5.2: pipe flow ---------------------------------------------------------------------
 
 /// A pipe case that must end in `regime`.
@@ -481,6 +507,19 @@ pub(super) const CLAIMS: &[Claim] = &[
         twin: Twin::Case(
             "ΔL 0.25 mm and a 1 mm gap (a rheometer's), σ = 0.6 ΔL so that U_CS is curved, not flat, at the nearest neighbours (the elastic mode of the paper's σ = ΔL is gone), ε_CS = 1e-12 J (G_el ≈ 2 Pa), c = 1 m/s (20 times the shear-wave speed), μ = 0 with δ-SPH 0.1 against the inviscid step's acoustic mode",
         ),
+    },
+    Claim {
+        figure: "Figs 12–13",
+        claim: "below a threshold ε_Soft the elastic lattice breaks, above it the lattice holds",
+        cases: &[SOFT_THRESHOLD],
+        shown: Column::NotApplicable(
+            "the timelines are snapshots at 1e-5–1e-4 s, before any mode has grown: the threshold is as_physics's",
+        ),
+        physics: judged!(
+            "a threshold: with ε_Soft from 0 to 4 ε_CS (Table 1's FCC range is 1.25–4), every run below some ε_Soft stops unstable and every run at or above it completes whole, both seen",
+            soft_threshold
+        ),
+        twin: Twin::None("no twin: the claim is about the paper's lattice itself; the Fig 11 twin moves σ off the neighbours instead"),
     },
     Claim {
         figure: "Fig 16",
@@ -903,6 +942,28 @@ mod tests {
         assert!(!judged("Fig 37", "prism", false, &with(cylinder(1.2, 0.0))));
         assert!(judged("Fig 37", "unbalanced", false, &with(cylinder(1.7, 0.1))));
         assert!(!judged("Fig 37", "unbalanced", false, &with(cylinder(1.7, 0.017))));
+    }
+
+    #[test]
+    fn the_soft_threshold_judge_can_fail() {
+        let run = |soft: f64, whole: bool| {
+            let facts = if whole {
+                done()
+            } else {
+                Facts { unstable_at: Some(0.1), stop: Some("unstable".into()), ..Facts::default() }
+            };
+            outcome(SOFT_THRESHOLD, &[("fluid.eps_soft", soft), ("fluid.eps_cs", 1e-5)], facts)
+        };
+        assert!(judged("Figs 12–13", "", false, &[run(0.0, false), run(4e-6, true), run(4e-5, true)]));
+        assert!(
+            !judged("Figs 12–13", "", false, &[run(0.0, true), run(4e-6, false), run(4e-5, false)]),
+            "the other way round"
+        );
+        assert!(!judged("Figs 12–13", "", false, &[run(0.0, false), run(4e-5, false)]), "all break");
+        assert!(
+            !judged("Figs 12–13", "", false, &[run(0.0, false), run(4e-6, true), run(4e-5, false)]),
+            "no single threshold"
+        );
     }
 
     #[test]

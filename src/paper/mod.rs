@@ -58,6 +58,7 @@ const CASES: &[Case] = &[
         "fig11_elastic",
         Some(r#"{"fluid.eps_cs": [1e-5], "drive.strain_amplitude": [0.03], "drive.angular_frequency": [6.28]}"#), reduced only
     ),
+    case!("fig12_13_soft_threshold", Some(r#"{"fluid.eps_soft": [0.0, 4e-6, 1.25e-5, 4e-5]}"#), reduced only),
     case!(
         "fig16_viscous",
         Some(r#"{"fluid.viscosity.mu": [1e-3], "drive.strain_amplitude": [0.3], "drive.angular_frequency": [31.42]}"#), reduced only

@@ -17,9 +17,9 @@
 use std::net::SocketAddr;
 
 use axum::extract::{Request, State};
-use axum::http::{header, HeaderMap, StatusCode};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::middleware::Next;
-use axum::response::Response;
+use axum::response::{IntoResponse, Response};
 
 use super::problem::Problem;
 use super::AppState;
@@ -50,7 +50,9 @@ pub async fn guard(State(state): State<AppState>, request: Request, next: Next) 
 pub async fn writes(State(state): State<AppState>, request: Request, next: Next) -> Result<Response, Problem> {
     let headers = request.headers();
     let host = headers.get(header::HOST).and_then(|v| v.to_str().ok()).unwrap_or("");
-    check_write(headers, host, state.config.token.as_deref(), JSON)?;
+    if let Err(problem) = check_write(headers, host, state.config.token.as_deref(), JSON) {
+        return Ok(refused(problem));
+    }
     Ok(next.run(request).await)
 }
 
@@ -58,8 +60,19 @@ pub async fn writes(State(state): State<AppState>, request: Request, next: Next)
 pub async fn csv_writes(State(state): State<AppState>, request: Request, next: Next) -> Result<Response, Problem> {
     let headers = request.headers();
     let host = headers.get(header::HOST).and_then(|v| v.to_str().ok()).unwrap_or("");
-    check_write(headers, host, state.config.token.as_deref(), JSON_OR_CSV)?;
+    if let Err(problem) = check_write(headers, host, state.config.token.as_deref(), JSON_OR_CSV) {
+        return Ok(refused(problem));
+    }
     Ok(next.run(request).await)
+}
+
+/// A refused write's answer. Its body is never read, so the server closes the connection
+/// after answering; `Connection: close` says so, where a client would otherwise send its next
+/// request on a connection already going away and lose it.
+fn refused(problem: Problem) -> Response {
+    let mut response = problem.into_response();
+    response.headers_mut().insert(header::CONNECTION, HeaderValue::from_static("close"));
+    response
 }
 
 /// The media types of a write.

@@ -300,6 +300,30 @@ fn service_runs_a_sweep_and_serves_its_tables_once() {
     assert!(server.json(&format!("/runs?sweep={sweep}&min.mu=2e-3"))["runs"].as_array().unwrap().is_empty());
 }
 
+/// A write refused before its body is read (here a 401) answers `Connection: close`: the
+/// server drops the connection after it, and a client that kept it alive lost its next request
+/// (9 of 100 in the Python client's tests before this).
+#[test]
+fn a_refused_write_says_the_connection_closes() {
+    use std::io::{Read, Write};
+    let dir = tempfile::tempdir().unwrap();
+    let server = Server::spawn(&dir.path().join("r.db"), |c| c.token = Some("s3cret".into()));
+    let authority = server.base.trim_start_matches("http://").split('/').next().unwrap().to_string();
+    let body = tiny(2, 0.01).to_string();
+    let mut tcp = std::net::TcpStream::connect(&authority).unwrap();
+    write!(
+        tcp,
+        "POST /api/v1/experiments HTTP/1.1\r\nHost: {authority}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut answer = String::new();
+    tcp.read_to_string(&mut answer).unwrap();
+    let head = answer.split("\r\n\r\n").next().unwrap().to_lowercase();
+    assert!(head.starts_with("http/1.1 401"), "{head}");
+    assert!(head.contains("connection: close"), "{head}");
+}
+
 #[test]
 fn service_rejects_bad_input_naming_the_field() {
     let dir = tempfile::tempdir().unwrap();
