@@ -67,7 +67,7 @@ pub struct Verdict {
     /// Every time-step limit by name (s).
     pub limits: BTreeMap<String, f64>,
     /// Expected Mach number from the scene's velocity scale (–).
-    #[serde(deserialize_with = "crate::report::number")]
+    #[serde(deserialize_with = "crate::analysis::numbers::number")]
     pub mach: f64,
     /// Gap loading |q| of an oscillatory run.
     pub gap_loading: Option<f64>,

@@ -1,7 +1,22 @@
 //! Exact solutions (`docs/validation.md`): start-up plane Couette and Poiseuille flow
-//! (Morris, Fox & Zhu 1997, §4.1–4.2) and the hydrostatic pressure of a column at rest.
+//! (Morris, Fox & Zhu 1997, §4.1–4.2) and the hydrostatic pressure of a column at rest, and a
+//! run's error against one ([`Reference`]).
 
 use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use super::numbers::number;
+
+/// The error of a run against an exact solution.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Reference {
+    /// Which exact solution.
+    pub name: String,
+    /// Relative error (–): L2 for profiles, |ΔG*|/|G*| for moduli.
+    #[serde(deserialize_with = "number")]
+    pub error: f64,
+}
 
 /// The most series terms summed; the exponential factor cuts them off long before at any t > 0.
 const MAX_TERMS: usize = 100_000;

@@ -1,4 +1,32 @@
-//! The dimensionless groups of the paper's phase map (`docs/validation.md` §4.7).
+//! The dimensionless groups of the paper's phase map (`docs/validation.md` §4.7), and the
+//! [`Groups`] a run's report carries.
+
+use serde::{Deserialize, Serialize};
+
+/// The paper's dimensionless groups and the viscosity they use.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct Groups {
+    /// π1 = g ρ² h⁷ / μ² as the paper defines it (pipe): m⁴ with μ in Pa s, see `pi1_units`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pi1: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pi1_units: Option<String>,
+    /// Galileo number g h³ / ν² (–): the dimensionless form of π1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ga: Option<f64>,
+    /// π2 = μ h c³ / (g ε_CS) (–) (collapse).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pi2: Option<f64>,
+    /// Dynamic viscosity used (Pa s), the effective one: the Morris μ, or for the artificial
+    /// viscosity eq. 17's μ times the calibrated μ_eff/μ_eq17 (`docs/model.md`, eq. 17).
+    pub mu: f64,
+    /// Eq. 17's μ = α c h ρ0 / 10 (Pa s) beside it, for the artificial viscosity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_eq17: Option<f64>,
+    /// The artificial-viscosity α (–), when that is the model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+}
 
 /// π₁ = g ρ² h⁷ / μ², as the paper defines it; g in m/s², ρ in kg/m³, h in m, μ in Pa s.
 ///

@@ -19,7 +19,7 @@ use nalgebra::{SMatrix, SVector};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use crate::report::number;
+use super::numbers::number;
 
 /// The odd harmonics fitted, n = 1, 3, 5.
 pub const ORDERS: [u32; 3] = [1, 3, 5];

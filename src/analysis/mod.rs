@@ -13,6 +13,7 @@ pub mod laos;
 pub mod linear_stability;
 pub mod measured;
 pub mod models;
+pub mod numbers;
 pub mod oscillation;
 pub mod pipe_startup;
 pub mod predicted;

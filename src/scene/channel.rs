@@ -8,10 +8,11 @@ use serde_json::{json, Value};
 
 use super::slab::Plates;
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
+use crate::analysis::numbers::number as nan_if_null;
 use crate::analysis::{analytic, profile};
 use crate::model::{Kind, Motion, Particles, System, WallModel};
 use crate::plot::svg::{Axis, Figure, Series, Style};
-use crate::report::{number as nan_if_null, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 

@@ -16,12 +16,14 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
+use crate::analysis::groups::Groups;
+use crate::analysis::numbers::{number as nan_if_null, numbers_f32};
 use crate::analysis::predicted::{self, Predicted};
 use crate::analysis::steady::{self, SteadyState};
 use crate::analysis::{analytic, energy, groups};
 use crate::model::{paper, Domain, Kind, Lattice, Motion, Particles, Region, System, Tait, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Mark, Point, Series, Style};
-use crate::report::{number as nan_if_null, numbers_f32, Groups, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 use crate::table::{EnergySample, Tables};

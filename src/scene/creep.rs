@@ -20,11 +20,12 @@ use serde_json::{json, Value};
 
 use super::slab::Plates;
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
+use crate::analysis::numbers::numbers;
 use crate::analysis::predicted::Predicted;
 use crate::analysis::{born, steady};
 use crate::model::{Kind, Motion, Particles, Plate, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Series, Style};
-use crate::report::{numbers, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 

@@ -21,10 +21,11 @@ pub mod stress_relaxation;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::analysis::analytic::Reference;
+use crate::analysis::groups::Groups;
 use crate::analysis::predicted::Predicted;
 use crate::model::{System, WallModel};
 use crate::plot::svg::Figure;
-use crate::report::{Groups, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 use crate::table::Tables;

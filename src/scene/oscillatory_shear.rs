@@ -18,13 +18,14 @@ use serde_json::{json, Value};
 
 use super::slab::{Plates, StressSeries};
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
 use crate::analysis::laos::{self, Laos};
+use crate::analysis::numbers::number as nan_if_null;
 use crate::analysis::oscillation::{self, Wall};
 use crate::analysis::predicted::{self, Predicted};
 use crate::analysis::{born, steady};
 use crate::model::{Kind, Motion, Particles, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Series, Style};
-use crate::report::{number as nan_if_null, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 use crate::table::{Modulus, Tables};

@@ -18,13 +18,15 @@ use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
+use crate::analysis::groups::Groups;
+use crate::analysis::numbers::number as nan_if_null;
 use crate::analysis::predicted::{self, Predicted};
 use crate::analysis::regime::Regime;
 use crate::analysis::steady::SteadyState;
 use crate::analysis::{analytic, bingham, groups, pipe_startup, profile, regime};
 use crate::model::{paper, Domain, Kind, Motion, Particles, Region, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Mark, Series, Style};
-use crate::report::{number as nan_if_null, Groups, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 use crate::table::{ProfileBin, Tables};

@@ -9,10 +9,11 @@ use std::time::Instant;
 
 use super::{setup, Probe};
 use crate::analysis::born;
+use crate::analysis::groups::Groups;
 use crate::analysis::linear_stability::{Analysis, Mode, Seed, Stability};
 use crate::analysis::predicted::Predicted;
 use crate::model::{timestep, System};
-use crate::report::{Groups, Report, Status, VERSION};
+use crate::report::{Report, Status, VERSION};
 use crate::spec::{Engine, Spec, SpecErrors, Viscosity};
 use crate::stability::{self, Monitor, Verdict};
 

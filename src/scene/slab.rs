@@ -11,12 +11,12 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::setup;
+use crate::analysis::numbers::numbers;
 use crate::analysis::{analytic, profile};
 use crate::model::{
     paper, timestep, Domain, Kind, Lattice, LatticeKind, Model, Motion, Particles, Region, System, Tait,
     ViscosityModel, WallModel,
 };
-use crate::report::numbers;
 use crate::spec::{Checker, LatticeSpec, Spec};
 
 /// The geometry of the plate scenes: a fluid gap between two wall slabs, periodic in x and z.

@@ -18,11 +18,11 @@ use serde_json::{json, Value};
 
 use super::slab::{Plates, StressSeries};
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
 use crate::analysis::steady::SteadyState;
 use crate::analysis::{analytic, start_up};
 use crate::model::{Kind, Motion, Particles, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Mark, Series, Style};
-use crate::report::Reference;
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 

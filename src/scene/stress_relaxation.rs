@@ -19,12 +19,13 @@ use serde_json::{json, Value};
 
 use super::slab::Plates;
 use super::{setup, Fact, Probe, Readout, Scene};
+use crate::analysis::analytic::Reference;
+use crate::analysis::numbers::{number as nan_if_null, numbers};
 use crate::analysis::predicted::Predicted;
 use crate::analysis::relaxation::{self, RelaxationFit};
 use crate::analysis::{born, steady};
 use crate::model::{Kind, Motion, Particles, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Series, Style};
-use crate::report::{number as nan_if_null, numbers, Reference};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 
