@@ -12,12 +12,10 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::body::parse;
-use super::datasets::points_of;
 use super::problem::{Problem, Query};
-use super::runs::page;
+use super::shared::{page, points_of, queue, Page};
+use super::state::{id, AppState};
 use super::store::{CalibrationRow, ENDED};
-use super::sweeps::{queue, Page};
-use super::{id, AppState};
 use crate::calibrate::{moduli_of, Calibrated, Calibration, DEFAULT_BUDGET};
 use crate::report::{Report, VERSION};
 use crate::spec::Spec;

@@ -9,9 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use super::body::parse;
 use super::problem::{Problem, Query};
-use super::runs::page;
-use super::sweeps::Page;
-use super::{id, AppState};
+use super::shared::{page, points_of, Page};
+use super::state::AppState;
 use crate::analysis::measured::{self, Measured};
 
 /// CSV files parsed at once (each on a blocking thread): a file of the most lines allowed
@@ -156,14 +155,6 @@ pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Resul
         .map(|d| DatasetSummary { id: d.id, name: d.name, created_ms: d.created_ms, points: d.points })
         .collect();
     Ok(Json(DatasetPage { datasets, limit, offset }))
-}
-
-/// A dataset's points, or 404.
-pub async fn points_of(state: &AppState, text: &str) -> Result<(i64, String, i64, Vec<Measured>), Problem> {
-    let dataset = id(text)?;
-    let (name, created_ms, points) =
-        state.store.dataset(dataset).await?.ok_or_else(|| Problem::not_found(&format!("dataset {text}")))?;
-    Ok((dataset, name, created_ms, points))
 }
 
 /// A dataset with its points.

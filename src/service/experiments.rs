@@ -10,10 +10,11 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::body::parse;
+use super::params;
 use super::preflight::preflight;
 use super::problem::{Problem, Query};
+use super::state::AppState;
 use super::store::NewRun;
-use super::{params, AppState};
 use crate::report::VERSION;
 use crate::spec::Spec;
 use crate::stability::Verdict;

@@ -6,8 +6,8 @@ use axum::Json;
 use serde::Deserialize;
 
 use super::problem::{Problem, Query};
+use super::state::{id, AppState};
 use super::store::Modulus;
-use super::{id, AppState};
 use crate::analysis::fit::{self, Fit, Point};
 use crate::analysis::models::{self, Model};
 

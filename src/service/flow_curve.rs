@@ -9,11 +9,12 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Serialize;
 
+use super::csv;
 use super::problem::{Problem, Query};
 use super::results::{wants_csv, Format};
+use super::shared::runs_of;
+use super::state::AppState;
 use super::store::{RunFilter, RunRow};
-use super::sweeps::runs_of;
-use super::{csv, AppState};
 use crate::analysis::flow_curve::{self, Fits};
 use crate::report::Report;
 use crate::scene;

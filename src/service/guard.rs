@@ -22,7 +22,7 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 
 /// Checks every request's `Host` (the first rule above; [`writes`] checks the others); the
 /// answer of a refused request is a problem.

@@ -1,6 +1,10 @@
 //! The service's size limits on a run, checked on its pre-flight verdict: at submission, and
-//! again by the worker for sweep points whose pre-flight was left to it.
+//! again by the worker for sweep points whose pre-flight was left to it; and the budget of a
+//! pre-flight within a request ([`PreflightLimits`]).
 
+use std::time::Duration;
+
+use super::problem::Problem;
 use crate::spec::{SpecError, SpecErrors};
 use crate::stability::Verdict;
 
@@ -51,3 +55,51 @@ fn too_many(value: String, max: usize) -> SpecErrors {
         allowed: format!("at most {max} particles (pre-flight count); use a larger lattice.dl or a smaller geometry"),
     }])
 }
+
+/// The budget of one pre-flight within a request.
+#[derive(Clone, Copy, Debug)]
+pub struct PreflightLimits {
+    /// Most particles (estimated before building) a request may pre-flight; at about
+    /// 0.56 kB a particle, the default 250,000 is about 140 MB.
+    pub max_particles: usize,
+    /// Longest a request waits for its pre-flight (waiting for its turn included).
+    pub timeout: Duration,
+}
+
+impl Default for PreflightLimits {
+    fn default() -> PreflightLimits {
+        PreflightLimits { max_particles: 250_000, timeout: Duration::from_secs(10) }
+    }
+}
+
+impl PreflightLimits {
+    /// Whether a spec of `particles` (estimated) fits the memory budget.
+    pub fn fits(&self, particles: f64) -> bool {
+        particles <= self.max_particles as f64
+    }
+
+    /// Refuses a spec estimated over the memory budget, naming the limit.
+    pub(super) fn admit(&self, particles: f64) -> Result<(), Problem> {
+        if self.fits(particles) {
+            return Ok(());
+        }
+        let mut p: Problem = SpecErrors(vec![SpecError {
+            field: "lattice.dl".into(),
+            value: format!("about {particles:.3e} particles"),
+            allowed: format!(
+                "at most {} particles in a pre-flight within a request (the pre-flight memory budget, about \
+                 {:.0} MB; the server's --max-preflight-particles); a larger run can be submitted as a sweep \
+                 point, which its worker pre-flights",
+                self.max_particles,
+                self.max_particles as f64 * BYTES_PER_PARTICLE / 1e6
+            ),
+        }])
+        .into();
+        p.0.kind = "/problems/preflight-budget".into();
+        Err(p)
+    }
+}
+
+/// Memory of a built system per particle (B), measured on an oscillatory build of 1.6e6
+/// particles (901 MB).
+const BYTES_PER_PARTICLE: f64 = 563.0;

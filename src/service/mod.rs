@@ -12,7 +12,6 @@
 //! ```
 
 use std::future::Future;
-use std::net::SocketAddr;
 use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
 use std::time::Duration;
@@ -48,15 +47,20 @@ mod preflight;
 mod problem;
 mod results;
 mod runs;
+mod shared;
+mod spec_schema;
+mod state;
 mod store;
 mod sweeps;
 mod web;
 
 pub use jobs::Options as JobOptions;
 pub use limits::Limits;
+pub use limits::PreflightLimits;
 pub use listen::ConnectionLimits;
-pub use preflight::PreflightLimits;
 use problem::Problem;
+use state::AppState;
+pub use state::Config;
 use store::{Backend, Store};
 
 /// Largest request body (bytes); larger gets 413.
@@ -64,66 +68,6 @@ pub const BODY_LIMIT: usize = 1 << 20;
 /// Longest a request may take, reading its body included (SSE streams excepted); longer
 /// gets 408.
 pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
-
-/// How the service runs.
-#[derive(Clone, Debug)]
-pub struct Config {
-    /// SQLite path, `sqlite:` URL or `postgres://` URL.
-    pub db: String,
-    /// The workers of this process (`workers` 0: a pure front end to a shared database).
-    pub jobs: jobs::Options,
-    /// Bearer token every write must carry, if set.
-    pub token: Option<String>,
-    /// Names besides its own address and `localhost` that a loopback server answers to in
-    /// the `Host` header (a name or `name:port`).
-    pub allowed_hosts: Vec<String>,
-    /// Most points a sweep may expand to.
-    pub max_sweep: usize,
-    /// The pre-flight's memory and time budget within a request.
-    pub preflight: PreflightLimits,
-    /// Connections open at once and their header timeout.
-    pub connections: ConnectionLimits,
-}
-
-impl Config {
-    /// A service on the database `db` with one worker on every core, a 10 s lease, and the
-    /// limits stated in docs/limits.md (`rheolab serve` replaces the workers by its own options:
-    /// by default one per core).
-    pub fn new(db: impl Into<String>) -> Config {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Config {
-            db: db.into(),
-            jobs: jobs::Options {
-                workers: 1,
-                threads: cores,
-                cores,
-                lease: Duration::from_secs(10),
-                until_empty: false,
-                limits: Limits::default(),
-                engine: crate::spec::Engine::Rheolab,
-                lammps: None,
-            },
-            token: None,
-            allowed_hosts: Vec::new(),
-            max_sweep: crate::sweep::MAX_POINTS,
-            preflight: PreflightLimits::default(),
-            connections: ConnectionLimits::default(),
-        }
-    }
-}
-
-/// What the handlers share.
-#[derive(Clone)]
-pub struct AppState {
-    store: Store,
-    config: Arc<Config>,
-    /// The address the server listens on.
-    local: SocketAddr,
-    /// Workers running a simulation now.
-    busy: Arc<AtomicUsize>,
-    /// The pre-flight builds admitted at once (see [`preflight`]).
-    preflights: Arc<tokio::sync::Semaphore>,
-}
 
 /// Opens the store, starts the workers, and serves `listener` until `shutdown` resolves,
 /// then stops the workers (a running run goes back to the queue). On SQLite, the server
@@ -273,14 +217,4 @@ async fn known_format(request: axum::extract::Request, next: middleware::Next) -
         [one] => Problem::bad_query("format", one, "json or csv").into_response(),
         _ => Problem::bad_query("format", &formats.join(","), "json or csv, given once").into_response(),
     }
-}
-
-/// A path id: decimal digits alone, as the store writes ids (no sign, so that `+1` is no
-/// second name of run 1), or 404.
-fn id(text: &str) -> Result<i64, Problem> {
-    let shown = || Problem::not_found(&format!("resource with id {text:?}"));
-    if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit()) {
-        return Err(shown());
-    }
-    text.parse().map_err(|_| shown())
 }

@@ -9,8 +9,10 @@ use axum::Json;
 use serde::{Deserialize, Serialize};
 
 use super::problem::{Problem, Query};
-use super::sweeps::{map_points, runs_of, MAP_AXES};
-use super::{datasets, fits, id, AppState};
+use super::shared::{points_of, runs_of};
+use super::state::{id, AppState};
+use super::sweeps::{map_points, MAP_AXES};
+use super::{fits, flow_curve};
 use crate::analysis::sweep;
 use crate::plot::figures::{self, MapPoint, SweepRun};
 use crate::plot::svg::Figure;
@@ -115,7 +117,7 @@ pub async fn sweep_plot(
                 None => None,
             };
             let dataset = match &q.dataset {
-                Some(d) => Some(datasets::points_of(&state, d).await?),
+                Some(d) => Some(points_of(&state, d).await?),
                 None => None,
             };
             let dataset = dataset.as_ref().map(|(_, name, _, points)| (name.as_str(), points.as_slice()));
@@ -133,9 +135,9 @@ pub async fn sweep_plot(
             figures::phase_map(&points, &x, &y, &color)
         }
         "flow-curve" => {
-            let points = super::flow_curve::points(&runs);
-            let beside = super::flow_curve::same_material(&state, &runs).await?;
-            figures::flow_curve(&points, &super::flow_curve::fits(&points), &beside)
+            let points = flow_curve::points(&runs);
+            let beside = flow_curve::same_material(&state, &runs).await?;
+            figures::flow_curve(&points, &flow_curve::fits(&points), &beside)
         }
         "convergence" => figures::convergence(&sweep_runs(&runs)),
         "laos" => figures::laos(&sweep_runs(&runs)),

@@ -1,8 +1,8 @@
 //! The pre-flight within a request: it builds the whole system (about 0.56 kB a particle), so
 //! it runs one at a time, on a blocking thread with a one-thread pool of its own, and within
-//! a budget: a spec estimated over [`PreflightLimits::max_particles`] is refused before
+//! a budget: a spec estimated over [`super::limits::PreflightLimits::max_particles`] is refused before
 //! anything is built (the memory budget), and a pre-flight that has not ended within
-//! [`PreflightLimits::timeout`] is answered 503 (the time budget). The one-at-a-time permit
+//! [`super::limits::PreflightLimits::timeout`] is answered 503 (the time budget). The one-at-a-time permit
 //! is held by the blocking work itself, so it is released when that work ends, not when the
 //! request gives up on it.
 
@@ -12,61 +12,13 @@ use std::time::Duration;
 use tokio::sync::Semaphore;
 
 use super::problem::Problem;
-use super::AppState;
+use super::state::AppState;
 use crate::scene::run;
 use crate::spec::{Spec, SpecError, SpecErrors};
 use crate::stability::Verdict;
 
-/// The budget of one pre-flight within a request.
-#[derive(Clone, Copy, Debug)]
-pub struct PreflightLimits {
-    /// Most particles (estimated before building) a request may pre-flight; at about
-    /// 0.56 kB a particle, the default 250,000 is about 140 MB.
-    pub max_particles: usize,
-    /// Longest a request waits for its pre-flight (waiting for its turn included).
-    pub timeout: Duration,
-}
-
-impl Default for PreflightLimits {
-    fn default() -> PreflightLimits {
-        PreflightLimits { max_particles: 250_000, timeout: Duration::from_secs(10) }
-    }
-}
-
 /// Seconds a client should wait after a pre-flight ran out of time.
 const RETRY_AFTER_S: u64 = 10;
-
-impl PreflightLimits {
-    /// Whether a spec of `particles` (estimated) fits the memory budget.
-    pub fn fits(&self, particles: f64) -> bool {
-        particles <= self.max_particles as f64
-    }
-
-    /// Refuses a spec estimated over the memory budget, naming the limit.
-    fn admit(&self, particles: f64) -> Result<(), Problem> {
-        if self.fits(particles) {
-            return Ok(());
-        }
-        let mut p: Problem = SpecErrors(vec![SpecError {
-            field: "lattice.dl".into(),
-            value: format!("about {particles:.3e} particles"),
-            allowed: format!(
-                "at most {} particles in a pre-flight within a request (the pre-flight memory budget, about \
-                 {:.0} MB; the server's --max-preflight-particles); a larger run can be submitted as a sweep \
-                 point, which its worker pre-flights",
-                self.max_particles,
-                self.max_particles as f64 * BYTES_PER_PARTICLE / 1e6
-            ),
-        }])
-        .into();
-        p.0.kind = "/problems/preflight-budget".into();
-        Err(p)
-    }
-}
-
-/// Memory of a built system per particle (B), measured on an oscillatory build of 1.6e6
-/// particles (901 MB).
-const BYTES_PER_PARTICLE: f64 = 563.0;
 
 /// Pre-flights a valid spec within the budget and checks its verdict against the service's
 /// particle and step limits.

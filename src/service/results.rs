@@ -7,9 +7,10 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::{Deserialize, Serialize};
 
+use super::csv;
 use super::problem::{Problem, Query};
+use super::state::{id, AppState};
 use super::store::Modulus;
-use super::{csv, id, AppState};
 use crate::table::{EnergySample, ProfileBin};
 
 /// `?format=csv` answers a table as CSV (so does `Accept: text/csv`).

@@ -14,28 +14,15 @@ use futures_util::stream::{self, Stream};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
+use super::params;
 use super::problem::{Problem, Query};
+use super::shared::page;
+use super::state::{id, AppState};
 use super::store::{Cancel, DbState, RunFilter, RunRow, ENDED};
-use super::{id, params, AppState};
 use crate::report::VERSION;
 
 /// How often the event stream looks at its run.
 const EVENT_EVERY: Duration = Duration::from_millis(500);
-/// Longest page of a list.
-const MAX_LIMIT: i64 = 500;
-
-/// The `limit` (1 to [`MAX_LIMIT`], default 50) and `offset` (≥ 0, default 0) of a list page.
-pub fn page(limit: Option<i64>, offset: Option<i64>) -> Result<(i64, i64), Problem> {
-    let limit = limit.unwrap_or(50);
-    if !(1..=MAX_LIMIT).contains(&limit) {
-        return Err(Problem::bad_query("limit", &limit.to_string(), &format!("an integer from 1 to {MAX_LIMIT}")));
-    }
-    let offset = offset.unwrap_or(0);
-    if offset < 0 {
-        return Err(Problem::bad_query("offset", &offset.to_string(), "an integer ≥ 0"));
-    }
-    Ok((limit, offset))
-}
 
 /// What `/health` answers.
 #[derive(Serialize, utoipa::ToSchema)]

@@ -40,7 +40,7 @@ pub struct RunRow {
     /// The run whose report and results this one took, when it was answered from the store.
     pub cached_from: Option<i64>,
     /// The normalised spec, every default resolved.
-    #[schema(value_type = crate::service::openapi::StoredSpec)]
+    #[schema(value_type = crate::service::spec_schema::StoredSpec)]
     pub spec: Value,
     /// The report, once the run ended with one.
     #[schema(value_type = Option<crate::report::Report>)]
