@@ -4,9 +4,15 @@
 
 use std::time::Duration;
 
-use super::problem::Problem;
 use crate::spec::{SpecError, SpecErrors};
 use crate::stability::Verdict;
+
+/// Largest request body (bytes); larger gets 413.
+pub const BODY_LIMIT: usize = 1 << 20;
+
+/// Longest a request may take, reading its body included (SSE streams excepted); longer
+/// gets 408.
+pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// Largest run the service takes.
 #[derive(Clone, Copy, Debug)]
@@ -77,29 +83,4 @@ impl PreflightLimits {
     pub fn fits(&self, particles: f64) -> bool {
         particles <= self.max_particles as f64
     }
-
-    /// Refuses a spec estimated over the memory budget, naming the limit.
-    pub(super) fn admit(&self, particles: f64) -> Result<(), Problem> {
-        if self.fits(particles) {
-            return Ok(());
-        }
-        let mut p: Problem = SpecErrors(vec![SpecError {
-            field: "lattice.dl".into(),
-            value: format!("about {particles:.3e} particles"),
-            allowed: format!(
-                "at most {} particles in a pre-flight within a request (the pre-flight memory budget, about \
-                 {:.0} MB; the server's --max-preflight-particles); a larger run can be submitted as a sweep \
-                 point, which its worker pre-flights",
-                self.max_particles,
-                self.max_particles as f64 * BYTES_PER_PARTICLE / 1e6
-            ),
-        }])
-        .into();
-        p.0.kind = "/problems/preflight-budget".into();
-        Err(p)
-    }
 }
-
-/// Memory of a built system per particle (B), measured on an oscillatory build of 1.6e6
-/// particles (901 MB).
-const BYTES_PER_PARTICLE: f64 = 563.0;

@@ -14,7 +14,6 @@
 use std::future::Future;
 use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
-use std::time::Duration;
 
 use axum::extract::DefaultBodyLimit;
 use axum::handler::Handler;
@@ -56,18 +55,12 @@ mod web;
 
 pub use jobs::Options as JobOptions;
 pub use limits::Limits;
-pub use limits::PreflightLimits;
+pub use limits::{PreflightLimits, BODY_LIMIT, REQUEST_TIMEOUT};
 pub use listen::ConnectionLimits;
 use problem::Problem;
 use state::AppState;
 pub use state::Config;
 use store::{Backend, Store};
-
-/// Largest request body (bytes); larger gets 413.
-pub const BODY_LIMIT: usize = 1 << 20;
-/// Longest a request may take, reading its body included (SSE streams excepted); longer
-/// gets 408.
-pub const REQUEST_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// Opens the store, starts the workers, and serves `listener` until `shutdown` resolves,
 /// then stops the workers (a running run goes back to the queue). On SQLite, the server

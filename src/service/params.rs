@@ -8,6 +8,7 @@ use std::collections::HashMap;
 use serde_json::Value;
 
 use super::problem::Problem;
+use super::store::Range;
 use crate::scene::run;
 use crate::spec::Spec;
 
@@ -41,14 +42,6 @@ fn flatten(v: &Value, path: &mut String, out: &mut Vec<(String, f64)>) {
         Value::Number(n) => out.extend(n.as_f64().filter(|x| x.is_finite()).map(|x| (path.clone(), x))),
         _ => {}
     }
-}
-
-/// A closed range on one parameter; either end may be open.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Range {
-    pub path: String,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
 }
 
 /// The most parameter ranges one run list may filter on: each is a sub-select, and a

@@ -7,10 +7,10 @@
 //! request gives up on it.
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use tokio::sync::Semaphore;
 
+use super::limits::PreflightLimits;
 use super::problem::Problem;
 use super::state::AppState;
 use crate::scene::run;
@@ -20,11 +20,36 @@ use crate::stability::Verdict;
 /// Seconds a client should wait after a pre-flight ran out of time.
 const RETRY_AFTER_S: u64 = 10;
 
+/// Refuses a spec estimated over the memory budget, naming the limit.
+fn admit(limits: &PreflightLimits, particles: f64) -> Result<(), Problem> {
+    if limits.fits(particles) {
+        return Ok(());
+    }
+    let mut p: Problem = SpecErrors(vec![SpecError {
+        field: "lattice.dl".into(),
+        value: format!("about {particles:.3e} particles"),
+        allowed: format!(
+            "at most {} particles in a pre-flight within a request (the pre-flight memory budget, about \
+             {:.0} MB; the server's --max-preflight-particles); a larger run can be submitted as a sweep \
+             point, which its worker pre-flights",
+            limits.max_particles,
+            limits.max_particles as f64 * BYTES_PER_PARTICLE / 1e6
+        ),
+    }])
+    .into();
+    p.0.kind = "/problems/preflight-budget".into();
+    Err(p)
+}
+
+/// Memory of a built system per particle (B), measured on an oscillatory build of 1.6e6
+/// particles (901 MB).
+const BYTES_PER_PARTICLE: f64 = 563.0;
+
 /// Pre-flights a valid spec within the budget and checks its verdict against the service's
 /// particle and step limits.
 pub async fn preflight(state: &AppState, spec: Spec) -> Result<(Spec, Verdict), Problem> {
     let limits = state.config.preflight;
-    limits.admit(spec.estimated_particles())?;
+    admit(&limits, spec.estimated_particles())?;
     let (spec, verdict) =
         tokio::time::timeout(limits.timeout, build(state.preflights.clone(), spec)).await.map_err(|_| {
             Problem::unavailable(

@@ -219,12 +219,12 @@ pub async fn as_problems(request: Request, next: Next) -> Response {
         StatusCode::PAYLOAD_TOO_LARGE => Problem::new(
             status,
             "body-too-large",
-            format!("the request body is over the limit of {} bytes", super::BODY_LIMIT),
+            format!("the request body is over the limit of {} bytes", super::limits::BODY_LIMIT),
         ),
         StatusCode::REQUEST_TIMEOUT => Problem::new(
             status,
             "timeout",
-            format!("the request took longer than {} s", super::REQUEST_TIMEOUT.as_secs()),
+            format!("the request took longer than {} s", super::limits::REQUEST_TIMEOUT.as_secs()),
         ),
         s if s.is_server_error() => {
             let mut p = Problem::internal(format!("{s} answered as {:?}", text.unwrap_or_default()));

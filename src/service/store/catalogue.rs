@@ -6,8 +6,15 @@ use sqlx::any::AnyRow;
 use sqlx::Row;
 
 use super::{flag, now_ms, results, Store};
-use crate::service::params::Range;
 use crate::spec::Engine;
+
+/// A closed range on one parameter; either end may be open.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Range {
+    pub path: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
 
 /// A run as the API shows it.
 #[derive(Clone, Debug, Serialize, utoipa::ToSchema)]
