@@ -25,9 +25,10 @@ use crate::analysis::calibrate::{log_residuals, misfit, standard_errors, NelderM
 use crate::analysis::fit::{self, Point};
 use crate::analysis::measured::Measured;
 use crate::analysis::models::Model;
+use crate::model::ViscosityModel;
 use crate::report::{Report, Status};
 use crate::scene::{run, setup};
-use crate::spec::{Spec, SpecError, SpecErrors, Viscosity};
+use crate::spec::{Spec, SpecError, SpecErrors};
 use crate::sweep;
 
 /// Step of the first simplex in ln p (–): 25 % in each parameter, about how far the
@@ -303,11 +304,11 @@ impl Calibration {
             ));
         };
         let viscosity = match spec.fluid.viscosity {
-            Viscosity::Morris { mu } if mu > 0.0 => Knob::Mu,
-            Viscosity::Morris { mu } => {
+            ViscosityModel::Morris { mu } if mu > 0.0 => Knob::Mu,
+            ViscosityModel::Morris { mu } => {
                 return Err(invalid("base.fluid.viscosity.mu", mu, "> 0: a calibration scales the viscosity"))
             }
-            Viscosity::Artificial { .. } => Knob::Alpha,
+            ViscosityModel::Artificial { .. } => Knob::Alpha,
         };
         let mut knobs = vec![elastic, viscosity];
         let ratio = spec.fluid.eps_soft / spec.fluid.eps_cs;
@@ -326,8 +327,8 @@ impl Calibration {
             Knob::Modulus => given("fluid.modulus").unwrap_or(f64::NAN),
             Knob::EpsCs => spec.fluid.eps_cs,
             Knob::Mu | Knob::Alpha => match spec.fluid.viscosity {
-                Viscosity::Morris { mu } => mu,
-                Viscosity::Artificial { alpha } => alpha,
+                ViscosityModel::Morris { mu } => mu,
+                ViscosityModel::Artificial { alpha } => alpha,
             },
             Knob::SoftRatio => ratio,
         };

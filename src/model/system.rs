@@ -18,13 +18,22 @@ use super::sph::{self, DensityDiffusion, PairScratch};
 use super::viscosity::{Artificial, Morris, Viscosity};
 use super::walls::Motion;
 
-/// Which SPH viscosity the fluid has.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The SPH viscosity of the fluid. Default: Morris, μ = 1e-3 Pa s (water).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[schema(as = Viscosity)]
+#[serde(tag = "model", rename_all = "lowercase", deny_unknown_fields)]
 pub enum ViscosityModel {
     /// Morris laminar viscosity, dynamic viscosity μ (Pa s).
     Morris { mu: f64 },
-    /// Monaghan artificial viscosity, dissipation factor α (–).
+    /// Monaghan artificial viscosity, dissipation factor α (–); μ = α c h ρ / 10 (eq. 17).
     Artificial { alpha: f64 },
+}
+
+/// Water's: Morris, μ = 1e-3 Pa s.
+impl Default for ViscosityModel {
+    fn default() -> Self {
+        ViscosityModel::Morris { mu: 1e-3 }
+    }
 }
 
 /// The physical model: one fluid (and its walls, which share ρ0 and c0).

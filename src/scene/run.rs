@@ -12,9 +12,10 @@ use crate::analysis::born;
 use crate::analysis::groups::Groups;
 use crate::analysis::linear_stability::{Analysis, Mode, Seed, Stability};
 use crate::analysis::predicted::Predicted;
+use crate::model::ViscosityModel;
 use crate::model::{timestep, System};
 use crate::report::{Report, Status, VERSION};
-use crate::spec::{Engine, Spec, SpecErrors, Viscosity};
+use crate::spec::{Engine, Spec, SpecErrors};
 use crate::stability::{self, Monitor, Verdict};
 
 /// How the caller follows and steers a run.
@@ -36,8 +37,8 @@ pub type Admit<'a> = dyn Fn(&Verdict) -> Result<(), SpecErrors> + Sync + 'a;
 /// The paper's dimensionless groups that apply to the spec's scene.
 pub fn groups(spec: &Spec) -> Groups {
     let alpha = match spec.fluid.viscosity {
-        Viscosity::Artificial { alpha } => Some(alpha),
-        Viscosity::Morris { .. } => None,
+        ViscosityModel::Artificial { alpha } => Some(alpha),
+        ViscosityModel::Morris { .. } => None,
     };
     let mut g = Groups { mu: spec.dynamic_viscosity(), mu_eq17: spec.eq17_viscosity(), alpha, ..Groups::default() };
     spec.scene.groups(spec, &mut g);

@@ -1,9 +1,8 @@
 //! What every scene builds from a spec: its lattice, its model, periodic lengths in whole
 //! lattice cells (checked before anything is built), and a system at the run plan's step.
 
-use crate::model::ViscosityModel;
 use crate::model::{paper, CosineSquared, Domain, Elastic, Lattice, Model, Motion, Particles, Soft, System, Tait};
-use crate::spec::{Checker, LatticeSpec, Spec, Viscosity};
+use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::Plan;
 
 /// The model of a spec with body acceleration `g` (m/s²).
@@ -13,10 +12,7 @@ pub fn model(spec: &Spec, g: [f64; 3]) -> Model {
         eos: Tait::new(f.rho0, f.c).with_background(f.background_pressure),
         h: spec.lattice.h,
         kernel: spec.lattice.kernel,
-        viscosity: match f.viscosity {
-            Viscosity::Morris { mu } => ViscosityModel::Morris { mu },
-            Viscosity::Artificial { alpha } => ViscosityModel::Artificial { alpha },
-        },
+        viscosity: f.viscosity,
         elastic: (f.eps_cs > 0.0).then(|| Elastic {
             cs: CosineSquared::new(f.eps_cs, f.sigma, f.rc_cs),
             soft: Soft::new(f.eps_soft, f.rc_soft),

@@ -95,6 +95,20 @@ impl Checker {
         self.range(field, v, 0.0, false, f64::INFINITY)
     }
 
+    /// The value named `given` among `names` for `field`, or `default` when none is given or
+    /// (after recording it) when the name is none of them.
+    pub fn choice<T: Copy>(&mut self, field: &str, given: Option<&str>, default: T, names: &[(&str, T)]) -> T {
+        let Some(given) = given else { return default };
+        match names.iter().find(|(name, _)| *name == given) {
+            Some(&(_, value)) => value,
+            None => {
+                let names: Vec<String> = names.iter().map(|(name, _)| format!("{name:?}")).collect();
+                self.fail(field, format!("{given:?}"), format!("one of {}", names.join(", ")));
+                default
+            }
+        }
+    }
+
     /// Requires a length (m) the kernel fits into: at least the lattice constant `dl` and
     /// `supports` kernel supports `h` (m).
     pub fn thick(&mut self, field: &str, v: f64, supports: f64, dl: f64, h: f64) {
