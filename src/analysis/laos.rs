@@ -172,7 +172,7 @@ pub fn first_harmonic_errors(
 /// where the denominator is not known to differ from zero: zero, not finite, or within
 /// `error` of zero (the denominator's error, in its unit: a ratio over noise is no measure).
 pub fn ratio(numerator: f64, denominator: f64, error: f64) -> Option<f64> {
-    let defined = denominator.is_finite() && denominator != 0.0 && !(denominator.abs() <= error);
+    let defined = denominator.is_finite() && denominator != 0.0 && (denominator.abs() > error || error.is_nan());
     defined.then_some(numerator / denominator)
 }
 

@@ -777,7 +777,11 @@ mod tests {
     }
 
     fn oscillatory(case: &'static str, g: (f64, f64), completed: bool) -> Outcome {
-        let axes = [("fluid.eps_cs", 1e-5), ("drive.angular_frequency", 6.28), ("drive.strain_amplitude", 0.03)];
+        let axes = [
+            ("fluid.eps_cs", 1e-5),
+            ("drive.angular_frequency", std::f64::consts::TAU),
+            ("drive.strain_amplitude", 0.03),
+        ];
         let facts = Facts { completed, moduli: completed.then_some(g), moving_plate: Some(g), ..Facts::default() };
         outcome(case, &axes, facts)
     }

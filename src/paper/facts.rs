@@ -151,7 +151,7 @@ const BOUNCE: f64 = 0.01;
 /// positive fastest bin.
 pub fn core(bins: &[(f64, f64)], radius: f64) -> Option<f64> {
     let fastest = bins.iter().map(|b| b.1).fold(f64::NEG_INFINITY, f64::max);
-    if !(fastest > 0.0) {
+    if fastest.is_nan() || fastest <= 0.0 {
         return None;
     }
     let mut sorted = bins.to_vec();

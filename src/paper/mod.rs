@@ -337,8 +337,11 @@ pub fn judge(outcomes: &[Outcome], only: &[String]) -> Vec<Row> {
     CLAIMS.iter().filter(|c| selected(c, only)).map(|c| c.row(outcomes)).collect()
 }
 
+/// Picks a column of a row.
+pub type Pick = fn(&Row) -> &Verdict;
+
 /// The columns of a row by name, for a summary.
-pub const COLUMNS: [(&str, fn(&Row) -> &Verdict); 4] = [
+pub const COLUMNS: [(&str, Pick); 4] = [
     ("as_shown", |r| &r.as_shown),
     ("as_physics", |r| &r.as_physics),
     ("stabilised", |r| &r.stabilised),

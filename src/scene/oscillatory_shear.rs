@@ -237,14 +237,14 @@ impl Rheometer {
     /// The moduli of the moving plate's stress fitted over every sample from t = 0 to the
     /// run's end, whole periods or not; `None` with fewer than [`MIN_SAMPLES`] samples or
     /// under a quarter period, where sin ωt and cos ωt (strain and rate) do not yet part.
-    fn moving_plate(&self) -> Option<Moduli> {
+    fn moving_plate(&self) -> Option<Box<Moduli>> {
         let end = self.t.last().copied().unwrap_or(0.0);
         if self.t.len() < MIN_SAMPLES || end < 0.25 * self.period() {
             return None;
         }
         let fit = oscillation::fit_moduli(&self.t, &self.moving, self.gamma0, self.omega);
         let g = Complex64::new(fit.g_storage, fit.g_loss);
-        g.is_finite().then(|| Moduli::of(g, self.omega))
+        g.is_finite().then(|| Box::new(Moduli::of(g, self.omega)))
     }
 
     /// The change between the last two fitted periods after the discarded ones, or `None`
@@ -531,7 +531,7 @@ pub struct Result {
     /// samples, or a run shorter than a quarter period, too short to tell sin ωt from
     /// cos ωt), and in reports older than it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub moving_plate: Option<Moduli>,
+    pub moving_plate: Option<Box<Moduli>>,
 }
 
 impl Result {
