@@ -46,7 +46,7 @@ pub struct Page {
 /// Total estimated particles of the sweep points pre-flighted within the request (building
 /// takes about 1.5 µs a particle, so this is about 3 s); the workers pre-flight the rest when
 /// they claim them, and a point over the limits then fails with the same message.
-const PREFLIGHT_BUDGET: f64 = 2e6;
+pub(super) const PREFLIGHT_BUDGET: f64 = 2e6;
 
 /// The answer to a submitted sweep.
 #[derive(Serialize, utoipa::ToSchema)]
