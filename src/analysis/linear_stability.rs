@@ -541,7 +541,7 @@ mod tests {
             p.push(Kind::Fluid, x, mass, rho);
             *p.v.last_mut().unwrap() = v;
         }
-        let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
+        let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3], sliding: false };
         let system = System::new(p, domain, *m, Motion::Still, 1e-5, 0.1 * m.h).expect("the box holds the cutoff");
         let p = &system.particles;
         let mut out: Vec<_> =

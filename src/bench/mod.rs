@@ -122,7 +122,7 @@ pub fn build(case: Case) -> System {
 fn build_cells(case: Case, cells: usize) -> System {
     let l = cells as f64 * DL;
     let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.0; 3] };
-    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
+    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3], sliding: false };
     let (rho0, c, h) = (1000.0, 0.1, paper::H_PER_DL * DL);
     let mass = lattice.particle_mass(rho0);
     let mut particles = Particles::default();

@@ -25,6 +25,7 @@ pub mod soft;
 pub mod sph;
 pub mod system;
 pub mod timestep;
+pub mod virial;
 pub mod viscosity;
 pub mod walls;
 
@@ -34,7 +35,7 @@ pub use energy::Energies;
 pub use eos::Tait;
 pub use kernel::Kernel;
 pub use lattice::{Lattice, LatticeKind, Region};
-pub use neighbours::{Domain, DomainTooSmall, NeighbourList};
+pub use neighbours::{Domain, DomainTooSmall, NeighbourList, Slide};
 pub use no_slip::WallModel;
 pub use particles::{Kind, Particles};
 pub use soft::Soft;

@@ -36,6 +36,9 @@ pub struct Domain {
     pub hi: [f64; 3],
     /// Periodic axes. Along the others the box only bounds the sample (particles may leave it).
     pub periodic: [bool; 3],
+    /// Lees–Edwards boundaries: periodic along all three axes, with the images along y
+    /// sliding along x by the list's [`Slide`] (Lees & Edwards 1972; `docs/model.md`).
+    pub sliding: bool,
 }
 
 impl Domain {
@@ -49,6 +52,16 @@ impl Domain {
         let l = self.length();
         std::array::from_fn(|a| x[a] + image[a] as f64 * l[a])
     }
+}
+
+/// How far the image one box length up along y has slid along x, at one instant, in a
+/// [`Domain`] with `sliding`: γ(t) L_y and γ̇(t) L_y for a box sheared at strain γ(t).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Slide {
+    /// Offset along x of the image above (m), unwrapped.
+    pub offset: f64,
+    /// Its velocity along x (m/s): the jump of the velocity across the boundary.
+    pub velocity: f64,
 }
 
 /// Which pairs the lists hold.
@@ -82,6 +95,18 @@ pub struct NeighbourList {
     /// Image shift (m) for each of the 27 shift codes (32 entries, so that any 5-bit code
     /// indexes it without a bounds check).
     shifts: [[f64; 3]; 32],
+    /// The x velocity (m/s) of each shift code's image relative to the particle itself: the
+    /// slide's velocity times the code's y image; 0 without sliding.
+    velocity_shifts: [f64; 32],
+    /// Box edge lengths (m) and whether its y images slide.
+    lengths: [f64; 3],
+    sliding: bool,
+    /// The slide now, its offset (m) at the last build and at the last pruning, and that
+    /// offset wrapped into [−L_x/2, L_x/2) (m): the one the build searched and coded with.
+    slide: Slide,
+    built_offset: f64,
+    pruned_offset: f64,
+    wrapped_offset: f64,
     x_at_build: Vec<[f64; 3]>,
     x_at_prune: Vec<[f64; 3]>,
     /// The blocks of cells and the order the pair passes take them in.
@@ -120,18 +145,22 @@ impl NeighbourList {
                 return Err(DomainTooSmall { axis: a, length: l[a], needed: reach });
             }
         }
-        let shifts = std::array::from_fn(|code| {
-            let s = [code % 3, code / 3 % 3, code / 9].map(|c| c as f64 - 1.0);
-            if code < 27 {
-                std::array::from_fn(|a| s[a] * l[a])
-            } else {
-                [f64::NAN; 3]
-            }
-        });
+        // A sliding image must be found among the x images −1, 0, +1 of a cell's window.
+        if domain.sliding && l[0] < 2.0 * reach {
+            return Err(DomainTooSmall { axis: 0, length: l[0], needed: 2.0 * reach });
+        }
+        assert!(!domain.sliding || domain.periodic == [true; 3], "a sliding box is periodic along every axis");
         let mut list = Self {
             spec,
             particle_lists: OnceLock::new(),
-            shifts,
+            shifts: shift_table(l, 0.0),
+            velocity_shifts: [0.0; 32],
+            lengths: l,
+            sliding: domain.sliding,
+            slide: Slide::default(),
+            built_offset: 0.0,
+            pruned_offset: 0.0,
+            wrapped_offset: 0.0,
             x_at_build: Vec::new(),
             x_at_prune: Vec::new(),
             schedule: BlockSchedule::default(),
@@ -159,16 +188,40 @@ impl NeighbourList {
                 .fold(|| (0.0, 0.0), most)
                 .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
         };
-        if since_build > 0.25 * self.spec.skin * self.spec.skin {
+        // Two particles, or a particle and a sliding image, come closer by at most twice the
+        // largest displacement plus how far the images slid.
+        let within = |moved_sq: f64, slid: f64, margin: f64| {
+            let room = 0.5 * (margin - slid.abs());
+            room > 0.0 && moved_sq <= room * room
+        };
+        if !within(since_build, self.slide.offset - self.built_offset, self.spec.skin) {
             self.rebuild(domain, p);
             return true;
         }
-        let margin = PRUNE_MARGIN * self.spec.skin;
-        if since_prune > 0.25 * margin * margin {
+        if !within(since_prune, self.slide.offset - self.pruned_offset, PRUNE_MARGIN * self.spec.skin) {
             self.clusters.prune(&p.x, &self.shifts, self.prune_reach());
             self.x_at_prune.clone_from(&p.x);
+            self.pruned_offset = self.slide.offset;
         }
         false
+    }
+
+    /// Slides the y images of a sliding box to `slide`: the shifts and velocity jumps the
+    /// passes read from now on. The next [`NeighbourList::update`] rebuilds or prunes if the
+    /// images slid too far since.
+    pub fn slide_to(&mut self, slide: Slide) {
+        assert!(self.sliding, "only the images of a sliding box slide");
+        self.slide = slide;
+        self.shifts = shift_table(self.lengths, self.wrapped_offset + (slide.offset - self.built_offset));
+        self.velocity_shifts = std::array::from_fn(|code| if code < 27 { (code / 3 % 3) as f64 - 1.0 } else { 0.0 });
+        for v in &mut self.velocity_shifts {
+            *v *= slide.velocity;
+        }
+    }
+
+    /// The slide of the y images now (zero in a box that does not slide).
+    pub fn slide(&self) -> Slide {
+        self.slide
     }
 
     /// Number of particles the lists were built for.
@@ -190,10 +243,23 @@ impl NeighbourList {
         ((entry & INDEX_MASK) as usize, &self.shifts[(entry >> INDEX_BITS) as usize])
     }
 
+    /// The x velocity jump (m/s) of a list entry's image ([`NeighbourList::velocity_shift`]).
+    #[inline(always)]
+    pub fn velocity_shift_of(&self, entry: u32) -> f64 {
+        self.velocity_shift(entry >> INDEX_BITS)
+    }
+
     /// The image shift (m) of a shift code, to subtract from x_i − x_j.
     #[inline(always)]
     pub fn shift(&self, code: u32) -> &[f64; 3] {
         &self.shifts[code as usize & 31]
+    }
+
+    /// The x velocity (m/s) of a shift code's image over the particle's own, to subtract from
+    /// v_i − v_j: the velocity jump across a sliding boundary, 0 for every other image.
+    #[inline(always)]
+    pub fn velocity_shift(&self, code: u32) -> f64 {
+        self.velocity_shifts[code as usize & 31]
     }
 
     /// The clusters of four particles and their cluster-pair lists.
@@ -226,9 +292,16 @@ impl NeighbourList {
     /// the lists.
     pub fn rebuild(&mut self, domain: &Domain, p: &mut Particles) {
         assert!(p.len() < INDEX_MASK as usize, "too many particles for 27-bit neighbour indices");
-        wrap(domain, p);
+        wrap(domain, p, self.slide);
+        if self.sliding {
+            let lx = self.lengths[0];
+            self.built_offset = self.slide.offset;
+            self.pruned_offset = self.slide.offset;
+            self.wrapped_offset = (self.slide.offset + 0.5 * lx).rem_euclid(lx) - 0.5 * lx;
+            self.slide_to(self.slide);
+        }
         let reach = self.spec.cutoff + self.spec.skin;
-        let grid = Grid::new(domain, &p.x, reach);
+        let grid = Grid::new(domain, &p.x, reach, self.wrapped_offset);
         // Cells ordered block by block, so that every block is one contiguous index range.
         let mut cells_by_rank: Vec<usize> = (0..grid.cells()).collect();
         cells_by_rank.sort_by_key(|&c| (grid.block_of(c), c));
@@ -363,9 +436,42 @@ impl ParticleLists {
     }
 }
 
-/// Moves periodic coordinates into [lo, hi) and counts the images crossed.
-fn wrap(domain: &Domain, p: &mut Particles) {
+/// The image shift (m) of each shift code in a box of edges `l` (m) whose image above along
+/// y has slid `slid` (m) along x (0 in a box that does not slide); NaN for codes past 26.
+fn shift_table(l: [f64; 3], slid: f64) -> [[f64; 3]; 32] {
+    std::array::from_fn(|code| {
+        let s = [code % 3, code / 3 % 3, code / 9].map(|c| c as f64 - 1.0);
+        if code < 27 {
+            [s[0] * l[0] + s[1] * slid, s[1] * l[1], s[2] * l[2]]
+        } else {
+            [f64::NAN; 3]
+        }
+    })
+}
+
+/// Moves periodic coordinates into [lo, hi) and counts the images crossed. In a sliding box a
+/// particle that crosses y first moves back along x by the slide's offset and takes its
+/// velocity jump, in v and vest alike, so that its velocity relative to the streaming flow is
+/// unchanged.
+fn wrap(domain: &Domain, p: &mut Particles, slide: Slide) {
     let l = domain.length();
+    if domain.sliding {
+        let (lo, hi) = (domain.lo[1], domain.hi[1]);
+        for i in 0..p.len() {
+            let y = p.x[i][1];
+            if !(lo..hi).contains(&y) {
+                let mut k = ((y - lo) / l[1]).floor();
+                if y - k * l[1] >= hi {
+                    k += 1.0;
+                }
+                p.x[i][1] -= k * l[1];
+                p.x[i][0] -= k * slide.offset;
+                p.v[i][0] -= k * slide.velocity;
+                p.vest[i][0] -= k * slide.velocity;
+                p.image[i][1] += k as i32;
+            }
+        }
+    }
     for (x, image) in p.x.iter_mut().zip(p.image.iter_mut()) {
         for a in 0..3 {
             // Most particles are inside: floor is a libm call on baseline x86-64.
@@ -394,12 +500,19 @@ struct Grid {
     periodic: [bool; 3],
     /// Blocks of whole cells per axis, each at least a cell wide: one per cell along the
     /// non-periodic axes; along the periodic ones a multiple of 3 (so that colours b mod 3
-    /// stay three blocks apart across the wrap), or 1 if there are fewer than 3 cells.
+    /// stay three blocks apart across the wrap), or 1 if there are fewer than 3 cells. In a
+    /// sliding box one along x and y: a cell at the top sees cells at the bottom as far along
+    /// x as the images have slid, so the blocks are slabs along z.
     blocks: [usize; 3],
+    /// In a sliding box, the offset of the image above along x, in cells along x (in
+    /// [−n_x/2, n_x/2)).
+    slid_cells: Option<f64>,
 }
 
 impl Grid {
-    fn new(domain: &Domain, x: &[[f64; 3]], reach: f64) -> Self {
+    /// The grid of `domain` for positions `x` (m) and pairs within `reach` (m); `slid` (m) is
+    /// the wrapped offset of a sliding box's image above (ignored in a box that does not slide).
+    fn new(domain: &Domain, x: &[[f64; 3]], reach: f64, slid: f64) -> Self {
         let mut lo = domain.lo;
         let mut hi = domain.hi;
         for a in 0..3 {
@@ -433,9 +546,13 @@ impl Grid {
             inv_size: std::array::from_fn(|a| n[a] as f64 / (hi[a] - lo[a])),
             n,
             periodic: domain.periodic,
+            slid_cells: domain.sliding.then(|| slid * n[0] as f64 / (hi[0] - lo[0])),
             blocks: std::array::from_fn(|a| {
                 if !domain.periodic[a] {
                     return n[a];
+                }
+                if domain.sliding && a < 2 {
+                    return 1;
                 }
                 // Along a periodic axis the colours need a multiple of 3 blocks; a multiple
                 // of 6 gives every colour an even number of blocks, so that two threads share
@@ -525,6 +642,9 @@ impl Grid {
     /// image each one stands for; cells beyond a non-periodic edge are skipped. `forward` is
     /// whether the step (dz, dy, dx) to the cell is lexicographically positive, `None` for the
     /// cell itself: of the two steps between two cells (or images) exactly one is forward.
+    /// Across the y boundary of a sliding box the cells of the image are those within one
+    /// cell along x of the cell's place in it, three or four of them: their steps (dz, ±1)
+    /// are forward as (dz, ±1, 0) is, and a pair seen from both sides is seen so.
     fn for_each_neighbour_cell(&self, cell: usize, mut f: impl FnMut(usize, u32, Option<bool>)) {
         let c = [cell % self.n[0], cell / self.n[0] % self.n[1], cell / (self.n[0] * self.n[1])];
         for dz in -1i64..=1 {
@@ -535,6 +655,18 @@ impl Grid {
                 let Some((y, sy)) = self.step(1, c[1], dy) else {
                     continue;
                 };
+                if let (Some(slid), true) = (self.slid_cells, sy != 0) {
+                    // The image's cell kx lies at kx + sy·slid cells along x: those within
+                    // one cell of this one's.
+                    let (at, n) = (c[0] as f64 - sy as f64 * slid, self.n[0] as i64);
+                    for kx in (at - 2.0).floor() as i64 + 1..=(at + 2.0).ceil() as i64 - 1 {
+                        let (x, sx) = (kx.rem_euclid(n) as usize, kx.div_euclid(n));
+                        debug_assert!((-1..=1).contains(&sx), "a wrapped slide keeps the window within one image");
+                        let code = (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1);
+                        f(x + self.n[0] * (y + self.n[1] * z), code as u32, Some((dz, dy) > (0, 0)));
+                    }
+                    continue;
+                }
                 for dx in -1i64..=1 {
                     let Some((x, sx)) = self.step(0, c[0], dx) else {
                         continue;
@@ -573,8 +705,9 @@ mod tests {
     use std::collections::BTreeSet;
     use std::sync::atomic::{AtomicU64, Ordering};
 
-    /// All (i, id_j, image) pairs within `cut` by brute force over the images −1, 0, +1.
-    fn brute_force(domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
+    /// All (i, id_j, image) pairs within `cut` by brute force over the images −1, 0, +1 (in a
+    /// sliding box, the x images around where the y image has slid to).
+    fn brute_force(domain: &Domain, p: &Particles, cut: f64, slid: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
         let l = domain.length();
         let mut set = BTreeSet::new();
         for i in 0..p.len() {
@@ -582,11 +715,12 @@ mod tests {
                 if p.kind[i].is_wall() && p.kind[j].is_wall() {
                     continue;
                 }
-                for s in images(domain) {
+                for s in images(domain, slid) {
                     if i == j && s == [0, 0, 0] {
                         continue;
                     }
-                    let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a] as f64 * l[a]);
+                    let shift = image_shift(l, s, slid);
+                    let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - shift[a]);
                     if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
                         set.insert(canonical(p.id[i], p.id[j], s));
                     }
@@ -596,18 +730,31 @@ mod tests {
         set
     }
 
+    /// The shift (m) of image `s` in a box of edges `l` (m) whose image above slid `slid` (m).
+    fn image_shift(l: [f64; 3], s: [i64; 3], slid: f64) -> [f64; 3] {
+        [s[0] as f64 * l[0] + s[1] as f64 * slid, s[1] as f64 * l[1], s[2] as f64 * l[2]]
+    }
+
+    /// The image of a shift (m), as [`image_shift`] makes it.
+    fn image_of(l: [f64; 3], shift: &[f64; 3], slid: f64) -> [i64; 3] {
+        let sy = if l[1] > 0.0 { (shift[1] / l[1]).round() } else { 0.0 };
+        let sz = if l[2] > 0.0 { (shift[2] / l[2]).round() } else { 0.0 };
+        [((shift[0] - sy * slid) / l[0]).round() as i64, sy as i64, sz as i64]
+    }
+
     /// A pair (i, j, image of j) and (j, i, −image) are the same pair.
     fn canonical(i: u32, j: u32, s: [i64; 3]) -> (u32, u32, [i64; 3]) {
         (i, j, s).min((j, i, s.map(|v| -v)))
     }
 
-    fn images(domain: &Domain) -> Vec<[i64; 3]> {
+    fn images(domain: &Domain, slid: f64) -> Vec<[i64; 3]> {
         let r = |a: usize| if domain.periodic[a] { -1..=1 } else { 0..=0 };
         let mut v = Vec::new();
         for z in r(2) {
             for y in r(1) {
+                let back = (y as f64 * slid / domain.length()[0]).round() as i64;
                 for x in r(0) {
-                    v.push([x, y, z]);
+                    v.push([x - back, y, z]);
                 }
             }
         }
@@ -615,15 +762,16 @@ mod tests {
     }
 
     fn listed(list: &NeighbourList, domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
-        let l = domain.length();
+        let (l, slid) = (domain.length(), list.slide().offset);
         let mut set = BTreeSet::new();
         for i in 0..p.len() {
             for &e in list.neighbours(i) {
                 let (j, s) = list.decode(e);
                 let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
                 if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
-                    let img = std::array::from_fn(|a| if l[a] > 0.0 { (s[a] / l[a]).round() as i64 } else { 0 });
+                    let img = image_of(l, s, slid);
                     assert!(set.insert(canonical(p.id[i], p.id[j], img)), "pair listed twice");
+                    assert_eq!(list.velocity_shift_of(e), img[1] as f64 * list.slide().velocity);
                 }
             }
         }
@@ -634,7 +782,7 @@ mod tests {
     /// masks, vector by vector), each asserted once.
     fn clustered(list: &NeighbourList, domain: &Domain, p: &Particles, cut: f64) -> BTreeSet<(u32, u32, [i64; 3])> {
         use crate::model::clusters::{CLUSTER, EMPTY};
-        let (l, clusters) = (domain.length(), list.clusters());
+        let (l, clusters, slid) = (domain.length(), list.clusters(), list.slide().offset);
         let (slots, width) = (clusters.particles_of_slots(), clusters.width());
         let vectors = (0..clusters.len()).flat_map(|ci| (0..CLUSTER * CLUSTER / width).map(move |v| (ci, v)));
         let mut set = BTreeSet::new();
@@ -647,7 +795,7 @@ mod tests {
                     let (i, j) = (i as usize, j as usize);
                     let d: [f64; 3] = std::array::from_fn(|a| p.x[i][a] - p.x[j][a] - s[a]);
                     if d.iter().map(|v| v * v).sum::<f64>() < cut * cut {
-                        let img = std::array::from_fn(|a| if l[a] > 0.0 { (s[a] / l[a]).round() as i64 } else { 0 });
+                        let img = image_of(l, s, slid);
                         assert!(set.insert(canonical(p.id[i], p.id[j], img)), "pair in two masks");
                     }
                 }
@@ -663,7 +811,7 @@ mod tests {
     fn lists_hold_the_pairs_at_their_very_reach_far_from_the_origin() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let domain = Domain { lo: [1e3; 3], hi: [1e3 + 4.0; 3], periodic: [true, false, true] };
+        let domain = Domain { lo: [1e3; 3], hi: [1e3 + 4.0; 3], periodic: [true, false, true], sliding: false };
         let spec = ListSpec { cutoff: 0.5, skin: 0.1 };
         let (reach, prune_reach) = (spec.cutoff + spec.skin, spec.cutoff + PRUNE_MARGIN * spec.skin);
         let mut p = Particles::default();
@@ -680,8 +828,59 @@ mod tests {
         for (cut, held) in
             [(reach, listed(&list, &domain, &p, reach)), (prune_reach, clustered(&list, &domain, &p, prune_reach))]
         {
-            let missing: Vec<_> = brute_force(&domain, &p, cut).difference(&held).copied().collect();
+            let missing: Vec<_> = brute_force(&domain, &p, cut, 0.0).difference(&held).copied().collect();
             assert!(missing.is_empty(), "pairs within {cut} m left out: {missing:?}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        /// In a sliding box the lists and masks hold exactly the pairs with the slid images, at
+        /// any offset, after a build and after the images slide on without one; a particle
+        /// that crosses y takes the velocity jump.
+        #[test]
+        fn sliding_lists_hold_exactly_the_pairs_with_the_slid_images(
+            seed in any::<u64>(),
+            n in 2usize..160,
+            lengths in prop::array::uniform3(2.2f64..4.0),
+            strain in -3.0f64..3.0,
+            cut in 0.3f64..0.9,
+        ) {
+            use rand::{Rng, SeedableRng};
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let (lo, periodic) = ([-0.5, 0.0, 1.0], [true; 3]);
+            let domain = Domain { lo, hi: std::array::from_fn(|a| lo[a] + lengths[a]), periodic, sliding: true };
+            let mut p = Particles::default();
+            for _ in 0..n {
+                let x = std::array::from_fn(|a| domain.lo[a] + rng.random_range(-0.3..1.3) * lengths[a]);
+                p.push(Kind::Fluid, x, 1.0, 1.0);
+            }
+            let spec = ListSpec { cutoff: cut, skin: 0.1 * cut };
+            let mut list = NeighbourList::new(spec, &domain, &mut p).unwrap();
+            let slide = Slide { offset: strain * lengths[1], velocity: 2.0 };
+            list.slide_to(slide);
+            // Some particles moved an image up or down along y since the build.
+            let crossed: Vec<i64> = (0..p.len()).map(|_| rng.random_range(-1..=1)).collect();
+            for (i, &k) in crossed.iter().enumerate() {
+                p.x[i][1] += k as f64 * lengths[1];
+            }
+            let ids = p.id.clone();
+            list.rebuild(&domain, &mut p);
+            for i in 0..p.len() {
+                let k = crossed[ids.iter().position(|&id| id == p.id[i]).unwrap()];
+                prop_assert_eq!(p.v[i][0], -(k as f64) * slide.velocity, "the velocity jump of a crossing");
+                prop_assert_eq!(p.vest[i][0], p.v[i][0]);
+            }
+            prop_assert_eq!(&listed(&list, &domain, &p, cut), &brute_force(&domain, &p, cut, slide.offset));
+            prop_assert_eq!(&clustered(&list, &domain, &p, cut), &brute_force(&domain, &p, cut, slide.offset));
+            // Slid on by less than the room the skin leaves, the lists hold the pairs still.
+            list.slide_to(Slide { offset: slide.offset + 0.3 * spec.skin, velocity: 1.0 });
+            prop_assert!(!list.update(&domain, &mut p), "slid within the skin: no rebuild");
+            let slid = list.slide().offset;
+            prop_assert_eq!(&listed(&list, &domain, &p, cut), &brute_force(&domain, &p, cut, slid));
+            prop_assert_eq!(&clustered(&list, &domain, &p, cut), &brute_force(&domain, &p, cut, slid));
+            list.slide_to(Slide { offset: slid + spec.skin, velocity: 1.0 });
+            prop_assert!(list.update(&domain, &mut p), "slid a skin: rebuilt");
         }
     }
 
@@ -697,7 +896,7 @@ mod tests {
         ) {
             use rand::{Rng, SeedableRng};
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            let domain = Domain { lo: [-0.5, 0.0, 1.0], hi: [-0.5 + lengths[0], lengths[1], 1.0 + lengths[2]], periodic };
+            let domain = Domain { lo: [-0.5, 0.0, 1.0], hi: [-0.5 + lengths[0], lengths[1], 1.0 + lengths[2]], periodic, sliding: false };
             let mut p = Particles::default();
             for _ in 0..n {
                 // Some particles start outside the box (they moved since the last build).
@@ -707,7 +906,7 @@ mod tests {
             }
             let spec = ListSpec { cutoff: cut, skin: 0.1 * cut };
             if let Ok(mut list) = NeighbourList::new(spec, &domain, &mut p) {
-                let pairs = brute_force(&domain, &p, cut);
+                let pairs = brute_force(&domain, &p, cut, 0.0);
                 prop_assert_eq!(&listed(&list, &domain, &p, cut), &pairs);
                 prop_assert_eq!(&clustered(&list, &domain, &p, cut), &pairs);
                 // Moved by less than half the skin and more than half the pruning margin for
@@ -720,7 +919,7 @@ mod tests {
                     x[axis] += if rng.random_bool(0.5) { step } else { -step };
                 }
                 prop_assert!(!list.update(&domain, &mut moved), "pruned, not rebuilt");
-                prop_assert_eq!(&clustered(&list, &domain, &moved, cut), &brute_force(&domain, &moved, cut));
+                prop_assert_eq!(&clustered(&list, &domain, &moved, cut), &brute_force(&domain, &moved, cut, 0.0));
                 // The threads' shares of each colour tile it, in order.
                 let threads = 1 + (seed % 4) as usize;
                 let shares = list.schedule.shares(threads);

@@ -156,7 +156,8 @@ mod tests {
                 }
             }
         }
-        let domain = Domain { lo: [0.0, -2.0 * dl, 0.0], hi: [l, 2.0 * dl, l], periodic: [true, false, true] };
+        let domain =
+            Domain { lo: [0.0, -2.0 * dl, 0.0], hi: [l, 2.0 * dl, l], periodic: [true, false, true], sliding: false };
         let spec = super::super::neighbours::ListSpec { cutoff: h, skin: 0.1 * h };
         let list = NeighbourList::new(spec, &domain, &mut p).expect("4 dL holds the cutoff and skin");
         (p, list, Kernel::new(h))

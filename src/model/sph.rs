@@ -306,8 +306,9 @@ impl<S: Simd, V: Viscosity, P: PairPotential, const DIFFUSE: bool, const WENDLAN
     fn interact(&self, Near { pair, x, rsq, r }: Near<S>, sums: &mut Sums<S>) {
         let Pass { kernel, viscosity, potential, hot, .. } = self.pass;
         let (a, b) = (self.i, &hot[pair.j]);
+        // The image's velocity jump across a sliding boundary (0 for every other image).
         let v = [
-            self.at_i(&a.v[0]) - self.at_j(&b.v[0]),
+            self.at_i(&a.v[0]) - self.at_j(&b.v[0]) - self.pass.list.velocity_shift(pair.code),
             self.at_i(&a.v[1]) - self.at_j(&b.v[1]),
             self.at_i(&a.v[2]) - self.at_j(&b.v[2]),
         ];

@@ -10,11 +10,12 @@ use super::elastic::{Elastic, NoPotential};
 use super::eos::Tait;
 use super::integrator;
 use super::kernel::{Kernel, Shape};
-use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList};
+use super::neighbours::{Domain, DomainTooSmall, ListSpec, NeighbourList, Slide};
 use super::no_slip::{WallModel, WallPairs};
 use super::parallel::{par_shares, Scatter};
 use super::particles::{Kind, Particles};
 use super::sph::{self, DensityDiffusion, PairScratch};
+use super::virial;
 use super::viscosity::{Artificial, Morris, Viscosity};
 use super::walls::Motion;
 
@@ -63,7 +64,8 @@ pub struct System {
     pub particles: Particles,
     pub domain: Domain,
     pub model: Model,
-    /// Path of the driven wall particles.
+    /// Path of the driven wall particles; in a sliding (Lees–Edwards) box, the path along x
+    /// of the image above, γ(t) L_y.
     pub motion: Motion,
     /// Time step (s).
     pub dt: f64,
@@ -100,7 +102,11 @@ impl System {
                 Kind::Wall => {}
             }
         }
-        let list = NeighbourList::new(spec, &domain, &mut particles)?;
+        let mut list = NeighbourList::new(spec, &domain, &mut particles)?;
+        if domain.sliding {
+            list.slide_to(slide(&motion, 0.0));
+            list.update(&domain, &mut particles);
+        }
         let wall_pairs = (model.walls == WallModel::NoSlip).then(|| {
             let mut pairs = WallPairs::default();
             pairs.collect(&list, &particles);
@@ -158,6 +164,9 @@ impl System {
         }
         integrator::initial_integrate(&mut self.particles, self.dt, &self.motion, t_next, self.domain.length());
         self.step += 1;
+        if self.domain.sliding {
+            self.list.slide_to(slide(&self.motion, t_next));
+        }
         if self.list.update(&self.domain, &mut self.particles) {
             if let Some(pairs) = &mut self.wall_pairs {
                 pairs.collect(&self.list, &self.particles);
@@ -205,6 +214,28 @@ impl System {
         force_on(&self.particles, kind)
     }
 
+    /// The box-averaged stress tensor by term (Pa): see [`virial`]. In a sliding box the
+    /// kinetic term is of the velocities relative to the streaming flow.
+    pub fn stress(&self) -> virial::Stress {
+        let (m, l) = (&self.model, self.domain.length());
+        let volume = l[0] * l[1] * l[2];
+        let rate = if self.domain.sliding { self.list.slide().velocity / l[1] } else { 0.0 };
+        let mid = 0.5 * (self.domain.lo[1] + self.domain.hi[1]);
+        let (list, p) = (&self.list, &self.particles);
+        let (kernel, eos, elastic) = (&self.kernel, &m.eos, m.elastic.as_ref());
+        match m.viscosity {
+            ViscosityModel::Morris { mu } => {
+                let terms = virial::Terms { kernel, eos, viscosity: &Morris { mu }, elastic };
+                virial::stress(&terms, list, p, volume, rate, mid)
+            }
+            ViscosityModel::Artificial { alpha } => {
+                let terms =
+                    virial::Terms { kernel, eos, viscosity: &Artificial { alpha, c0: m.eos.c0, h: m.h }, elastic };
+                virial::stress(&terms, list, p, volume, rate, mid)
+            }
+        }
+    }
+
     /// Elastic energy of the current configuration (J); 0 without an elastic potential.
     pub fn elastic_energy(&self) -> f64 {
         self.model.elastic.map_or(0.0, |e| e.energy(&self.particles.x, &self.particles.kind, &self.list))
@@ -231,6 +262,9 @@ impl System {
         if let Some(pairs) = &self.wall_pairs {
             pairs.restore_continuity(kernel, list, p);
         }
+        if self.domain.sliding {
+            streaming_force(&self.motion, self.step as f64 * self.dt, &self.domain, p);
+        }
         if m.body_force != [0.0; 3] {
             let (g, kind, mass) = (m.body_force, &p.kind, &p.mass);
             let f = Scatter::new(&mut p.f);
@@ -246,6 +280,35 @@ impl System {
             });
         }
     }
+}
+
+/// The slide of a sliding box's image above at time `t` (s): the x displacement and velocity
+/// of `motion`, the image's path.
+fn slide(motion: &Motion, t: f64) -> Slide {
+    Slide { offset: motion.displacement(t)[0], velocity: motion.velocity(t)[0] }
+}
+
+/// Adds the force that keeps homogeneous shear an exact solution in a sliding box to the
+/// fluid's: m γ̈(t) (y − y_c) along x, γ̈ the image path's acceleration over L_y and y_c the
+/// box's mid-height. With it, Newton's equations for the lab velocity are the SLLOD equations
+/// for the velocity relative to the streaming flow γ̇(t) (y − y_c) (`docs/model.md`); in
+/// steady shear it is zero.
+fn streaming_force(motion: &Motion, t: f64, domain: &Domain, p: &mut Particles) {
+    let rate_of_rate = motion.acceleration(t)[0] / domain.length()[1];
+    if rate_of_rate == 0.0 {
+        return;
+    }
+    let mid = 0.5 * (domain.lo[1] + domain.hi[1]);
+    let (kind, mass, x) = (&p.kind, &p.mass, &p.x);
+    let f = Scatter::new(&mut p.f);
+    par_shares(kind.len(), |share| {
+        // SAFETY: the shares of par_shares are disjoint.
+        for (i, f) in share.clone().zip(unsafe { f.slice(share) }) {
+            if kind[i] == Kind::Fluid {
+                f[0] += mass[i] * rate_of_rate * (x[i][1] - mid);
+            }
+        }
+    });
 }
 
 /// Total force (N) on the particles of `kind`, summed in index order (so bitwise the same

@@ -58,6 +58,20 @@ impl Motion {
             Motion::ForceDriven(plate) => [plate.vest, 0.0, 0.0],
         }
     }
+
+    /// Acceleration at time `t` (s), in m/s², of a prescribed path; a force-driven plate has
+    /// none prescribed (0).
+    pub fn acceleration(&self, t: f64) -> [f64; 3] {
+        match *self {
+            Motion::Still | Motion::Steady { .. } | Motion::ForceDriven(_) => [0.0; 3],
+            Motion::Sinusoid { amplitude, omega } => amplitude.map(|a| -a * omega * omega * (omega * t).sin()),
+            Motion::Ramp { displacement, rise } => {
+                let pi = std::f64::consts::PI;
+                let s = if t < rise { 0.5 * (pi / rise).powi(2) * (pi * t / rise).cos() } else { 0.0 };
+                displacement.map(|d| d * s)
+            }
+        }
+    }
 }
 
 /// A rigid plate of mass `mass` moved along x by an applied force, on while t < `release`,

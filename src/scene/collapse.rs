@@ -187,7 +187,12 @@ impl Scene for Collapse {
         for x in lat.fill(&outer).into_iter().filter(|&x| !inside(x)) {
             particles.push(Kind::Wall, x, mass, rho(x));
         }
-        let domain = Domain { lo: [-wall; 3], hi: [b[0] + wall, b[1] + wall, b[2] + wall], periodic: [false; 3] };
+        let domain = Domain {
+            lo: [-wall; 3],
+            hi: [b[0] + wall, b[1] + wall, b[2] + wall],
+            periodic: [false; 3],
+            sliding: false,
+        };
         let system = setup::system(particles, domain, setup::model(spec, self.body_force()), Motion::Still, plan);
         let steps = plan.steps;
         let probe = Budget {

@@ -128,7 +128,12 @@ impl Scene for Pipe {
             }
         }
         let outer = r + wall + dl;
-        let domain = Domain { lo: [0.0, -outer, -outer], hi: [length, outer, outer], periodic: [true, false, false] };
+        let domain = Domain {
+            lo: [0.0, -outer, -outer],
+            hi: [length, outer, outer],
+            periodic: [true, false, false],
+            sliding: false,
+        };
         let system = setup::system(particles, domain, setup::model(spec, self.body_force()), Motion::Still, plan);
         let window = ((AVERAGE_OVER * plan.steps as f64) as u64).max(1);
         let nu = spec.kinematic_viscosity();

@@ -178,7 +178,12 @@ impl Slabs {
 
     /// The domain between the walls below y = 0 and above y = `height` (m), periodic in x, z.
     pub fn domain(&self, height: f64) -> Domain {
-        Domain { lo: [0.0, -self.wall, 0.0], hi: [self.lx, height + self.wall, self.lz], periodic: [true, false, true] }
+        Domain {
+            lo: [0.0, -self.wall, 0.0],
+            hi: [self.lx, height + self.wall, self.lz],
+            periodic: [true, false, true],
+            sliding: false,
+        }
     }
 
     /// The system of these particles between the walls below y = 0 and above y = `height` (m),

@@ -27,7 +27,7 @@ fn periodic_box(cells: usize, v: f64, model: Model, dt: f64) -> System {
         p.push(Kind::Fluid, x, mass, model.eos.rho0 * (1.0 + rng.random_range(-1e-3..1e-3)));
         *p.v.last_mut().unwrap() = std::array::from_fn(|_| rng.random_range(-v..v));
     }
-    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3] };
+    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3], sliding: false };
     System::new(p, domain, model, Motion::Still, dt, 0.1 * model.h).unwrap()
 }
 
@@ -74,7 +74,7 @@ fn elastic_forces_act_on_the_pairs_and_within_the_cutoff_the_model_says() {
         let mut p = Particles::default();
         p.push(Kind::Fluid, [0.0; 3], 1e-8, 1000.0);
         p.push(other, [r, 0.0, 0.0], 1e-8, 1000.0);
-        let domain = Domain { lo: [-DL; 3], hi: [2.0 * DL; 3], periodic: [false; 3] };
+        let domain = Domain { lo: [-DL; 3], hi: [2.0 * DL; 3], periodic: [false; 3], sliding: false };
         let model = Model { h, elastic: Some(Elastic::paper_fcc(1e-14, DL, walls)), ..model(0.0, 1e-3) };
         let s = System::new(p, domain, model, Motion::Still, 1e-6, 0.1 * DL).unwrap();
         s.particles.f[s.particles.index_by_id()[0]][0]

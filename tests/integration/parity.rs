@@ -109,7 +109,7 @@ fn build(fx: &Fixture) -> System {
         // The fixtures are LAMMPS runs: its walls.
         walls: WallModel::Lammps,
     };
-    let domain = Domain { lo: p.box_lo, hi: p.box_hi, periodic: p.periodic };
+    let domain = Domain { lo: p.box_lo, hi: p.box_hi, periodic: p.periodic, sliding: false };
     let motion = Motion::Steady { velocity: p.driven_velocity };
     System::new(particles, domain, model, motion, p.dt, p.skin).expect("fixture box is large enough")
 }
