@@ -58,6 +58,28 @@ pub fn elastic_modulus(lattice: &Lattice, elastic: &Elastic) -> f64 {
     affine_shear_modulus(lattice, |r| pair_energy(elastic, r), elastic.cutoff())
 }
 
+/// The stress tensor (Pa, `[a][b]` the force along b across a plane of normal a, tension
+/// positive) of the elastic pairs of `lattice` sheared affinely by γ (x → x + γ y):
+/// σ_ab = −(1/(2V_p)) Σ_j f(d) r_a r_b / d over its neighbours r at distance d, f = −dU/dr
+/// (`docs/model.md` §"The stress tensor"). Its σ_yx is (1/V_p) dE/dγ, and σ_xx − σ_yy the
+/// lattice's own first normal stress difference at that strain; for |γ| ≤ 1.
+pub fn affine_stress(lattice: &Lattice, elastic: &Elastic, gamma: f64) -> [[f64; 3]; 3] {
+    let cutoff = elastic.cutoff();
+    let mut sigma = [[0.0; 3]; 3];
+    for r in lattice.vectors_within(1.7 * cutoff) {
+        let r = [r[0] + gamma * r[1], r[1], r[2]];
+        let d = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        let f = if d < elastic.cs.rc { elastic.cs.force(d) } else { 0.0 }
+            + if d < elastic.soft.rc { elastic.soft.force(d) } else { 0.0 };
+        for a in 0..3 {
+            for b in 0..3 {
+                sigma[a][b] -= 0.5 * f * r[a] * r[b] / d / lattice.site_volume();
+            }
+        }
+    }
+    sigma
+}
+
 /// The affine yield point of the elastic pair potential on `lattice`: the strain γ_y (–) and
 /// stress τ_y (Pa) of the first maximum of the affine shear stress (1/V_p) dE/dγ, scanned to
 /// γ = 1 in steps of 0.005; `None` if the stress still rises at γ = 1. It is an upper bound of
@@ -93,6 +115,30 @@ mod tests {
         // `docs/validation.md` §4.8: C ≈ 27.7 for ε_Soft = 0.4 ε_CS (given to 3 digits: 0.5 %).
         let c = g * dl.powi(3) / eps;
         assert!((c / 27.7 - 1.0).abs() < 5e-3, "C = {c}");
+    }
+
+    #[test]
+    fn the_affine_shear_stress_is_the_slope_of_the_energy() {
+        let dl = 2.5e-4;
+        let lattice = Lattice { kind: LatticeKind::Fcc, dl, origin: [0.0; 3] };
+        let e = Elastic::paper_fcc(1e-15, dl, true);
+        let energy = energy_curve(&lattice, |r| pair_energy(&e, r), e.cutoff());
+        // A step well inside the strain range where no pair crosses a kink of U_CS (the
+        // nearest pairs sit on σ at γ = 0 and move off it by about γ/2 of it): the central
+        // difference's error is then (step²/6) E'''/E' ≈ 1e-12, its round-off 1e-16/step.
+        let step = 1e-6;
+        for gamma in [0.01, 0.1, 0.3] {
+            let slope = (energy(gamma + step) - energy(gamma - step)) / (2.0 * step) / lattice.site_volume();
+            let sigma = affine_stress(&lattice, &e, gamma);
+            assert!((sigma[1][0] / slope - 1.0).abs() < 1e-7, "γ = {gamma}: {} against {slope}", sigma[1][0]);
+            assert!((sigma[0][1] - sigma[1][0]).abs() <= 1e-12 * sigma[1][0].abs(), "central forces: symmetric");
+        }
+        // The small-strain modulus is the Born modulus, and N1 is even in γ.
+        let g = elastic_modulus(&lattice, &e);
+        let s = affine_stress(&lattice, &e, 1e-4);
+        assert!((s[1][0] / 1e-4 / g - 1.0).abs() < 1e-3, "{} against {g}", s[1][0] / 1e-4);
+        let (plus, minus) = (affine_stress(&lattice, &e, 0.1), affine_stress(&lattice, &e, -0.1));
+        assert!(((plus[0][0] - plus[1][1]) - (minus[0][0] - minus[1][1])).abs() < 1e-9 * g);
     }
 
     #[test]

@@ -183,3 +183,87 @@ fn particle_sums<V: Viscosity>(
         add(&mut s.viscous, law(0.0, dv));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::kernel::Shape;
+    use crate::model::{Domain, Elastic, Lattice, LatticeKind, Model, Motion, Region, System, Tait, ViscosityModel};
+    use crate::model::WallModel;
+    use rand::{Rng, SeedableRng};
+
+    const DL: f64 = 1e-3;
+
+    /// A disordered FCC cluster of 4 × 3 × 3 cells in an open box, densities off ρ0 by up to
+    /// 5 % (so that pressures differ), moving with the velocity `v(x)` (m/s), `strain(x)` the
+    /// positions' affine map (m).
+    fn cluster(viscosity: ViscosityModel, strain: impl Fn([f64; 3]) -> [f64; 3], v: impl Fn([f64; 3]) -> [f64; 3]) -> System {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.25 * DL; 3] };
+        let mut p = Particles::default();
+        for x in lattice.fill(&Region::Box { lo: [0.0; 3], hi: [4.0 * DL, 3.0 * DL, 3.0 * DL] }) {
+            let x: [f64; 3] = std::array::from_fn(|a| x[a] + rng.random_range(-0.05..0.05) * DL);
+            p.push(Kind::Fluid, strain(x), 1e-6, 1000.0 * (1.0 + rng.random_range(-0.05..0.05)));
+            let i = p.len() - 1;
+            p.v[i] = v(x);
+        }
+        let model = Model {
+            eos: Tait::new(1000.0, 1.0),
+            h: 1.95 * DL,
+            kernel: Shape::Lucy,
+            viscosity,
+            elastic: Some(Elastic::paper_fcc(1e-9, DL, false)),
+            body_force: [0.0; 3],
+            density_sum_every: 0,
+            density_diffusion: 0.0,
+            walls: WallModel::Lammps,
+        };
+        let domain = Domain { lo: [-DL; 3], hi: [5.0 * DL; 3], periodic: [false; 3], sliding: false };
+        System::new(p, domain, model, Motion::Still, 1e-6, 0.2 * DL).unwrap()
+    }
+
+    const MORRIS: ViscosityModel = ViscosityModel::Morris { mu: 1e-3 };
+
+    /// The elastic virial is the slope of the pair energy under an affine strain: for a shear
+    /// x → x + γ y, dE/dγ = V σ_yx; for a stretch x → (1 + ε) x, dE/dε = V σ_xx (V any volume:
+    /// the tensor's 1/V and the slope's V cancel; here the box's).
+    #[test]
+    fn the_elastic_virial_is_the_slope_of_the_energy_under_an_affine_strain() {
+        let at_rest = |_: [f64; 3]| [0.0; 3];
+        let volume = 6f64.powi(3) * DL.powi(3);
+        let step = 1e-6;
+        let shear = |g: f64| cluster(MORRIS, move |x| [x[0] + g * x[1], x[1], x[2]], at_rest).elastic_energy();
+        let stretch = |e: f64| cluster(MORRIS, move |x| [(1.0 + e) * x[0], x[1], x[2]], at_rest).elastic_energy();
+        let sigma = cluster(MORRIS, |x| x, at_rest).stress().elastic;
+        let d_shear = (shear(step) - shear(-step)) / (2.0 * step);
+        let d_stretch = (stretch(step) - stretch(-step)) / (2.0 * step);
+        // The central difference at 1e-6 of a strain: error (step²/6) E'''/E' ≈ 1e-12 and
+        // round-off 1e-16 E/(step E') ≈ 1e-9 relative; 1e-6 leaves a margin for the pairs
+        // near the cutoffs.
+        assert!((volume * sigma[1][0] / d_shear - 1.0).abs() < 1e-6, "{} against {d_shear}", volume * sigma[1][0]);
+        assert!((volume * sigma[0][0] / d_stretch - 1.0).abs() < 1e-6, "{} against {d_stretch}", volume * sigma[0][0]);
+    }
+
+    /// Under the affine velocity field v = y e_x the pressure virial is the internal-energy
+    /// rate the continuity equation gives, V σ^p_yx = Σ m (p/ρ²) ρ̇, and the pressure and
+    /// viscous virials together are the pair pass's heating, V (σ^p + σ^v)_yx = Σ Ė: both
+    /// against the SIMD pass's own ρ̇ and Ė, for both viscosities.
+    #[test]
+    fn the_sph_virials_are_the_energy_rates_of_the_pair_pass_under_an_affine_flow() {
+        let volume = 6f64.powi(3) * DL.powi(3);
+        for viscosity in [MORRIS, ViscosityModel::Artificial { alpha: 0.5 }] {
+            let system = cluster(viscosity, |x| x, |x| [x[1] / DL * 1e-3, 0.0, 0.0]);
+            let p = &system.particles;
+            let s = system.stress();
+            let rate = 1e-3 / DL;
+            let work: f64 = (0..p.len()).map(|i| p.mass[i] * system.model.eos.pressure_over_rho_sq(p.rho[i]) * p.drho[i]).sum();
+            let heat: f64 = p.de.iter().sum();
+            // Sums of some 3,000 pair terms of both signs in a different order: 1e-9.
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+            assert!(close(volume * rate * s.pressure[1][0], work), "{viscosity:?}: {} against {work}", volume * rate * s.pressure[1][0]);
+            let both = volume * rate * (s.pressure[1][0] + s.viscous[1][0]);
+            assert!(close(both, heat), "{viscosity:?}: {both} against {heat}");
+            assert!(s.viscous[1][0] > 0.0, "{viscosity:?}: the viscous shear stress is along the flow");
+        }
+    }
+}

@@ -6,6 +6,7 @@
 //!
 //! Adding a scene: its file, and one line in the `scenes!` list below.
 
+pub mod bulk;
 pub mod channel;
 pub mod collapse;
 pub mod creep;

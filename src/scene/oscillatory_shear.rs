@@ -11,12 +11,18 @@
 //! fitted over whole periods: the apparent moduli. Fluid inertia is undone by inverting the
 //! exact finite-gap relation for the fixed wall, G*_apparent = G* q / sinh q
 //! (`docs/validation.md` §4.4): the corrected moduli. Each set carries its own tan δ, δ, |G*|, |η*|.
+//!
+//! With a `lees_edwards` geometry the sample is a wall-free box sheared homogeneously at
+//! γ(t) = γ0 sin ωt ([`bulk`](super::bulk)): the moduli are fitted to the box-averaged σ_yx
+//! with no inertia correction (the streaming flow is imposed, so there is none to undo), and
+//! N1's mean and 2ω parts are reported beside them.
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::slab::{Plates, StressSeries};
+use super::bulk::{self, Bulk, Built, ShearGeometry, Start, TensorSampler};
+use super::slab::StressSeries;
 use super::{setup, Fact, Probe, Readout, Scene};
 use crate::analysis::analytic::Reference;
 use crate::analysis::laos::{self, Laos};
@@ -45,6 +51,10 @@ pub struct Drive {
     /// Periods discarded before the fit, fewer than `periods`; default 1.
     #[serde(default)]
     pub discard_periods: Option<u32>,
+    /// How a bulk box starts: `affine` (on the streaming profile, the default) or `rest`.
+    /// A bulk box only: plates start from rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<Start>,
 }
 
 /// Periods simulated when the drive gives none.
@@ -52,16 +62,16 @@ const PERIODS: u32 = 4;
 /// Periods discarded before the fit when the drive gives none.
 const DISCARD_PERIODS: u32 = 1;
 
-/// Oscillatory shear: its plates and drive, every default filled in.
+/// Oscillatory shear: its geometry and drive, every default filled in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OscillatoryShear {
-    pub geometry: Plates,
+    pub geometry: ShearGeometry,
     pub drive: Drive,
 }
 
 /// Parses the scene parts of an `oscillatory_shear` spec.
 pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Box<dyn Scene>> {
-    let geometry = Plates::parse(geometry, lattice, ck);
+    let geometry = ShearGeometry::parse(geometry, lattice, ck);
     let mut d: Drive = ck.part("drive", drive)?;
     ck.range("drive.strain_amplitude", d.strain_amplitude, 0.0, false, 10.0);
     super::setup::resolvable_strain("drive.strain_amplitude", d.strain_amplitude, ck);
@@ -72,7 +82,12 @@ pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Ch
     if discard >= periods {
         ck.fail("drive.discard_periods", discard, format!("must be < drive.periods = {periods}"));
     }
-    Some(Box::new(OscillatoryShear { geometry: geometry?, drive: d }))
+    let geometry = geometry?;
+    bulk::check_start(d.start, &geometry, ck);
+    if geometry.bulk().is_some() {
+        d.start.get_or_insert(Start::default());
+    }
+    Some(Box::new(OscillatoryShear { geometry, drive: d }))
 }
 
 impl OscillatoryShear {
@@ -140,22 +155,36 @@ impl Scene for OscillatoryShear {
     }
 
     fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>) {
-        let (slabs, gap) = self.geometry.slabs(spec);
         let rho0 = spec.fluid.rho0;
         let d = self.drive;
-        let mut particles = Particles::default();
-        slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
-        slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
-        slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
-        let motion = Motion::Sinusoid { amplitude: [d.strain_amplitude * gap, 0.0, 0.0], omega: d.angular_frequency };
-        let model = setup::model(spec, self.body_force());
-        let system = setup::system(particles, slabs.domain(gap), model, motion, plan);
-        let lat = slabs.lattice;
+        let (gamma0, omega) = (d.strain_amplitude, d.angular_frequency);
+        let path = |span: f64| Motion::Sinusoid { amplitude: [gamma0 * span, 0.0, 0.0], omega };
+        let (system, gap, area, bulk) = match &self.geometry {
+            ShearGeometry::Plates(plates) => {
+                let (slabs, gap) = plates.slabs(spec);
+                let mut particles = Particles::default();
+                slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
+                slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
+                slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
+                let model = setup::model(spec, self.body_force());
+                (setup::system(particles, slabs.domain(gap), model, path(gap), plan), gap, slabs.lx * slabs.lz, None)
+            }
+            ShearGeometry::LeesEdwards(b) => {
+                let start = d.start.unwrap_or_default();
+                let (system, built) = b.system(spec, plan, path, start);
+                let period_steps = (std::f64::consts::TAU / omega / plan.dt) as u64;
+                let sampler = TensorSampler::new(plan.steps, period_steps, SAMPLES_PER_PERIOD);
+                let l = built.lengths;
+                (system, l[1], l[0] * l[2], Some((sampler, built, start)))
+            }
+        };
+        let lat = setup::lattice(&spec.lattice);
         let probe = Rheometer {
             gap,
-            area: slabs.lx * slabs.lz,
-            gamma0: d.strain_amplitude,
-            omega: d.angular_frequency,
+            area,
+            bulk,
+            gamma0,
+            omega,
             periods: self.periods(),
             discard: d.discard_periods.unwrap_or(DISCARD_PERIODS),
             rho: rho0,
@@ -173,10 +202,17 @@ impl Scene for OscillatoryShear {
     }
 }
 
-/// What the rheometer measures: the wall stress over time.
+/// Tensor samples a bulk run takes per period at least: enough for the third harmonic's fit
+/// and the Lissajous figures.
+const SAMPLES_PER_PERIOD: u64 = 200;
+
+/// What the rheometer measures: the wall stress over time; in a bulk box, σ_yx and N1 of the
+/// box stress instead.
 struct Rheometer {
     gap: f64,
     area: f64,
+    /// The bulk box's tensor sampler, the box and how it started; `None` between plates.
+    bulk: Option<(TensorSampler, Built, Start)>,
     gamma0: f64,
     omega: f64,
     periods: u32,
@@ -239,12 +275,30 @@ impl Rheometer {
     /// under a quarter period, where sin ωt and cos ωt (strain and rate) do not yet part.
     fn moving_plate(&self) -> Option<Box<Moduli>> {
         let end = self.t.last().copied().unwrap_or(0.0);
-        if self.t.len() < MIN_SAMPLES || end < 0.25 * self.period() {
+        if self.bulk.is_some() || self.t.len() < MIN_SAMPLES || end < 0.25 * self.period() {
             return None;
         }
         let fit = oscillation::fit_moduli(&self.t, &self.moving, self.gamma0, self.omega);
         let g = Complex64::new(fit.g_storage, fit.g_loss);
         g.is_finite().then(|| Box::new(Moduli::of(g, self.omega)))
+    }
+
+    /// A bulk run's error against its exact answer at `g` (Pa), its fitted moduli: a Newtonian
+    /// fluid's G* = iωμ, an elastic lattice's G′ = its affine modulus; `None` for a material
+    /// with both.
+    fn bulk_reference(&self, g: Complex64) -> Option<Reference> {
+        if self.newtonian {
+            let exact = Complex64::new(0.0, self.omega * self.mu);
+            Some(Reference {
+                name: "newtonian homogeneous oscillatory shear (Lees–Edwards): G* = iωμ".into(),
+                error: (g - exact).norm() / exact.norm(),
+            })
+        } else {
+            (self.mu == 0.0).then(|| Reference {
+                name: "affine (Born) shear modulus of the lattice, homogeneous shear (Lees–Edwards)".into(),
+                error: (g.re - self.elastic_estimate).abs() / self.elastic_estimate,
+            })
+        }
     }
 
     /// The change between the last two fitted periods after the discarded ones, or `None`
@@ -257,12 +311,15 @@ impl Rheometer {
 
 impl Probe for Rheometer {
     fn scales(&self) -> Scales {
-        Scales { velocity: self.gamma0 * self.gap * self.omega, gap_loading: Some(self.gap_loading()) }
+        let gap_loading = self.bulk.is_none().then(|| self.gap_loading());
+        Scales { velocity: self.gamma0 * self.gap * self.omega, gap_loading }
     }
 
     fn warnings(&self) -> Vec<String> {
         let q = self.gap_loading();
-        if q >= oscillation::UNIQUE_GAP_LOADING {
+        if self.bulk.is_some() {
+            Vec::new()
+        } else if q >= oscillation::UNIQUE_GAP_LOADING {
             vec![format!(
                 "gap loading |q| = {q:.3} ≥ 2: the inertia correction is not unique there and will not be reported; use a smaller gap or a lower frequency"
             )]
@@ -277,11 +334,21 @@ impl Probe for Rheometer {
 
     fn sample(&mut self, system: &System) {
         let t = system.time();
-        self.t.push(t);
-        let f = system.force_on(Kind::Wall);
-        self.stress.push(f[0] / self.area);
-        self.normal.push(f[1] / self.area);
-        self.moving.push(-system.force_on(Kind::Driven)[0] / self.area);
+        if let Some((sampler, ..)) = &mut self.bulk {
+            let Some(s) = sampler.sample(system) else {
+                return;
+            };
+            let s = s.total();
+            self.t.push(t);
+            self.stress.push(bulk::shear(&s));
+            self.normal.push(bulk::n1(&s));
+        } else {
+            self.t.push(t);
+            let f = system.force_on(Kind::Wall);
+            self.stress.push(f[0] / self.area);
+            self.normal.push(f[1] / self.area);
+            self.moving.push(-system.force_on(Kind::Driven)[0] / self.area);
+        }
         let k = self.per_period.len();
         if t >= (k + 1) as f64 * self.period() * (1.0 - 1e-12) {
             let (t, tau) = self.periods(k, k + 1);
@@ -319,7 +386,7 @@ impl Probe for Rheometer {
             normal_stress: None,
             gap_loading: None,
             fit_r2: None,
-            stress_wall: "fixed bottom wall, +x".into(),
+            stress_wall: if self.bulk.is_some() { BULK_STRESS } else { "fixed bottom wall, +x" }.into(),
             affine_modulus: self.elastic_estimate,
             gap: self.gap,
             walls: self.walls,
@@ -330,17 +397,27 @@ impl Probe for Rheometer {
             steady_state,
             series: downsample(&self.t, &self.stress, self.gamma0, self.omega, 400),
             moving_plate: self.moving_plate(),
+            bulk: None,
         };
         let (t, tau) = self.periods(from, whole);
-        if whole <= from || t.len() < MIN_SAMPLES {
+        let fitted = whole > from && t.len() >= MIN_SAMPLES;
+        result.bulk = self.bulk.as_ref().map(|(sampler, built, start)| {
+            let (gamma0, omega) = (self.gamma0, self.omega);
+            let from = fitted.then(|| from as f64 * self.period());
+            Box::new(Bulk::of(*built, *start, sampler, |t| gamma0 * (omega * t).sin(), from))
+        });
+        if !fitted {
             return (super::Result::OscillatoryShear(result), None);
         }
         let fit = oscillation::fit_moduli(&t, &tau, self.gamma0, self.omega);
         let apparent = Complex64::new(fit.g_storage, fit.g_loss);
         // Above |q| = 2 several materials show the same stress at the wall, and a root with
         // G'' < 0 is no passive material: no correction is reported then.
-        let corrected =
-            oscillation::correct_for_inertia(apparent, self.rho, self.omega, self.gap, Wall::Fixed).filter(|g| {
+        let corrected = match self.bulk {
+            Some(_) => None,
+            None => oscillation::correct_for_inertia(apparent, self.rho, self.omega, self.gap, Wall::Fixed),
+        };
+        let corrected = corrected.filter(|g| {
                 g.im >= 0.0
                     && oscillation::gap_loading(g.norm(), self.rho, self.omega, self.gap)
                         < oscillation::UNIQUE_GAP_LOADING
@@ -360,13 +437,22 @@ impl Probe for Rheometer {
             })
         });
         let (t_n, normal) = self.periods_of(&self.normal, from, whole);
-        result.normal_stress = oscillation::mean_and_second_harmonic(&t_n, &normal, self.omega)
-            .map(|(mean, second)| NormalStress { mean_change: mean - self.normal[0], second_harmonic: second });
-        result.gap_loading = Some(oscillation::gap_loading(g_abs, self.rho, self.omega, self.gap));
+        let harmonics = oscillation::mean_and_second_harmonic(&t_n, &normal, self.omega);
+        let q = oscillation::gap_loading(g_abs, self.rho, self.omega, self.gap);
+        if let Some(b) = &mut result.bulk {
+            b.n1_second_harmonic = harmonics.map(|(_, second)| second);
+            b.plate_gap_loading = Some(q);
+        } else {
+            result.normal_stress = harmonics
+                .map(|(mean, second)| NormalStress { mean_change: mean - self.normal[0], second_harmonic: second });
+            result.gap_loading = Some(q);
+        }
         result.fit_r2 = Some(fit.fit_r2);
         result.periods_fitted = (whole - from) as u32;
         result.clean = complete;
-        let reference = if self.newtonian {
+        let reference = if self.bulk.is_some() {
+            self.bulk_reference(apparent)
+        } else if self.newtonian {
             let exact = oscillation::newtonian_apparent(self.mu, self.rho, self.omega, self.gap, Wall::Fixed);
             Some(Reference {
                 name: "newtonian finite-gap oscillatory Couette, fixed wall: G* q/sinh q".into(),
@@ -532,7 +618,14 @@ pub struct Result {
     /// cos ωt), and in reports older than it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moving_plate: Option<Box<Moduli>>,
+    /// A bulk (Lees–Edwards) run's stress tensor and normal stress differences; absent
+    /// between plates. Its moduli are `apparent`, with no inertia to correct.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk: Option<Box<Bulk>>,
 }
+
+/// Where a bulk run reads its stress.
+const BULK_STRESS: &str = "box-averaged σ_yx (Lees–Edwards box), +x";
 
 impl Result {
     /// The moduli a rheometer table shows: the corrected ones where they exist, else the
@@ -726,8 +819,20 @@ impl Readout for Result {
                 out.push(Fact::number(name, v, ""));
             }
         }
-        out.push(Fact::number("gap", self.gap, "m"));
-        out.push(Fact::text("walls", self.walls.name()));
+        if let Some(b) = &self.bulk {
+            for (name, value) in [("N1 (mean)", b.n1), ("N1, 2ω amplitude", b.n1_second_harmonic), ("N2 (mean)", b.n2)] {
+                if let Some(v) = value {
+                    out.push(Fact::number(name, v, "Pa"));
+                }
+            }
+            if let Some(q) = b.plate_gap_loading {
+                out.push(Fact::number("gap loading |q| plates of L_y would have", q, ""));
+            }
+            out.push(Fact::number("box length y", self.gap, "m"));
+        } else {
+            out.push(Fact::number("gap", self.gap, "m"));
+            out.push(Fact::text("walls", self.walls.name()));
+        }
         out.push(Fact::text(
             "periods fitted",
             format!("{} of {} ({} discarded)", self.periods_fitted, self.periods_requested, self.periods_discarded),
@@ -770,6 +875,7 @@ mod tests {
             steady_state: steady::SteadyState::default(),
             series: StressSeries { t: vec![], strain: vec![], stress: vec![] },
             moving_plate: None,
+            bulk: None,
         };
         let row = r.tables().moduli[0].clone();
         assert_eq!((row.g_storage, row.g_loss, row.tan_delta, row.corrected), (Some(2.0), Some(1.0), Some(0.5), true));

@@ -3,8 +3,10 @@
 //! The sample between a fixed bottom wall and a top wall that moves at the constant speed
 //! U = γ̇ H along x from t = 0 (H the nominal gap, in whole lattice cells), periodic in x and
 //! z, no gravity; the plates of [`oscillatory_shear`](super::oscillatory_shear), with the
-//! network anchored to them when `fluid.elastic_walls` (the default). Plates are the only mode:
-//! homogeneous shear by Lees–Edwards images is not offered (see [`Drive`]).
+//! network anchored to them when `fluid.elastic_walls` (the default). With a `lees_edwards`
+//! geometry the sample is a wall-free box sheared homogeneously at γ̇ ([`bulk`](super::bulk)),
+//! its stress the box-averaged σ_yx and its normal stress differences N1, N2 and Ψ1, Ψ2
+//! reported beside it.
 //!
 //! Stress: σ(t) = F_x / A, the x force of the fluid on the fixed bottom wall over the plate
 //! area, positive along the top plate's motion, as oscillatory shear reads it. The steady
@@ -16,7 +18,8 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::slab::{Plates, StressSeries};
+use super::bulk::{self, Bulk, Built, ShearGeometry, Start, TensorSampler};
+use super::slab::StressSeries;
 use super::{setup, Fact, Probe, Readout, Scene};
 use crate::analysis::analytic::Reference;
 use crate::analysis::steady::SteadyState;
@@ -26,31 +29,38 @@ use crate::plot::svg::{number, Axis, Figure, Mark, Series, Style};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
 
-/// The drive of the top plate. Lees–Edwards periodic images (homogeneous shear without walls)
-/// are not offered: the pair loops, neighbour lists and no-slip walls are built on a fixed
-/// orthogonal box, and a sheared image would need a remapped velocity in every one of them to
-/// be exact; the plates measure the same stress at the wall.
+/// The drive of the top plate, or of the bulk box's sliding image.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[schema(as = SteadyShearDrive)]
 #[serde(deny_unknown_fields)]
 pub struct Drive {
-    /// Nominal shear rate γ̇ (1/s), > 0: the top plate moves at γ̇ H from t = 0, H the gap.
+    /// Nominal shear rate γ̇ (1/s), > 0: the top plate moves at γ̇ H from t = 0, H the gap
+    /// (in a bulk box, the image above slides at γ̇ L_y).
     pub shear_rate: f64,
+    /// How a bulk box starts: `affine` (on the streaming profile, the default) or `rest`.
+    /// A bulk box only: plates start from rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<Start>,
 }
 
-/// Steady shear: its plates and drive.
+/// Steady shear: its geometry and drive.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SteadyShear {
-    pub geometry: Plates,
+    pub geometry: ShearGeometry,
     pub drive: Drive,
 }
 
 /// Parses the scene parts of a `steady_shear` spec.
 pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Box<dyn Scene>> {
-    let geometry = Plates::parse(geometry, lattice, ck);
-    let d: Drive = ck.part("drive", drive)?;
+    let geometry = ShearGeometry::parse(geometry, lattice, ck);
+    let mut d: Drive = ck.part("drive", drive)?;
     ck.positive("drive.shear_rate", d.shear_rate);
-    Some(Box::new(SteadyShear { geometry: geometry?, drive: d }))
+    let geometry = geometry?;
+    bulk::check_start(d.start, &geometry, ck);
+    if geometry.bulk().is_some() {
+        d.start.get_or_insert(Start::default());
+    }
+    Some(Box::new(SteadyShear { geometry, drive: d }))
 }
 
 /// Viscous diffusion times H²/ν the default run lasts at least: the slowest Newtonian mode
@@ -93,24 +103,36 @@ impl Scene for SteadyShear {
     }
 
     fn default_t_end(&self, nu: f64) -> f64 {
-        let gap = self.geometry.gap;
+        let gap = self.geometry.span();
         (DIFFUSION_TIMES * gap * gap / nu.max(f64::MIN_POSITIVE)).max(STRAIN / self.drive.shear_rate)
     }
 
     fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>) {
-        let (slabs, gap) = self.geometry.slabs(spec);
-        let rho0 = spec.fluid.rho0;
-        let speed = self.drive.shear_rate * gap;
-        let mut particles = Particles::default();
-        slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
-        slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
-        slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
-        let motion = Motion::Steady { velocity: [speed, 0.0, 0.0] };
-        let model = setup::model(spec, self.body_force());
-        let system = setup::system(particles, slabs.domain(gap), model, motion, plan);
+        let rate = self.drive.shear_rate;
+        let (system, gap, area, bulk) = match &self.geometry {
+            ShearGeometry::Plates(plates) => {
+                let (slabs, gap) = plates.slabs(spec);
+                let rho0 = spec.fluid.rho0;
+                let mut particles = Particles::default();
+                slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
+                slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
+                slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
+                let motion = Motion::Steady { velocity: [rate * gap, 0.0, 0.0] };
+                let model = setup::model(spec, self.body_force());
+                (setup::system(particles, slabs.domain(gap), model, motion, plan), gap, slabs.lx * slabs.lz, None)
+            }
+            ShearGeometry::LeesEdwards(b) => {
+                let start = self.drive.start.unwrap_or_default();
+                let path = |ly: f64| Motion::Steady { velocity: [rate * ly, 0.0, 0.0] };
+                let (system, built) = b.system(spec, plan, path, start);
+                let l = built.lengths;
+                (system, l[1], l[0] * l[2], Some((TensorSampler::new(plan.steps, 0, 0), built, start)))
+            }
+        };
         let probe = Shear {
             gap,
-            area: slabs.lx * slabs.lz,
+            area,
+            bulk,
             rate: self.drive.shear_rate,
             mu: spec.dynamic_viscosity(),
             nu: spec.kinematic_viscosity(),
@@ -126,10 +148,13 @@ impl Scene for SteadyShear {
     }
 }
 
-/// What the plate rheometer measures: the wall's shear and normal stress over time.
+/// What the plate rheometer measures: the wall's shear and normal stress over time; in a bulk
+/// box, the box's σ_yx and N1 instead.
 struct Shear {
     gap: f64,
     area: f64,
+    /// The bulk box's tensor sampler, the box and how it started; `None` between plates.
+    bulk: Option<(TensorSampler, Built, Start)>,
     rate: f64,
     mu: f64,
     nu: f64,
@@ -138,11 +163,11 @@ struct Shear {
     /// F_y / A on the bottom wall at t = 0, the sample at rest (Pa).
     normal_rest: Option<f64>,
     t: Vec<f64>,
-    /// F_x / A on the bottom wall (Pa).
+    /// F_x / A on the bottom wall (Pa); in a bulk box σ_yx.
     stress: Vec<f64>,
     /// Its running sums ([`start_up::prefix_sums`]), kept as it is sampled (Pa).
     stress_sums: Vec<f64>,
-    /// F_y / A on the bottom wall (Pa).
+    /// F_y / A on the bottom wall (Pa); in a bulk box N1.
     normal: Vec<f64>,
 }
 
@@ -158,12 +183,24 @@ impl Probe for Shear {
     }
 
     fn sample(&mut self, system: &System) {
-        let f = system.force_on(Kind::Wall);
+        let (stress, normal) = match &mut self.bulk {
+            Some((sampler, ..)) => match sampler.sample(system) {
+                Some(s) => {
+                    let s = s.total();
+                    (bulk::shear(&s), bulk::n1(&s))
+                }
+                None => return,
+            },
+            None => {
+                let f = system.force_on(Kind::Wall);
+                (f[0] / self.area, f[1] / self.area)
+            }
+        };
         self.t.push(system.time());
-        self.stress.push(f[0] / self.area);
-        self.stress_sums.push(self.stress_sums[self.stress_sums.len() - 1] + f[0] / self.area);
-        self.normal.push(f[1] / self.area);
-        self.normal_rest.get_or_insert(f[1] / self.area);
+        self.stress.push(stress);
+        self.stress_sums.push(self.stress_sums[self.stress_sums.len() - 1] + stress);
+        self.normal.push(normal);
+        self.normal_rest.get_or_insert(normal);
     }
 
     fn steady(&mut self, _system: &System) -> Option<bool> {
@@ -180,6 +217,10 @@ impl Probe for Shear {
             .map(|(t, stress)| Overshoot { stress, strain: self.rate * t });
         let speed = self.rate * self.gap;
         let reference = match (&part, self.newtonian) {
+            (Some(p), true) if self.bulk.is_some() => Some(Reference {
+                name: "newtonian homogeneous shear (Lees–Edwards): σ_yx = μ γ̇".into(),
+                error: (p.mean - self.mu * self.rate).abs() / (self.mu * self.rate),
+            }),
             (Some(p), true) => {
                 // The series over the steady part's samples only: early ones need many terms.
                 let exact: Vec<f64> = self
@@ -202,19 +243,30 @@ impl Probe for Shear {
             _ => None,
         };
         let rest = self.normal_rest.unwrap_or(f64::NAN);
+        let bulk = self.bulk.as_ref().map(|(sampler, built, start)| {
+            let rate = self.rate;
+            let mut b = Bulk::of(*built, *start, sampler, |t| rate * t, part.as_ref().map(|p| p.from));
+            (b.psi1, b.psi2) = (b.n1.map(|n| n / (rate * rate)), b.n2.map(|n| n / (rate * rate)));
+            Box::new(b)
+        });
+        let normal_stress = match bulk {
+            Some(_) => None,
+            None => part.as_ref().map(|p| start_up::mean_after(&self.t, &self.normal, p.from) - rest),
+        };
         let result = Result {
             shear_rate: self.rate,
             plate_speed: speed,
             stress: part.as_ref().map(|p| p.mean),
             viscosity: part.as_ref().map(|p| p.mean / self.rate),
-            normal_stress: part.as_ref().map(|p| start_up::mean_after(&self.t, &self.normal, p.from) - rest),
+            normal_stress,
             steady_from: part.as_ref().map(|p| p.from),
             steady_state,
             overshoot,
-            stress_wall: "fixed bottom wall, +x".into(),
+            stress_wall: if bulk.is_some() { BULK_STRESS } else { "fixed bottom wall, +x" }.into(),
             gap: self.gap,
             walls: self.walls,
             clean: complete && part.is_some(),
+            bulk,
             series: StressSeries {
                 t: curve.iter().map(|p| p.0).collect(),
                 strain: curve.iter().map(|p| self.rate * p.0).collect(),
@@ -273,7 +325,13 @@ pub struct Result {
     pub clean: bool,
     /// The start-up stress over time, block means over about 200 consecutive blocks of samples.
     pub series: StressSeries,
+    /// A bulk (Lees–Edwards) run's stress tensor, N1, N2, Ψ1 and Ψ2; absent between plates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk: Option<Box<Bulk>>,
 }
+
+/// Where a bulk run reads its stress.
+const BULK_STRESS: &str = "box-averaged σ_yx (Lees–Edwards box), +x";
 
 impl Result {
     /// The start-up wall stress against time, with the steady stress and the steady part.
@@ -336,8 +394,19 @@ impl Readout for Result {
             }
             None => out.push(Fact::text("overshoot", "none")),
         }
-        out.push(Fact::number("gap", self.gap, "m"));
-        out.push(Fact::text("walls", self.walls.name()));
+        if let Some(b) = &self.bulk {
+            for (name, value, unit) in
+                [("N1", b.n1, "Pa"), ("N2", b.n2, "Pa"), ("Ψ1", b.psi1, "Pa s²"), ("Ψ2", b.psi2, "Pa s²")]
+            {
+                if let Some(v) = value {
+                    out.push(Fact::number(name, v, unit));
+                }
+            }
+            out.push(Fact::number("box length y", self.gap, "m"));
+        } else {
+            out.push(Fact::number("gap", self.gap, "m"));
+            out.push(Fact::text("walls", self.walls.name()));
+        }
         out.push(Fact::text("clean", if self.clean { "yes" } else { "no" }));
         out.push(Fact::text("steady state", self.steady_state.summary()));
         out
@@ -364,6 +433,7 @@ mod tests {
             walls: WallModel::NoSlip,
             clean: true,
             series: StressSeries { t: vec![0.0, 1.0, 10.0], strain: vec![0.0, 2.0, 20.0], stress: vec![0.0, 0.8, 0.5] },
+            bulk: None,
         };
         let svg = r.figure("stress").unwrap().to_svg();
         assert!(svg.contains("steady σ = 0.5 Pa") && svg.contains("overshoot 0.8 Pa at γ = 2"), "{svg}");
