@@ -10,6 +10,7 @@ pub mod fit;
 pub mod flow_curve;
 pub mod groups;
 pub mod laos;
+pub mod lattice_viscosity;
 pub mod linear_stability;
 pub mod measured;
 pub mod models;

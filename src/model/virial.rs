@@ -188,8 +188,8 @@ fn particle_sums<V: Viscosity>(
 mod tests {
     use super::*;
     use crate::model::kernel::Shape;
-    use crate::model::{Domain, Elastic, Lattice, LatticeKind, Model, Motion, Region, System, Tait, ViscosityModel};
     use crate::model::WallModel;
+    use crate::model::{Domain, Elastic, Lattice, LatticeKind, Model, Motion, Region, System, Tait, ViscosityModel};
     use rand::{Rng, SeedableRng};
 
     const DL: f64 = 1e-3;
@@ -197,7 +197,11 @@ mod tests {
     /// A disordered FCC cluster of 4 × 3 × 3 cells in an open box, densities off ρ0 by up to
     /// 5 % (so that pressures differ), moving with the velocity `v(x)` (m/s), `strain(x)` the
     /// positions' affine map (m).
-    fn cluster(viscosity: ViscosityModel, strain: impl Fn([f64; 3]) -> [f64; 3], v: impl Fn([f64; 3]) -> [f64; 3]) -> System {
+    fn cluster(
+        viscosity: ViscosityModel,
+        strain: impl Fn([f64; 3]) -> [f64; 3],
+        v: impl Fn([f64; 3]) -> [f64; 3],
+    ) -> System {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.25 * DL; 3] };
         let mut p = Particles::default();
@@ -256,11 +260,16 @@ mod tests {
             let p = &system.particles;
             let s = system.stress();
             let rate = 1e-3 / DL;
-            let work: f64 = (0..p.len()).map(|i| p.mass[i] * system.model.eos.pressure_over_rho_sq(p.rho[i]) * p.drho[i]).sum();
+            let work: f64 =
+                (0..p.len()).map(|i| p.mass[i] * system.model.eos.pressure_over_rho_sq(p.rho[i]) * p.drho[i]).sum();
             let heat: f64 = p.de.iter().sum();
             // Sums of some 3,000 pair terms of both signs in a different order: 1e-9.
             let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
-            assert!(close(volume * rate * s.pressure[1][0], work), "{viscosity:?}: {} against {work}", volume * rate * s.pressure[1][0]);
+            assert!(
+                close(volume * rate * s.pressure[1][0], work),
+                "{viscosity:?}: {} against {work}",
+                volume * rate * s.pressure[1][0]
+            );
             let both = volume * rate * (s.pressure[1][0] + s.viscous[1][0]);
             assert!(close(both, heat), "{viscosity:?}: {both} against {heat}");
             assert!(s.viscous[1][0] > 0.0, "{viscosity:?}: the viscous shear stress is along the flow");

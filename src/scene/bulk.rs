@@ -218,17 +218,22 @@ pub fn n2(s: &Tensor) -> f64 {
     s[1][1] - s[2][2]
 }
 
-/// The stress of a bulk run by term, averaged over the part the scene analyses (Pa).
+/// The stress tensor of a bulk run by term, averaged over the part the scene analyses (Pa,
+/// `[a][b]` the force along b across a plane of normal a).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct Terms {
-    /// σ_yx of the momentum carried by the velocities relative to the streaming flow.
-    pub kinetic: f64,
-    /// σ_yx of the SPH pressure pairs.
-    pub pressure: f64,
-    /// σ_yx of the SPH viscous pairs.
-    pub viscous: f64,
-    /// σ_yx of the elastic pairs.
-    pub elastic: f64,
+    /// The momentum carried by the velocities relative to the streaming flow.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub kinetic: Tensor,
+    /// The SPH pressure pairs.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub pressure: Tensor,
+    /// The SPH viscous pairs.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub viscous: Tensor,
+    /// The elastic pairs.
+    #[schema(value_type = Vec<Vec<f64>>)]
+    pub elastic: Tensor,
 }
 
 /// The box stress over time, downsampled for plots and tables.
@@ -267,8 +272,8 @@ pub struct Bulk {
     pub box_lengths: [f64; 3],
     /// How the run started.
     pub start: Start,
-    /// σ_yx by term over the analysed part (Pa); null without one.
-    pub shear_terms: Option<Terms>,
+    /// The mean tensor by term over the analysed part (Pa); null without one.
+    pub terms: Option<Terms>,
     /// Mean N1 = σ_xx − σ_yy over the analysed part (Pa); null without one.
     pub n1: Option<f64>,
     /// Mean N2 = σ_yy − σ_zz over the analysed part (Pa); null without one.
@@ -289,7 +294,13 @@ pub struct Bulk {
 impl Bulk {
     /// The report of `sampler`'s samples of a run along strain path `strain(t)` (–), with
     /// the analysed part the samples after `from` (s): `None` analyses none.
-    pub fn of(built: Built, start: Start, sampler: &TensorSampler, strain: impl Fn(f64) -> f64, from: Option<f64>) -> Bulk {
+    pub fn of(
+        built: Built,
+        start: Start,
+        sampler: &TensorSampler,
+        strain: impl Fn(f64) -> f64,
+        from: Option<f64>,
+    ) -> Bulk {
         let (t, s) = (&sampler.t, &sampler.stress);
         let totals: Vec<Tensor> = s.iter().map(Stress::total).collect();
         let analysed: Vec<usize> = match from {
@@ -299,8 +310,10 @@ impl Bulk {
         let mean = |f: &dyn Fn(usize) -> f64| {
             (!analysed.is_empty()).then(|| analysed.iter().map(|&k| f(k)).sum::<f64>() / analysed.len() as f64)
         };
-        let term = |part: fn(&Stress) -> &Tensor| mean(&|k| shear(part(&s[k]))).unwrap_or(f64::NAN);
-        let shear_terms = (!analysed.is_empty()).then(|| Terms {
+        let term = |part: fn(&Stress) -> &Tensor| -> Tensor {
+            std::array::from_fn(|a| std::array::from_fn(|b| mean(&|k| part(&s[k])[a][b]).unwrap_or(f64::NAN)))
+        };
+        let terms = (!analysed.is_empty()).then(|| Terms {
             kinetic: term(|s| &s.kinetic),
             pressure: term(|s| &s.pressure),
             viscous: term(|s| &s.viscous),
@@ -311,7 +324,7 @@ impl Bulk {
         Bulk {
             box_lengths: built.lengths,
             start,
-            shear_terms,
+            terms,
             n1: mean(&|k| n1(&totals[k])),
             n2: mean(&|k| n2(&totals[k])),
             n1_second_harmonic: None,

@@ -21,7 +21,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::bulk::{self, Bulk, Built, ShearGeometry, Start, TensorSampler};
+use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::slab::StressSeries;
 use super::{setup, Fact, Probe, Readout, Scene};
 use crate::analysis::analytic::Reference;
@@ -418,10 +418,9 @@ impl Probe for Rheometer {
             None => oscillation::correct_for_inertia(apparent, self.rho, self.omega, self.gap, Wall::Fixed),
         };
         let corrected = corrected.filter(|g| {
-                g.im >= 0.0
-                    && oscillation::gap_loading(g.norm(), self.rho, self.omega, self.gap)
-                        < oscillation::UNIQUE_GAP_LOADING
-            });
+            g.im >= 0.0
+                && oscillation::gap_loading(g.norm(), self.rho, self.omega, self.gap) < oscillation::UNIQUE_GAP_LOADING
+        });
         let g_abs = corrected.unwrap_or(apparent).norm();
         let se = fit.g_storage_se.zip(fit.g_loss_se);
         result.apparent = Some(Moduli::of(apparent, self.omega).with_errors(se));
@@ -820,7 +819,8 @@ impl Readout for Result {
             }
         }
         if let Some(b) = &self.bulk {
-            for (name, value) in [("N1 (mean)", b.n1), ("N1, 2ω amplitude", b.n1_second_harmonic), ("N2 (mean)", b.n2)] {
+            for (name, value) in [("N1 (mean)", b.n1), ("N1, 2ω amplitude", b.n1_second_harmonic), ("N2 (mean)", b.n2)]
+            {
                 if let Some(v) = value {
                     out.push(Fact::number(name, v, "Pa"));
                 }

@@ -34,6 +34,16 @@ pub struct Plates {
 impl Plates {
     /// Parses and checks the spec's `geometry` on `lattice`.
     pub fn parse(geometry: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Plates> {
+        if let Some(kind) = geometry.get("kind") {
+            ck.fail(
+                "geometry.kind",
+                kind,
+                "a lees_edwards (bulk) box is offered by steady_shear and oscillatory_shear only: this scene runs \
+                 between plates (creep controls the stress on a plate, and a box has none: its slide would have to \
+                 follow a stress, a control problem of its own); leave kind out for plates",
+            );
+            return None;
+        }
         let g: Plates = ck.part("geometry", geometry)?;
         ck.thick("geometry.gap", g.gap, 2.0, lattice.dl, lattice.h);
         setup::check_periodic(ck, "geometry.length_x", g.length_x, lattice);

@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::bulk::{self, Bulk, Built, ShearGeometry, Start, TensorSampler};
+use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::slab::StressSeries;
 use super::{setup, Fact, Probe, Readout, Scene};
 use crate::analysis::analytic::Reference;

@@ -3,6 +3,7 @@
 // Loops over the three axes index several arrays at once; `for a in 0..3` says that best.
 #![allow(clippy::needless_range_loop)]
 
+mod bulk;
 mod calibrate;
 mod cases;
 mod contract;
