@@ -215,6 +215,10 @@ enum Command {
         /// (`sph+elastic`, 3 steps).
         #[arg(long)]
         memory: bool,
+        /// The cases to time (`sph`, `sph+elastic`, `lees_edwards`); default the first two.
+        /// `lees_edwards` is timed beside `sph`, and their ratio printed.
+        #[arg(long, num_args = 1..)]
+        case: Vec<String>,
     },
     /// Run one experiment from a spec file and print its report.
     Run {
@@ -332,8 +336,8 @@ fn main() -> Result<()> {
         }
         Command::Bench { threads, sweep: true, json, .. } => run_bench_sweep(threads, json),
         Command::Bench { memory: true, json, .. } => run_bench_memory(json),
-        Command::Bench { threads, repeats, lammps, separate, json, sweep: false, memory: false } => {
-            run_bench(threads, repeats.max(1), lammps, separate, json)
+        Command::Bench { threads, repeats, lammps, separate, json, sweep: false, memory: false, case } => {
+            run_bench(threads, repeats.max(1), lammps, separate, json, &case)
         }
         Command::Validate { quick, json, with } => run_validate(quick, json, &with),
         Command::Paper { quick, full, json, only, out } => {
@@ -486,7 +490,29 @@ fn run_bench_memory(json: bool) -> Result<()> {
     Ok(())
 }
 
-fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, separate: bool, json: bool) -> Result<()> {
+fn run_bench(
+    threads: Option<usize>,
+    repeats: usize,
+    lammps: Option<String>,
+    separate: bool,
+    json: bool,
+    case_names: &[String],
+) -> Result<()> {
+    let mut cases = Vec::new();
+    for name in case_names {
+        let case = bench::Case::named(name)
+            .with_context(|| format!("--case {name}: not a case (sph, sph+elastic or lees_edwards)"))?;
+        // The bulk case is timed beside the periodic one it is measured against.
+        if case == bench::Case::LeesEdwards && !cases.contains(&bench::Case::Sph) {
+            cases.push(bench::Case::Sph);
+        }
+        if !cases.contains(&case) {
+            cases.push(case);
+        }
+    }
+    if cases.is_empty() {
+        cases = bench::Case::STANDARD.to_vec();
+    }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let counts: Vec<usize> = match threads {
         Some(n) => vec![n.max(1)],
@@ -494,13 +520,13 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
         None => vec![1],
     };
     let mut configs = Vec::new();
-    for case in bench::Case::ALL {
+    for &case in &cases {
         for &n in &counts {
             configs.push((case, n, Code::Rheolab));
             if separate && n > 1 {
                 configs.push((case, n, Code::Separate));
             }
-            if lammps.is_some() {
+            if lammps.is_some() && case != bench::Case::LeesEdwards {
                 configs.push((case, n, Code::Lammps));
             }
         }
@@ -584,11 +610,17 @@ fn run_bench(threads: Option<usize>, repeats: usize, lammps: Option<String>, sep
             per_round.max
         );
     };
-    for case in bench::Case::ALL {
+    for &case in &cases {
         let name = case.name();
         for &n in &counts {
             if let (Some(ours), Some(theirs)) = (find(case, Code::Rheolab, n), find(case, Code::Lammps, n)) {
                 ratio(format!("{name}: rheolab/LAMMPS at {n} thread(s)/rank(s)"), ours, theirs);
+            }
+            let periodic = find(bench::Case::Sph, Code::Rheolab, n);
+            if let (bench::Case::LeesEdwards, Some(bulk), Some(periodic)) =
+                (case, find(case, Code::Rheolab, n), periodic)
+            {
+                ratio(format!("lees_edwards/sph particle-steps per second at {n} thread(s)"), bulk, periodic);
             }
         }
         // What the machine gave: separate runs side by side, and LAMMPS's own scaling, timed

@@ -4,8 +4,11 @@
 //! The case: a fully periodic FCC box of 20³ cells (32,000 particles), dL = 2.5e-4 m,
 //! h = 1.95 dL, ρ0 = 1000 kg/m³, c = 0.1 m/s, Morris μ = 1e-3 Pa s, dt = 0.1 h/c, random
 //! velocities of rms speed 1e-3 m/s, 200 timed steps after 50 warm-up steps. `sph+elastic`
-//! adds ε_CS = 1e-14 J with the Table 1 FCC defaults. At c = 0.1 the box is not stable over
-//! long runs; 250 steps do not reach that.
+//! adds ε_CS = 1e-14 J with the Table 1 FCC defaults. `lees_edwards` is the `sph` box with
+//! Lees–Edwards boundaries sheared at γ̇ = 0.4 /s (a streaming speed of ±1e-3 m/s at its top
+//! and bottom, as the random velocities), starting on the streaming profile: what a bulk run
+//! costs beside the periodic box. At c = 0.1 the box is not stable over long runs; 250 steps
+//! do not reach that.
 
 use std::process::Command;
 use std::sync::Barrier;
@@ -22,23 +25,35 @@ use crate::model::{
 /// The LAMMPS input of the same case.
 const LAMMPS_INPUT: &str = include_str!("lammps.in");
 
-/// One of the two timing cases.
+/// One of the timing cases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Case {
     /// SPH only (Morris viscosity).
     Sph,
     /// SPH + cosine-squared + soft.
     SphElastic,
+    /// SPH only in a sheared Lees–Edwards box (no LAMMPS twin).
+    LeesEdwards,
 }
 
+/// The shear rate of the `lees_edwards` case (1/s).
+const SHEAR_RATE: f64 = 0.4;
+
 impl Case {
-    pub const ALL: [Case; 2] = [Case::Sph, Case::SphElastic];
+    /// The cases a bench times when it is not asked for others.
+    pub const STANDARD: [Case; 2] = [Case::Sph, Case::SphElastic];
 
     pub fn name(self) -> &'static str {
         match self {
             Case::Sph => "sph",
             Case::SphElastic => "sph+elastic",
+            Case::LeesEdwards => "lees_edwards",
         }
+    }
+
+    /// The case of a name, as [`Case::name`] gives it.
+    pub fn named(name: &str) -> Option<Case> {
+        [Case::Sph, Case::SphElastic, Case::LeesEdwards].into_iter().find(|c| c.name() == name)
     }
 }
 
@@ -122,7 +137,9 @@ pub fn build(case: Case) -> System {
 fn build_cells(case: Case, cells: usize) -> System {
     let l = cells as f64 * DL;
     let lattice = Lattice { kind: LatticeKind::Fcc, dl: DL, origin: [0.0; 3] };
-    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3], sliding: false };
+    let sliding = case == Case::LeesEdwards;
+    let domain = Domain { lo: [0.0; 3], hi: [l; 3], periodic: [true; 3], sliding };
+    let rate = if sliding { SHEAR_RATE } else { 0.0 };
     let (rho0, c, h) = (1000.0, 0.1, paper::H_PER_DL * DL);
     let mass = lattice.particle_mass(rho0);
     let mut particles = Particles::default();
@@ -130,8 +147,11 @@ fn build_cells(case: Case, cells: usize) -> System {
     for x in lattice.fill(&Region::Box { lo: [0.0; 3], hi: [l; 3] }) {
         particles.push(Kind::Fluid, x, mass, rho0);
         // Uniform components in ±1e-3 m/s: an rms speed of 1e-3 m/s, as the LAMMPS input.
-        *particles.v.last_mut().unwrap() = std::array::from_fn(|_| rng.random_range(-1e-3..1e-3));
+        let mut v: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1e-3..1e-3));
+        v[0] += rate * (x[1] - 0.5 * l);
+        *particles.v.last_mut().unwrap() = v;
     }
+    let motion = if sliding { Motion::Steady { velocity: [rate * l, 0.0, 0.0] } } else { Motion::Still };
     let elastic = (case == Case::SphElastic).then(|| Elastic::paper_fcc(1e-14, DL, false));
     let model = Model {
         eos: Tait::new(rho0, c),
@@ -144,7 +164,7 @@ fn build_cells(case: Case, cells: usize) -> System {
         density_diffusion: 0.0,
         walls: WallModel::Lammps,
     };
-    System::new(particles, domain, model, Motion::Still, 0.1 * h / c, paper::SKIN_PER_H * h)
+    System::new(particles, domain, model, motion, 0.1 * h / c, paper::SKIN_PER_H * h)
         .expect("the bench box fits its cutoff")
 }
 
@@ -293,6 +313,7 @@ pub fn time_lammps(lmp: &str, case: Case, ranks: usize) -> anyhow::Result<Timing
     } else {
         Command::new(lmp)
     };
+    anyhow::ensure!(case != Case::LeesEdwards, "LAMMPS is not timed on the lees_edwards case: it has no twin input");
     let elastic = if case == Case::SphElastic { "1" } else { "0" };
     let out = cmd
         .current_dir(&dir)

@@ -501,8 +501,8 @@ struct Grid {
     /// Blocks of whole cells per axis, each at least a cell wide: one per cell along the
     /// non-periodic axes; along the periodic ones a multiple of 3 (so that colours b mod 3
     /// stay three blocks apart across the wrap), or 1 if there are fewer than 3 cells. In a
-    /// sliding box one along x and y: a cell at the top sees cells at the bottom as far along
-    /// x as the images have slid, so the blocks are slabs along z.
+    /// sliding box one along x: a cell at the top sees cells at the bottom as far along x as
+    /// the images have slid, so the blocks span x and meet across y as in any periodic box.
     blocks: [usize; 3],
     /// In a sliding box, the offset of the image above along x, in cells along x (in
     /// [−n_x/2, n_x/2)).
@@ -551,7 +551,7 @@ impl Grid {
                 if !domain.periodic[a] {
                     return n[a];
                 }
-                if domain.sliding && a < 2 {
+                if domain.sliding && a == 0 {
                     return 1;
                 }
                 // Along a periodic axis the colours need a multiple of 3 blocks; a multiple
