@@ -121,6 +121,13 @@ pub fn write(system: &System, steps: u64, dump_every: u64, header: &[String], di
     if system.model.walls == WallModel::NoSlip {
         bail!("a system with no-slip walls has no LAMMPS equivalent: build it with run.walls = \"lammps\"");
     }
+    if system.domain.sliding {
+        bail!(
+            "geometry.kind = \"lees_edwards\": LAMMPS's SPH pair styles read the extrapolated velocity vest, which \
+             atom_style sph communicates to ghost atoms as a plain per-atom field; fix deform's remap v adds the \
+             velocity jump to v only, so the pairs across the sliding boundary would miss it (docs/lammps.md)"
+        );
+    }
     let m = &system.model;
     if m.eos.background != 0.0 {
         bail!(

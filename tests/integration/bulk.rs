@@ -93,7 +93,7 @@ fn a_newtonian_box_shears_at_its_viscosity_in_steady_and_oscillatory_shear() {
     assert!(report.reference.as_ref().unwrap().error < 0.01);
 
     // The artificial viscosity: against the lattice's own effective viscosity μ_eq17 A, to
-    // 1e-3 (measured 2e-5). The spec's calibrated μ_eff (0.485 μ_eq17, from plane Poiseuille
+    // 1e-3 (measured 1.8e-5). The spec's calibrated μ_eff (0.485 μ_eq17, from plane Poiseuille
     // fits between walls) is 1.4 % above the bulk lattice's A = 0.478, which the report's
     // reference error shows.
     let (alpha, c, h, rho) = (0.5, 0.1, kernel.h, 1000.0);
@@ -105,6 +105,7 @@ fn a_newtonian_box_shears_at_its_viscosity_in_steady_and_oscillatory_shear() {
     let report = execute(v);
     let g = oscillation(&report).apparent.expect("fitted moduli");
     let mu_lattice = alpha * c * h * rho / 10.0 * lattice_viscosity::artificial_factor(&lattice, &kernel);
+    eprintln!("artificial: G″/ω = {:e} Pa s, lattice μ_eq17 A = {mu_lattice:e}, reference {:?}", g.g_loss / omega, report.reference);
     assert!((g.g_loss / omega / mu_lattice - 1.0).abs() < 1e-3, "G″/ω = {} against {mu_lattice}", g.g_loss / omega);
     let reference = report.reference.as_ref().unwrap();
     assert!(reference.error < 0.02, "{reference:?}");
@@ -161,9 +162,10 @@ fn an_elastic_box_has_the_lattice_s_affine_modulus_and_normal_stress() {
         }
         // Against the affine first harmonic: measured within 0.1 % at both amplitudes (the
         // box is the affine lattice; what is left is the fit over sampled periods).
+        eprintln!("γ0 = {gamma0}: G′ = {:e} Pa, affine first harmonic {g_affine:e}, Born {:e}", g.g_storage, r.affine_modulus);
         assert!((g.g_storage / g_affine - 1.0).abs() < 5e-3, "γ0 = {gamma0}: G′ = {} against {g_affine}", g.g_storage);
         // N1(t) over the first period against the affine lattice's N1 at the same strain, to
-        // 2 % of its peak: the viscous and pressure pairs' share (measured 0.3 % of it). Later
+        // 2 % of its peak: the viscous and pressure pairs' share (measured 0.3–0.4 % of it). Later
         // periods carry the lattice's own instability, which the drive seeds and which grows
         // at about 25 /s: by the fourth period it reaches N1's size at γ0 = 0.01 (the mean N1
         // the report gives is then off by a third there; at γ0 = 0.1 by 0.5 %).
@@ -172,6 +174,8 @@ fn an_elastic_box_has_the_lattice_s_affine_modulus_and_normal_stress() {
         let s = &b.series;
         let first: Vec<usize> = (0..s.t.len()).filter(|&k| s.t[k] <= period).collect();
         let peak = first.iter().map(|&k| n1_affine(s.strain[k]).abs()).fold(0.0, f64::max);
+        let worst = first.iter().map(|&k| (s.n1[k] - n1_affine(s.strain[k])).abs()).fold(0.0, f64::max);
+        eprintln!("γ0 = {gamma0}: N1 over the first period within {:.2e} of its affine peak {peak:e}", worst / peak);
         for &k in &first {
             let (measured, affine) = (s.n1[k], n1_affine(s.strain[k]));
             assert!(
@@ -183,9 +187,10 @@ fn an_elastic_box_has_the_lattice_s_affine_modulus_and_normal_stress() {
         assert!(b.n1.is_some() && b.n1_second_harmonic.is_some_and(|a| a > 0.0));
         peaks.push((first.iter().map(|&k| s.n1[k]).fold(0.0, f64::max), n1_affine(gamma0)));
     }
-    // Over a decade of γ0 N1 grows as γ0²: the affine lattice's by 99 times, the run's the same
-    // to 2 %.
+    // Over a decade of γ0 N1 grows as γ0²: the affine lattice's by 100.4 times, the run's the
+    // same to 2 % (measured 0.2 %).
     let (measured, affine) = (peaks[1].0 / peaks[0].0, peaks[1].1 / peaks[0].1);
+    eprintln!("N1 peaks {peaks:?}: ratio {measured} against the affine {affine}");
     assert!((affine / 100.0 - 1.0).abs() < 0.05, "affine N1(0.1)/N1(0.01) = {affine}");
     assert!((measured / affine - 1.0).abs() < 0.02, "N1(0.1)/N1(0.01) = {measured} against {affine}");
 }
