@@ -75,12 +75,25 @@ pub struct FlowPoint {
     pub normal_stress: Option<f64>,
     /// Whether the run reached its steady state; only steady points are fitted.
     pub steady: bool,
+    /// First normal stress difference N1 = σ_xx − σ_yy (Pa) of a bulk (Lees–Edwards) run;
+    /// null between plates, which cannot see σ_xx.
+    pub n1: Option<f64>,
+    /// First normal stress coefficient Ψ1 = N1/γ̇² (Pa s²) of a bulk run; null between plates.
+    pub psi1: Option<f64>,
 }
 
 impl FlowPoint {
     /// The CSV header: the fields in order, each with its unit.
-    pub const CSV_HEADER: [&'static str; 6] =
-        ["run_id", "shear_rate (1/s)", "stress (Pa)", "viscosity (Pa s)", "normal_stress (Pa)", "steady"];
+    pub const CSV_HEADER: [&'static str; 8] = [
+        "run_id",
+        "shear_rate (1/s)",
+        "stress (Pa)",
+        "viscosity (Pa s)",
+        "normal_stress (Pa)",
+        "steady",
+        "n1 (Pa)",
+        "psi1 (Pa s^2)",
+    ];
 }
 
 /// The lab's other tests of a flow curve's material ([`crate::spec::material`]), to read

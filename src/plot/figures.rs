@@ -265,6 +265,19 @@ pub fn flow_curve(points: &[FlowPoint], fits: &Fits, beside: &SameMaterial) -> F
         let mut eta = Series::new(&format!("η{tag}"), Style::Markers, eta);
         eta.right = true;
         f.series.push(eta);
+        // Bulk (Lees–Edwards) points carry N1, a stress on the same axis; a log axis shows the
+        // positive ones.
+        let n1: Vec<Point> = chosen
+            .iter()
+            .filter_map(|p| p.n1.filter(|&n| n > 0.0).map(|n| (p, n)))
+            .map(|(p, n)| {
+                let psi = p.psi1.map_or(String::new(), |v| format!(", Ψ1 = {} Pa s²", number(v)));
+                point(p, n, &format!("N1 = {} Pa{psi}", number(n)))
+            })
+            .collect();
+        if !n1.is_empty() {
+            f.series.push(Series::new(&format!("N1{tag}"), Style::Markers, n1));
+        }
     }
     let (lo, hi) =
         points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.shear_rate), h.max(p.shear_rate)));
@@ -465,6 +478,8 @@ mod tests {
                 viscosity: (0.5 + 0.01 * g) / g,
                 normal_stress: None,
                 steady: k < 2,
+                n1: None,
+                psi1: None,
             })
             .collect();
         let fits = crate::analysis::flow_curve::fit(&[(0.1, 0.501), (1.0, 0.51), (10.0, 0.6)]);

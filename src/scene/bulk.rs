@@ -19,6 +19,7 @@ use super::slab::Plates;
 use crate::analysis::numbers::numbers;
 use crate::model::virial::{Stress, Tensor};
 use crate::model::{paper, Domain, Kind, Motion, Particles, Region, System, WallModel};
+use crate::plot::svg::{Axis, Figure, Series, Style};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::Plan;
 
@@ -174,6 +175,8 @@ impl LeesEdwards {
 #[derive(Clone, Debug)]
 pub struct TensorSampler {
     stride: u64,
+    /// The run's last planned step, always sampled: the last period's fit ends there.
+    last: u64,
     /// Sample times (s).
     pub t: Vec<f64>,
     /// The stress at each (Pa).
@@ -189,12 +192,13 @@ impl TensorSampler {
     /// or with no period to resolve (`period_steps` = 0) about [`TENSOR_SAMPLES`] in all.
     pub fn new(steps: u64, period_steps: u64, per_period: u64) -> Self {
         let stride = if period_steps > 0 { period_steps / per_period } else { steps / TENSOR_SAMPLES };
-        Self { stride: stride.max(1), t: Vec::new(), stress: Vec::new() }
+        Self { stride: stride.max(1), last: steps, t: Vec::new(), stress: Vec::new() }
     }
 
-    /// Takes the tensor if this step is due, and returns it.
+    /// Takes the tensor if this step is due (on the stride, or the last planned step), and
+    /// returns it.
     pub fn sample(&mut self, system: &System) -> Option<&Stress> {
-        if !system.steps().is_multiple_of(self.stride) {
+        if !system.steps().is_multiple_of(self.stride) && system.steps() != self.last {
             return None;
         }
         self.t.push(system.time());
@@ -343,5 +347,25 @@ impl Bulk {
                 n2: pick(&n2),
             },
         }
+    }
+}
+
+/// The name of a bulk run's tensor figure.
+pub const TENSOR_FIGURE: &str = "tensor";
+
+impl Bulk {
+    /// The shear stress σ_yx and the normal stress differences N1 and N2 over time.
+    pub fn figure(&self) -> Figure {
+        let s = &self.series;
+        let mut f = Figure::new(
+            TENSOR_FIGURE,
+            "Box stress (Lees–Edwards): σ_yx, N1 = σ_xx − σ_yy, N2 = σ_yy − σ_zz",
+            Axis::linear("time t (s)"),
+            Axis::linear("stress (Pa)"),
+        );
+        for (label, values) in [("σ_yx", &s.yx), ("N1", &s.n1), ("N2", &s.n2)] {
+            f.series.push(Series::xy(label, Style::Line, s.t.iter().copied().zip(values.iter().copied())));
+        }
+        f
     }
 }

@@ -738,6 +738,9 @@ impl Readout for Result {
         if self.periods_fitted > 0 {
             names.extend(["lissajous-elastic".into(), "lissajous-viscous".into()]);
         }
+        if self.bulk.is_some() {
+            names.push(bulk::TENSOR_FIGURE.into());
+        }
         names
     }
 
@@ -748,6 +751,7 @@ impl Readout for Result {
     fn figure_knowing(&self, name: &str, reference: Option<&Reference>) -> Option<Figure> {
         match name {
             "stress" => Some(self.stress_figure()),
+            bulk::TENSOR_FIGURE => self.bulk.as_ref().map(|b| b.figure()),
             "lissajous-elastic" | "lissajous-viscous" if self.periods_fitted > 0 => {
                 Some(self.lissajous_figure(name == "lissajous-viscous", reference))
             }

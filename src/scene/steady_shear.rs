@@ -366,11 +366,19 @@ impl Result {
 
 impl Readout for Result {
     fn figure_names(&self) -> Vec<String> {
-        vec!["stress".into()]
+        let mut names = vec!["stress".to_string()];
+        if self.bulk.is_some() {
+            names.push(bulk::TENSOR_FIGURE.into());
+        }
+        names
     }
 
     fn figure(&self, name: &str) -> Option<Figure> {
-        (name == "stress").then(|| self.stress_figure())
+        match name {
+            "stress" => Some(self.stress_figure()),
+            bulk::TENSOR_FIGURE => self.bulk.as_ref().map(|b| b.figure()),
+            _ => None,
+        }
     }
 
     fn summary(&self) -> Vec<Fact> {

@@ -109,6 +109,8 @@ pub fn points(runs: &[RunRow]) -> Vec<FlowPoint> {
                 viscosity: stress / r.shear_rate,
                 normal_stress: r.normal_stress,
                 steady: r.steady_state.reached,
+                n1: r.bulk.as_ref().and_then(|b| b.n1),
+                psi1: r.bulk.as_ref().and_then(|b| b.psi1),
             })
         })
         .collect();

@@ -283,6 +283,32 @@ fn where_plates_of_the_gel_are_inertia_dominated_the_plate_report_says_so() {
     assert!((ga.g_storage / gb.g_storage - 1.0).abs() > 0.5, "the wall shows inertia, not the gel: {ga:?}");
 }
 
+/// The gel of the affine test made a hundred times as viscous (μ = 10 mPa s), at ω = 2 rad/s:
+/// between plates 2 mm apart |q| = 0.78, where the inertia correction holds, and G″ = ωμ is
+/// of G′'s size, so both moduli are measured. The lattice's elastic mode grows at 0.37 /s at
+/// this viscosity (the pre-flight's analysis; 25 /s at μ = 0.1 mPa s), slow enough for three
+/// periods.
+#[test]
+fn the_gel_in_plates_and_in_the_bulk_has_the_same_moduli_where_the_gap_loading_is_small() {
+    let mut bulk_spec = gel(0.01, 2.0, 1e-2);
+    bulk_spec["drive"]["periods"] = json!(3);
+    let mut plates_spec = bulk_spec.clone();
+    plates_spec["geometry"] = json!({"gap": 2e-3, "length_x": 7.5e-4, "length_z": 7.5e-4});
+    let (bulk_report, plates_report) = (execute(bulk_spec), execute(plates_spec));
+    let (b, p) = (oscillation(&bulk_report), oscillation(&plates_report));
+    assert!(bulk_report.stability.unstable.is_none() && plates_report.stability.unstable.is_none());
+    let q = p.gap_loading.unwrap();
+    assert!(q < 1.0, "the plates' gap loading |q| = {q}");
+    let (gb, gp) = (b.apparent.unwrap(), p.corrected.unwrap());
+    eprintln!("bulk G′ {:.5e} G″ {:.5e}; plates (|q| {q:.2}, corrected) G′ {:.5e} G″ {:.5e}", gb.g_storage, gb.g_loss, gp.g_storage, gp.g_loss);
+    // 5 %: the bound for plates against bulk. The plates' own error is the boundary
+    // layer a wall makes in a lattice eight spacings across (G′ −4 % at 2 mm, −8 % at 1 mm).
+    for (name, plates, bulk) in [("G′", gp.g_storage, gb.g_storage), ("G″", gp.g_loss, gb.g_loss)] {
+        assert!((plates / bulk - 1.0).abs() < 0.05, "{name}: plates {plates} against bulk {bulk}");
+    }
+    assert!(b.steady_state.value.is_some(), "the bulk run judges its last two periods: {:?}", b.steady_state);
+}
+
 #[test]
 fn a_bulk_box_refuses_what_it_cannot_do_by_name() {
     let errors = |v: Value| Spec::from_value(v).expect_err("refused").to_string();
