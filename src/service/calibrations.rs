@@ -288,8 +288,8 @@ async fn evaluate(
             return Err(Stop::Cancelled("cancelled by request".into()));
         }
         let counts = state.store.sweep_counts(created.id).await.map_err(failed)?;
-        if counts.iter().all(|c| ENDED.contains(&c.0.as_str())) {
-            if counts.iter().any(|c| c.0 == "cancelled") {
+        if counts.iter().all(|c| ENDED.contains(&c.state.as_str())) {
+            if counts.iter().any(|c| c.state == "cancelled") {
                 return Err(Stop::Cancelled(format!("runs of its evaluation sweep {} were cancelled", created.id)));
             }
             break;

@@ -17,7 +17,7 @@ use super::problem::{Problem, Query};
 use super::shared::PREFLIGHT_BUDGET;
 use super::shared::{page, queue, runs_of, Page, SweepCreated};
 use super::state::{id, AppState};
-use super::store::{RunRow, SweepLabel, ENDED};
+use super::store::{now_ms, RunRow, StateCount, SweepLabel, ENDED};
 
 /// Expands and queues a sweep: 201 {id, runs: [ids], cached, preflighted}. Every point is
 /// validated; points within the pre-flight memory budget are pre-flighted in order until
@@ -60,6 +60,9 @@ pub struct Summary {
     pub counts: BTreeMap<String, i64>,
     /// Fraction done (0 to 1).
     pub progress: f64,
+    /// Time left (s) at the pace so far: the time since its first run started times the
+    /// fraction left over the fraction done; null before any progress and once it ended.
+    pub eta_s: Option<f64>,
 }
 
 /// A sweep: its summary, base spec and axes.
@@ -74,13 +77,22 @@ pub struct Sweep {
     pub axes: Value,
 }
 
-/// A sweep's summary: its state, run count, counts by state and progress, from its (state,
-/// count, summed progress) rows.
-fn summary(id: i64, created_ms: i64, label: SweepLabel, counts: &[(String, i64, f64)]) -> Summary {
-    let total: i64 = counts.iter().map(|c| c.1).sum();
-    let ended: i64 = counts.iter().filter(|c| ENDED.contains(&c.0.as_str())).map(|c| c.1).sum();
-    let done: f64 = counts.iter().map(|c| if ENDED.contains(&c.0.as_str()) { c.1 as f64 } else { c.2 }).sum();
-    let running = counts.iter().any(|c| c.0 == "running");
+/// A sweep's summary: its state, run count, counts by state, progress and ETA, from its runs
+/// by state at `now_ms` (ms since the Unix epoch).
+fn summary(id: i64, created_ms: i64, label: SweepLabel, counts: &[StateCount], now_ms: i64) -> Summary {
+    let ended_state = |c: &StateCount| ENDED.contains(&c.state.as_str());
+    let total: i64 = counts.iter().map(|c| c.runs).sum();
+    let ended: i64 = counts.iter().filter(|c| ended_state(c)).map(|c| c.runs).sum();
+    let done: f64 = counts.iter().map(|c| if ended_state(c) { c.runs as f64 } else { c.progress }).sum();
+    let running = counts.iter().any(|c| c.state == "running");
+    let progress = if total == 0 { 1.0 } else { done / total as f64 };
+    let started_ms = counts.iter().filter_map(|c| c.started_ms).min();
+    let eta_s = match started_ms {
+        Some(start) if ended < total && progress > 0.0 => {
+            Some((now_ms - start).max(0) as f64 / 1e3 * (1.0 - progress) / progress)
+        }
+        _ => None,
+    };
     let sweep_state = if ended == total {
         "completed"
     } else if running || ended > 0 {
@@ -96,8 +108,9 @@ fn summary(id: i64, created_ms: i64, label: SweepLabel, counts: &[(String, i64, 
         lve_tolerance: label.lve_tolerance.unwrap_or(crate::analysis::sweep::LINEAR_TOLERANCE),
         state: sweep_state,
         runs: total,
-        counts: counts.iter().map(|c| (c.0.clone(), c.1)).collect(),
-        progress: if total == 0 { 1.0 } else { done / total as f64 },
+        counts: counts.iter().map(|c| (c.state.clone(), c.runs)).collect(),
+        progress,
+        eta_s,
     }
 }
 
@@ -108,7 +121,7 @@ pub async fn show(State(state): State<AppState>, Path(sweep): Path<String>) -> R
     let sweep_id = id(&sweep)?;
     let (base, axes, created_ms, label) =
         state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
-    let summary = summary(sweep_id, created_ms, label, &state.store.sweep_counts(sweep_id).await?);
+    let summary = summary(sweep_id, created_ms, label, &state.store.sweep_counts(sweep_id).await?, now_ms());
     Ok(Json(Sweep { summary, base, axes }))
 }
 
@@ -161,7 +174,7 @@ pub async fn list(State(state): State<AppState>, Query(q): Query<Page>) -> Resul
         .sweeps(limit, offset)
         .await?
         .into_iter()
-        .map(|(id, created_ms, label, counts)| summary(id, created_ms, label, &counts))
+        .map(|(id, created_ms, label, counts)| summary(id, created_ms, label, &counts, now_ms()))
         .collect();
     Ok(Json(SweepPage { sweeps, limit, offset }))
 }
@@ -281,4 +294,30 @@ pub async fn phase_map(
         .map(|((run_id, x, y, color), r)| MapPointBody { run_id, x, y, color, state: r.state.clone() })
         .collect();
     Ok(Json(PhaseMap { sweep_id, x: q.x, y: q.y, color, points }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn count(state: &str, runs: i64, progress: f64, started_ms: Option<i64>) -> StateCount {
+        StateCount { state: state.into(), runs, progress, started_ms }
+    }
+
+    #[test]
+    fn a_sweep_s_eta_is_its_pace_so_far_and_null_before_and_after() {
+        let label = SweepLabel::default;
+        // One of four runs done and a second half done, 10 s after the first started: 1.5 of
+        // 4 runs in 10 s leaves 2.5 runs, 16.7 s at that pace.
+        let counts = [count("completed", 1, 1.0, Some(0)), count("running", 1, 0.5, Some(5_000)), count("queued", 2, 0.0, None)];
+        let s = summary(1, 0, label(), &counts, 10_000);
+        assert_eq!((s.state, s.progress), ("running", 1.5 / 4.0));
+        let eta = s.eta_s.unwrap();
+        assert!((eta - 10.0 * 2.5 / 1.5).abs() < 1e-12, "{eta}");
+        // Queued, nothing started: no pace yet.
+        assert_eq!(summary(1, 0, label(), &[count("queued", 4, 0.0, None)], 10_000).eta_s, None);
+        // Ended: nothing left.
+        let ended = [count("completed", 3, 3.0, Some(0)), count("failed", 1, 0.2, Some(0))];
+        assert_eq!(summary(1, 0, label(), &ended, 10_000).eta_s, None);
+    }
 }

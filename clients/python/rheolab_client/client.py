@@ -148,7 +148,9 @@ class Lab:
 
     def __init__(self, base_url: str, token: str | None = None, timeout_s: float = 60.0):
         headers = {"Authorization": f"Bearer {token}"} if token else {}
-        self._http = httpx.Client(base_url=base_url.rstrip("/"), headers=headers, timeout=timeout_s)
+        #: The service's base URL, without a trailing slash (the dashboard's pages are under it).
+        self.url = base_url.rstrip("/")
+        self._http = httpx.Client(base_url=self.url, headers=headers, timeout=timeout_s)
 
     def __enter__(self) -> Lab:
         return self
@@ -471,12 +473,14 @@ class Sweep:
 
     def wait(self, progress: bool = True, poll_s: float = 0.5, timeout_s: float | None = None) -> dict[str, Any]:
         """Waits until every run has ended, polling every ``poll_s`` (s), with a progress bar
-        of the server's progress, its counts by state and the time left at that pace,
-        unless ``progress`` is false; TimeoutError after ``timeout_s`` (s). Returns the
+        of the server's progress, its counts by state and the server's ETA (s, at the
+        sweep's pace so far), unless ``progress`` is false; TimeoutError after ``timeout_s`` (s). Returns the
         ended sweep (see ``show``): its ``counts`` tell how many runs completed."""
 
         def counts(sweep: dict[str, Any]) -> str:
-            return ", ".join(f"{state} {n}" for state, n in sweep["counts"].items())
+            eta = sweep.get("eta_s")
+            by_state = ", ".join(f"{state} {n}" for state, n in sweep["counts"].items())
+            return by_state + (f", ETA {eta:.0f} s" if eta is not None else "")
 
         bar = _Bar(f"sweep {self.id}", progress)
         return _wait(self.show, lambda s: s["state"] == "completed", counts, bar, poll_s, timeout_s)

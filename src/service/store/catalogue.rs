@@ -54,9 +54,32 @@ pub struct RunRow {
     pub report: Option<Value>,
 }
 
-/// A sweep in a list: (id, created_ms, its label, its runs by state as (state, count, summed
-/// progress)).
-pub type SweepRow = (i64, i64, SweepLabel, Vec<(String, i64, f64)>);
+/// A sweep in a list: (id, created_ms, its label, its runs by state).
+pub type SweepRow = (i64, i64, SweepLabel, Vec<StateCount>);
+
+/// A sweep's runs in one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateCount {
+    /// `queued`, `running`, `completed` …
+    pub state: String,
+    /// How many runs are in it.
+    pub runs: i64,
+    /// Their summed progress (runs; each 0 to 1).
+    pub progress: f64,
+    /// When the first of them started (ms since the Unix epoch); `None` if none has.
+    pub started_ms: Option<i64>,
+}
+
+impl StateCount {
+    fn of(row: &AnyRow) -> StateCount {
+        StateCount {
+            state: row.get("state"),
+            runs: row.get("n"),
+            progress: row.get::<Option<f64>, _>("p").unwrap_or(0.0),
+            started_ms: row.get("s"),
+        }
+    }
+}
 
 /// What a sweep is called in the lists, as its submitter gave it.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -298,7 +321,7 @@ impl Store {
         let rows = sqlx::query(
             "SELECT s.id AS id, s.created_ms AS created_ms, s.name AS name, s.note AS note, \
              s.lve_tolerance AS lve_tolerance, r.state AS state, \
-             COUNT(r.id) AS n, SUM(r.progress) AS p \
+             COUNT(r.id) AS n, SUM(r.progress) AS p, MIN(r.started_ms) AS s \
              FROM sweeps s LEFT JOIN runs r ON r.sweep_id = s.id \
              WHERE s.id IN (SELECT id FROM sweeps ORDER BY id DESC LIMIT $1 OFFSET $2) \
              GROUP BY s.id, s.created_ms, s.name, s.note, s.lve_tolerance, r.state ORDER BY s.id DESC",
@@ -315,22 +338,23 @@ impl Store {
                     SweepLabel { name: r.get("name"), note: r.get("note"), lve_tolerance: r.get("lve_tolerance") };
                 out.push((id, r.get("created_ms"), label, Vec::new()));
             }
-            if let Some(state) = r.get::<Option<String>, _>("state") {
-                let p = r.get::<Option<f64>, _>("p").unwrap_or(0.0);
-                out.last_mut().expect("pushed above").3.push((state, r.get("n"), p));
+            if r.get::<Option<String>, _>("state").is_some() {
+                out.last_mut().expect("pushed above").3.push(StateCount::of(r));
             }
         }
         Ok(out)
     }
 
-    /// Per state of a sweep's runs: (state, count, summed progress).
-    pub async fn sweep_counts(&self, id: i64) -> sqlx::Result<Vec<(String, i64, f64)>> {
-        let rows =
-            sqlx::query("SELECT state, COUNT(*) AS n, SUM(progress) AS p FROM runs WHERE sweep_id = $1 GROUP BY state")
-                .bind(id)
-                .fetch_all(&self.pool)
-                .await?;
-        Ok(rows.iter().map(|r| (r.get("state"), r.get("n"), r.get::<Option<f64>, _>("p").unwrap_or(0.0))).collect())
+    /// A sweep's runs by state.
+    pub async fn sweep_counts(&self, id: i64) -> sqlx::Result<Vec<StateCount>> {
+        let rows = sqlx::query(
+            "SELECT state, COUNT(*) AS n, SUM(progress) AS p, MIN(started_ms) AS s FROM runs \
+             WHERE sweep_id = $1 GROUP BY state",
+        )
+        .bind(id)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows.iter().map(StateCount::of).collect())
     }
 }
 

@@ -27,7 +27,7 @@ use sqlx::migrate::{Migration, MigrationType, Migrator};
 use sqlx::{AnyPool, ConnectOptions, Connection, Row, SqlSafeStr};
 
 pub use calibrations::CalibrationRow;
-pub use catalogue::{NewRun, Range, RunFilter, RunRow, SweepLabel};
+pub use catalogue::{NewRun, Range, RunFilter, RunRow, StateCount, SweepLabel};
 pub use queue::{Cancel, Outcome};
 pub use results::{Modulus, Tables};
 
