@@ -17,9 +17,9 @@
 #   - PyPI `meshio` and `numpy` in the venv target/python-venv: the snapshot test reads the
 #     .vtu series back through it;
 #   - the Python client (clients/python, with its `plot` extra) and PyPI `httpx`, `pandas`,
-#     `tqdm`, `matplotlib`, `pytest` and `setuptools` (the versions pinned in
-#     tools/python-client.sh) in the venv target/client-venv: its tests run against the real
-#     server, target/debug/rheolab;
+#     `tqdm`, `matplotlib`, `pytest`, `setuptools`, and `nbformat`, `nbclient` and `ipykernel`
+#     for the example notebook (the versions pinned in tools/python-client.sh) in the venv
+#     target/client-venv: its tests run against the real server, target/debug/rheolab;
 #   - Debian's `libmpich12` and LAMMPS (PyPI `lammps`, by tools/lammps-venv.sh into
 #     ~/.cache/rheolab-lammps) unless RHEOLAB_LAMMPS names one: tests/integration/lammps_engine.rs
 #     runs it.

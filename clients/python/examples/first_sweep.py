@@ -5,6 +5,8 @@ G″(γ0) plotted to a PNG.
     rheolab serve &                                    # http://127.0.0.1:8080 by default
     python clients/python/examples/first_sweep.py moduli.png [--url URL]
 
+first_sweep.ipynb beside it is the same in a notebook.
+
 The server is `--url`, else the environment's RHEOLAB_URL, else http://127.0.0.1:8080; a
 server started with `--token` takes it from RHEOLAB_TOKEN.
 """
@@ -32,19 +34,17 @@ GEL = {
 STRAINS = [0.01, 0.03, 0.1, 0.3]
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("png", help="where to write the figure")
-    parser.add_argument("--url", default=os.environ.get("RHEOLAB_URL", "http://127.0.0.1:8080"))
-    args = parser.parse_args()
+def amplitude_sweep(lab: Lab):
+    """Submits the gel's amplitude sweep to `lab`, waits for it with a progress bar, and
+    returns its rheometer table (a DataFrame, the server's columns with their units)."""
+    sweep = lab.submit_sweep(GEL, axes={"drive.strain_amplitude": STRAINS}, name="first sweep: a gel")
+    print(f"sweep {sweep.id}: {lab.url}/sweep.html?id={sweep.id}")
+    sweep.wait()
+    return sweep.moduli()
 
-    with Lab(args.url, token=os.environ.get("RHEOLAB_TOKEN")) as lab:
-        sweep = lab.submit_sweep(GEL, axes={"drive.strain_amplitude": STRAINS}, name="first sweep: a gel")
-        print(f"sweep {sweep.id}: {args.url}/sweep.html?id={sweep.id}")
-        sweep.wait()
-        moduli = sweep.moduli()
-    print(moduli[["gamma0 (-)", "G' (Pa)", "G'' (Pa)", "tan_delta (-)"]].to_string(index=False))
 
+def moduli_figure(moduli):
+    """G′(γ0) and G″(γ0) of a rheometer table on log-log axes: a matplotlib Figure."""
     figure, axes = plt.subplots(figsize=(6, 4))
     axes.loglog(moduli["gamma0 (-)"], moduli["G' (Pa)"], "o-", label="G′ (storage)")
     axes.loglog(moduli["gamma0 (-)"], moduli["G'' (Pa)"], "s--", label="G″ (loss)")
@@ -53,7 +53,19 @@ def main() -> None:
     axes.set_title(f"amplitude sweep of a gel at ω = {GEL['drive']['angular_frequency']:g} rad/s")
     axes.legend()
     figure.tight_layout()
-    figure.savefig(args.png, dpi=120)
+    return figure
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("png", help="where to write the figure")
+    parser.add_argument("--url", default=os.environ.get("RHEOLAB_URL", "http://127.0.0.1:8080"))
+    args = parser.parse_args()
+
+    with Lab(args.url, token=os.environ.get("RHEOLAB_TOKEN")) as lab:
+        moduli = amplitude_sweep(lab)
+    print(moduli[["gamma0 (-)", "G' (Pa)", "G'' (Pa)", "tan_delta (-)"]].to_string(index=False))
+    moduli_figure(moduli).savefig(args.png, dpi=120)
     print(f"wrote {args.png}")
 
 
