@@ -302,7 +302,7 @@ enum Command {
         /// Only these figures, by number (e.g. `--only 23 --only 31`).
         #[arg(long)]
         only: Vec<String>,
-        /// Write every run's report here, as `CASE[.stabilised|.twin][.LABEL].json`.
+        /// Write every run's report here as the run ends, as `CASE[.stabilised|.twin][.LABEL].json`.
         #[arg(long)]
         out: Option<std::path::PathBuf>,
     },
@@ -650,19 +650,23 @@ fn run_paper(size: paper::Size, json: bool, only: &[String], out: Option<&std::p
         }
     }
     let points = paper::points(size, only).map_err(anyhow::Error::msg)?;
-    let jobs =
-        points.into_iter().map(|p| (format!("{} {:?} {}", p.case, p.variant, p.label), move || Ok(paper::run(p))));
-    let outcomes = run_jobs(jobs)?;
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
-        for o in &outcomes {
-            if let Some((name, report)) = o.file_name().zip(o.report.as_ref()) {
+    }
+    // Each report is written as its run ends: a long full-size command stopped part-way keeps
+    // what it finished.
+    let jobs = points.into_iter().map(|p| {
+        (format!("{} {:?} {}", p.case, p.variant, p.label), move || {
+            let outcome = paper::run(p);
+            if let Some((dir, (name, report))) = out.zip(outcome.file_name().zip(outcome.report.as_ref())) {
                 let path = dir.join(name);
                 std::fs::write(&path, serde_json::to_string_pretty(report)?)
                     .with_context(|| format!("writing {}", path.display()))?;
             }
-        }
-    }
+            Ok(outcome)
+        })
+    });
+    let outcomes = run_jobs(jobs)?;
     let rows = paper::judge(&outcomes, only);
     if json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
