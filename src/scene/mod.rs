@@ -21,6 +21,8 @@ pub mod stress_relaxation;
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
+use utoipa::openapi::{schema::Schema, Ref, RefOr};
+use utoipa::ToSchema;
 
 use crate::analysis::analytic::Reference;
 use crate::analysis::groups::Groups;
@@ -161,16 +163,34 @@ impl Fact {
 /// checker, `None` when the parts are invalid.
 pub type Parse = fn(&Value, &Value, &LatticeSpec, &mut Checker) -> Option<Box<dyn Scene>>;
 
-/// A registry entry: a scene's name and its parser.
+/// The contract's schema of a spec part: collects the part's schema and those it names into
+/// the list and gives a reference to it.
+pub type PartSchema = fn(&mut Vec<(String, RefOr<Schema>)>) -> Ref;
+
+/// [`PartSchema`] of `T`.
+pub fn part_schema<T: ToSchema>(schemas: &mut Vec<(String, RefOr<Schema>)>) -> Ref {
+    schemas.push((T::name().into(), T::schema()));
+    T::schemas(schemas);
+    Ref::from_schema_name(T::name())
+}
+
+/// A registry entry: a scene's name, its parser, and the schemas of its geometry and drive.
 pub struct Entry {
     pub name: &'static str,
     pub parse: Parse,
+    pub geometry: PartSchema,
+    pub drive: PartSchema,
 }
 
 macro_rules! scenes {
-    ($($name:literal => $module:ident :: $variant:ident),* $(,)?) => {
+    ($($name:literal => $module:ident :: $variant:ident { geometry: $geometry:ty, drive: $drive:ty }),* $(,)?) => {
         /// Every scene, by name.
-        pub const SCENES: &[Entry] = &[$(Entry { name: $name, parse: $module::parse }),*];
+        pub const SCENES: &[Entry] = &[$(Entry {
+            name: $name,
+            parse: $module::parse,
+            geometry: part_schema::<$geometry>,
+            drive: part_schema::<$drive>,
+        }),*];
 
         /// A run's result, typed by scene. It serialises as the report's `scene` (the name)
         /// and `result` (the scene's result) and reads back from them.
@@ -200,11 +220,11 @@ macro_rules! scenes {
 }
 
 scenes! {
-    "oscillatory_shear" => oscillatory_shear::OscillatoryShear,
-    "pipe" => pipe::Pipe,
-    "collapse" => collapse::Collapse,
-    "channel" => channel::Channel,
-    "steady_shear" => steady_shear::SteadyShear,
-    "stress_relaxation" => stress_relaxation::StressRelaxation,
-    "creep" => creep::Creep,
+    "oscillatory_shear" => oscillatory_shear::OscillatoryShear { geometry: bulk::ShearGeometry, drive: oscillatory_shear::Drive },
+    "pipe" => pipe::Pipe { geometry: pipe::Geometry, drive: pipe::Drive },
+    "collapse" => collapse::Collapse { geometry: collapse::Geometry, drive: collapse::Drive },
+    "channel" => channel::Channel { geometry: slab::Plates, drive: channel::Drive },
+    "steady_shear" => steady_shear::SteadyShear { geometry: bulk::ShearGeometry, drive: steady_shear::Drive },
+    "stress_relaxation" => stress_relaxation::StressRelaxation { geometry: slab::Plates, drive: stress_relaxation::Drive },
+    "creep" => creep::Creep { geometry: slab::Plates, drive: creep::Drive },
 }

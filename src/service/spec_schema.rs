@@ -6,23 +6,17 @@ use utoipa::openapi::schema::{AdditionalProperties, ObjectBuilder, OneOfBuilder,
 use utoipa::openapi::{Ref, RefOr};
 use utoipa::{PartialSchema, ToSchema};
 
-use crate::scene::{channel, collapse, creep, oscillatory_shear, pipe, slab, steady_shear, stress_relaxation};
+use crate::scene::{part_schema, SCENES};
 use crate::spec::{Fluid, LatticeSpec, RunSpec, Spec};
 
-/// Collects `T`'s schema and those it names into `schemas` and gives a reference to it.
-type Part = fn(&mut Vec<(String, RefOr<Schema>)>) -> Ref;
-
-fn part<T: ToSchema>(schemas: &mut Vec<(String, RefOr<Schema>)>) -> Ref {
-    schemas.push((T::name().into(), T::schema()));
-    T::schemas(schemas);
-    Ref::from_schema_name(T::name())
-}
+/// Collects a part's schema and those it names into the list and gives a reference to it.
+type Part = crate::scene::PartSchema;
 
 /// `T`'s schema as a request takes it (its name with `Request` after it): every field may be
 /// left out or null (then it takes its default), and no other field is allowed, as the
 /// spec's parser reads it.
 fn request_part<T: ToSchema>(schemas: &mut Vec<(String, RefOr<Schema>)>) -> Ref {
-    part::<T>(schemas);
+    part_schema::<T>(schemas);
     let name = format!("{}Request", T::name());
     let mut schema = serde_json::to_value(T::schema()).expect("a schema serialises");
     let object = schema.as_object_mut().expect("a spec part is an object");
@@ -68,17 +62,6 @@ fn nullable(mut schema: serde_json::Value) -> serde_json::Value {
     }
 }
 
-/// Each scene's name with its geometry and drive.
-const SCENE_PARTS: [(&str, Part, Part); 7] = [
-    ("oscillatory_shear", part::<slab::Plates>, part::<oscillatory_shear::Drive>),
-    ("pipe", part::<pipe::Geometry>, part::<pipe::Drive>),
-    ("collapse", part::<collapse::Geometry>, part::<collapse::Drive>),
-    ("channel", part::<slab::Plates>, part::<channel::Drive>),
-    ("steady_shear", part::<slab::Plates>, part::<steady_shear::Drive>),
-    ("stress_relaxation", part::<slab::Plates>, part::<stress_relaxation::Drive>),
-    ("creep", part::<slab::Plates>, part::<creep::Drive>),
-];
-
 /// A spec's schema, one object per scene, its `scene` naming it: as a request takes it
 /// (`stored` false: only `scene`, `geometry` and `drive` required, the common parts' fields
 /// optional) or as the store holds it, normalised (`stored`: every part and field). The
@@ -92,17 +75,17 @@ fn spec_schema(schemas: &mut Vec<(String, RefOr<Schema>)>, stored: bool) -> Sche
          field is allowed."
     }));
     let common: [(&str, Part); 3] = if stored {
-        [("fluid", part::<Fluid>), ("lattice", part::<LatticeSpec>), ("run", part::<RunSpec>)]
+        [("fluid", part_schema::<Fluid>), ("lattice", part_schema::<LatticeSpec>), ("run", part_schema::<RunSpec>)]
     } else {
         [("fluid", request_part::<Fluid>), ("lattice", request_part::<LatticeSpec>), ("run", request_part::<RunSpec>)]
     };
-    for (name, geometry, drive) in SCENE_PARTS {
+    for entry in SCENES {
         let mut scene = ObjectBuilder::new()
-            .property("scene", ObjectBuilder::new().schema_type(Type::String).enum_values(Some([name])))
+            .property("scene", ObjectBuilder::new().schema_type(Type::String).enum_values(Some([entry.name])))
             .required("scene")
-            .property("geometry", geometry(schemas))
+            .property("geometry", (entry.geometry)(schemas))
             .required("geometry")
-            .property("drive", drive(schemas))
+            .property("drive", (entry.drive)(schemas))
             .required("drive")
             .additional_properties(Some(AdditionalProperties::FreeForm(false)));
         for (key, schema) in common {
@@ -141,17 +124,5 @@ impl PartialSchema for StoredSpec {
 impl ToSchema for StoredSpec {
     fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
         spec_schema(schemas, true);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_spec_schema_has_every_scene_of_the_registry() {
-        let names: Vec<&str> = SCENE_PARTS.iter().map(|p| p.0).collect();
-        let registry: Vec<&str> = crate::scene::SCENES.iter().map(|e| e.name).collect();
-        assert_eq!(names, registry);
     }
 }
