@@ -146,8 +146,8 @@ fn print_summary(r: &Report) {
     }
     for fact in r.result.readout().summary() {
         match fact.value {
-            Quantity::Number(v, unit) => println!("{} = {}", fact.name, sig(v, unit)),
-            Quantity::Text(t) => println!("{}: {t}", fact.name),
+            Quantity::Number { value, unit } => println!("{} = {}", fact.name, sig(value, unit)),
+            Quantity::Text { text } => println!("{}: {text}", fact.name),
         }
     }
 }

@@ -296,6 +296,16 @@ pub struct Bulk {
 }
 
 impl Bulk {
+    /// The box as a summary line: its edges and how it started.
+    pub fn geometry_fact(&self) -> super::Fact {
+        let [x, y, z] = self.box_lengths;
+        let start = match self.start {
+            Start::Affine => "affine",
+            Start::Rest => "rest",
+        };
+        super::Fact::text("geometry", format!("Lees–Edwards box {x:e} × {y:e} × {z:e} m, start {start}"))
+    }
+
     /// The report of `sampler`'s samples of a run along strain path `strain(t)` (–), with
     /// the analysed part the samples after `from` (s): `None` analyses none.
     pub fn of(

@@ -134,28 +134,32 @@ pub trait Readout {
     fn summary(&self) -> Vec<Fact>;
 }
 
-/// One line of a summary: a name and a value with its unit.
-#[derive(Clone, Debug, PartialEq)]
+/// One line of a summary: a name and a value with its unit. It serialises as `{name, value,
+/// unit}` or `{name, text}`, the run page's rows.
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Fact {
+    /// What it is (`G′ corrected`, `τ`).
     pub name: &'static str,
+    #[serde(flatten)]
     pub value: Quantity,
 }
 
 /// A value in a summary.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, utoipa::ToSchema)]
+#[serde(untagged)]
 pub enum Quantity {
-    /// A number and its unit (`Pa`, `m/s`; "" for a pure number).
-    Number(f64, &'static str),
+    /// A number (null where not finite) and its unit (`Pa`, `m/s`; "" for a pure number).
+    Number { value: f64, unit: &'static str },
     /// A word (a regime, yes or no).
-    Text(String),
+    Text { text: String },
 }
 
 impl Fact {
     pub fn number(name: &'static str, value: f64, unit: &'static str) -> Fact {
-        Fact { name, value: Quantity::Number(value, unit) }
+        Fact { name, value: Quantity::Number { value, unit } }
     }
     pub fn text(name: &'static str, value: impl Into<String>) -> Fact {
-        Fact { name, value: Quantity::Text(value.into()) }
+        Fact { name, value: Quantity::Text { text: value.into() } }
     }
 }
 

@@ -832,7 +832,7 @@ impl Readout for Result {
             if let Some(q) = b.plate_gap_loading {
                 out.push(Fact::number("gap loading |q| plates of L_y would have", q, ""));
             }
-            out.push(Fact::number("box length y", self.gap, "m"));
+            out.push(b.geometry_fact());
         } else {
             out.push(Fact::number("gap", self.gap, "m"));
             out.push(Fact::text("walls", self.walls.name()));

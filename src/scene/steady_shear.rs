@@ -410,7 +410,7 @@ impl Readout for Result {
                     out.push(Fact::number(name, v, unit));
                 }
             }
-            out.push(Fact::number("box length y", self.gap, "m"));
+            out.push(b.geometry_fact());
         } else {
             out.push(Fact::number("gap", self.gap, "m"));
             out.push(Fact::text("walls", self.walls.name()));

@@ -166,6 +166,7 @@ fn router(state: AppState) -> Router {
         .route("/runs/{id}", get(runs::show))
         .route("/runs/{id}/cancel", post(runs::cancel.layer(write())))
         .route("/runs/{id}/moduli", get(results::run_moduli).layer(middleware::from_fn(known_format)))
+        .route("/runs/{id}/summary", get(results::summary))
         .route("/runs/{id}/profile", get(results::profile))
         .route("/runs/{id}/energy", get(results::energy))
         .route("/runs/{id}/plots", get(plots::run_names))

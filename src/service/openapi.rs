@@ -38,6 +38,7 @@ use crate::spec::Spec;
         runs::show,
         runs::cancel,
         results::run_moduli,
+        results::summary,
         results::profile,
         results::energy,
         plots::run_names,

@@ -9,24 +9,16 @@ use axum::Json;
 use serde::{Deserialize, Serialize};
 
 use super::problem::{Problem, Query};
-use super::shared::{points_of, runs_of};
-use super::state::{id, AppState};
+use super::shared::{points_of, report_of, runs_of};
+use super::state::AppState;
 use super::sweeps::{map_points, MAP_AXES};
 use super::{fits, flow_curve};
 use crate::analysis::sweep;
 use crate::plot::figures::{self, MapPoint, SweepRun};
 use crate::plot::svg::Figure;
-use crate::report::Report;
 
 fn svg(figure: Figure) -> Response {
     ([(header::CONTENT_TYPE, "image/svg+xml")], figure.to_svg()).into_response()
-}
-
-/// A run's report, `None` until it has one (or for a report stored by a version whose result
-/// this one does not read).
-async fn report_of(state: &AppState, text: &str) -> Result<Option<Report>, Problem> {
-    let run = state.store.run(id(text)?).await?.ok_or_else(|| Problem::not_found(&format!("run {text}")))?;
-    Ok(run.report.and_then(|r| serde_json::from_value(r).ok()))
 }
 
 /// The names of a run's figures.

@@ -9,8 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use super::csv;
 use super::problem::{Problem, Query};
+use super::shared::report_of;
 use super::state::{id, AppState};
 use super::store::Modulus;
+use crate::scene::Fact;
 use crate::table::{EnergySample, ProfileBin};
 
 /// `?format=csv` answers a table as CSV (so does `Accept: text/csv`).
@@ -89,6 +91,23 @@ pub async fn sweep_moduli(
     let sweep_id = id(&sweep)?;
     state.store.sweep(sweep_id).await?.ok_or_else(|| Problem::not_found(&format!("sweep {sweep}")))?;
     table(state.store.moduli(None, Some(sweep_id)).await?, wants_csv(&q, &headers))
+}
+
+/// A run's summary: the numbers its scene reports, each with its unit.
+#[derive(Serialize, utoipa::ToSchema)]
+pub struct RunSummary {
+    /// Each `{name, value, unit}` (value null where not finite) or `{name, text}`, in the
+    /// scene's order; none until the run has a report.
+    pub facts: Vec<Fact>,
+}
+
+/// A run's summary: its scene's numbers with their units, as `rheolab run` prints them and the
+/// run page shows them.
+#[utoipa::path(get, path = "/api/v1/runs/{id}/summary", tag = "results", params(("id" = i64, Path, description = "The run's id")),
+    responses((status = 200, description = "The facts (none until the run has a report)", body = RunSummary)))]
+pub async fn summary(State(state): State<AppState>, Path(run): Path<String>) -> Result<Json<RunSummary>, Problem> {
+    let facts = report_of(&state, &run).await?.map(|r| r.result.readout().summary()).unwrap_or_default();
+    Ok(Json(RunSummary { facts }))
 }
 
 /// A pipe run's velocity profile {r (m), u, u_std (m/s), n}.

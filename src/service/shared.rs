@@ -1,6 +1,6 @@
 //! What the handlers share: the page of a list ([`Page`], [`page`]), the queueing of a sweep
 //! ([`queue`], for `POST /sweeps` and the calibrations' evaluations alike), and the look-ups of a
-//! sweep's runs and a dataset's points by their path id.
+//! sweep's runs, a run's report and a dataset's points by their path id.
 
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -11,7 +11,7 @@ use super::problem::Problem;
 use super::state::{id, AppState};
 use super::store::{NewRun, RunRow, SweepLabel};
 use crate::analysis::measured::Measured;
-use crate::report::VERSION;
+use crate::report::{Report, VERSION};
 use crate::spec::Spec;
 use crate::sweep;
 
@@ -151,4 +151,11 @@ pub async fn points_of(state: &AppState, text: &str) -> Result<(i64, String, i64
     let (name, created_ms, points) =
         state.store.dataset(dataset).await?.ok_or_else(|| Problem::not_found(&format!("dataset {text}")))?;
     Ok((dataset, name, created_ms, points))
+}
+
+/// A run's report, `None` until it has one (or for a report stored by a version whose result
+/// this one does not read); 404 for a run that does not exist.
+pub async fn report_of(state: &AppState, text: &str) -> Result<Option<Report>, Problem> {
+    let run = state.store.run(id(text)?).await?.ok_or_else(|| Problem::not_found(&format!("run {text}")))?;
+    Ok(run.report.and_then(|r| serde_json::from_value(r).ok()))
 }

@@ -309,7 +309,8 @@ mod tests {
         let label = SweepLabel::default;
         // One of four runs done and a second half done, 10 s after the first started: 1.5 of
         // 4 runs in 10 s leaves 2.5 runs, 16.7 s at that pace.
-        let counts = [count("completed", 1, 1.0, Some(0)), count("running", 1, 0.5, Some(5_000)), count("queued", 2, 0.0, None)];
+        let counts =
+            [count("completed", 1, 1.0, Some(0)), count("running", 1, 0.5, Some(5_000)), count("queued", 2, 0.0, None)];
         let s = summary(1, 0, label(), &counts, 10_000);
         assert_eq!((s.state, s.progress), ("running", 1.5 / 4.0));
         let eta = s.eta_s.unwrap();

@@ -419,6 +419,13 @@ class Run:
         rows = self._lab._request("GET", "/api/v1/runs/{id}/energy", id=self.id).json()["energy"]
         return pd.DataFrame(rows, columns=ROW_COLUMNS["EnergySample"])
 
+    def summary(self) -> pd.DataFrame:
+        """The run's summary as its scene reports it (the run page's table): one row a fact,
+        ``name``, ``value`` and ``unit`` for a number (NaN where not finite), ``text`` for a
+        word; empty until the run has a report."""
+        facts = self._lab._request("GET", "/api/v1/runs/{id}/summary", id=self.id).json()["facts"]
+        return pd.DataFrame(facts, columns=["name", "value", "unit", "text"])
+
     def profile(self) -> pd.DataFrame:
         """A pipe run's velocity profile: ``r`` (m), ``u`` and ``u_std`` (m/s), ``n``
         (particles a bin); empty for other scenes."""

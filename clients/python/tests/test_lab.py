@@ -95,6 +95,10 @@ def test_a_run_of_the_sweep_serves_its_row_figures_and_filters(lab: Lab, amplitu
     names = first.figures()
     assert "stress" in names
     assert all(first.figure(name).startswith("<svg") for name in names)
+    # Its summary, as the run page shows it: the scene's numbers with their units.
+    facts = first.summary().set_index("name")
+    assert facts.loc["G′ apparent", "unit"] == "Pa" and facts.loc["G′ apparent", "value"] > 0
+    assert facts.loc["steady state", "text"]
     # An oscillatory run has no energy series nor velocity profile: empty tables, their columns named.
     assert first.energy().empty and list(first.energy().columns)[0] == "t"
     assert first.profile().empty and list(first.profile().columns)[0] == "r"
