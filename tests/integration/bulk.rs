@@ -105,7 +105,11 @@ fn a_newtonian_box_shears_at_its_viscosity_in_steady_and_oscillatory_shear() {
     let report = execute(v);
     let g = oscillation(&report).apparent.expect("fitted moduli");
     let mu_lattice = alpha * c * h * rho / 10.0 * lattice_viscosity::artificial_factor(&lattice, &kernel);
-    eprintln!("artificial: G″/ω = {:e} Pa s, lattice μ_eq17 A = {mu_lattice:e}, reference {:?}", g.g_loss / omega, report.reference);
+    eprintln!(
+        "artificial: G″/ω = {:e} Pa s, lattice μ_eq17 A = {mu_lattice:e}, reference {:?}",
+        g.g_loss / omega,
+        report.reference
+    );
     assert!((g.g_loss / omega / mu_lattice - 1.0).abs() < 1e-3, "G″/ω = {} against {mu_lattice}", g.g_loss / omega);
     let reference = report.reference.as_ref().unwrap();
     assert!(reference.error < 0.02, "{reference:?}");
@@ -162,7 +166,10 @@ fn an_elastic_box_has_the_lattice_s_affine_modulus_and_normal_stress() {
         }
         // Against the affine first harmonic: measured within 0.1 % at both amplitudes (the
         // box is the affine lattice; what is left is the fit over sampled periods).
-        eprintln!("γ0 = {gamma0}: G′ = {:e} Pa, affine first harmonic {g_affine:e}, Born {:e}", g.g_storage, r.affine_modulus);
+        eprintln!(
+            "γ0 = {gamma0}: G′ = {:e} Pa, affine first harmonic {g_affine:e}, Born {:e}",
+            g.g_storage, r.affine_modulus
+        );
         assert!((g.g_storage / g_affine - 1.0).abs() < 5e-3, "γ0 = {gamma0}: G′ = {} against {g_affine}", g.g_storage);
         // N1(t) over the first period against the affine lattice's N1 at the same strain, to
         // 2 % of its peak: the viscous and pressure pairs' share (measured 0.3–0.4 % of it). Later
@@ -300,7 +307,10 @@ fn the_gel_in_plates_and_in_the_bulk_has_the_same_moduli_where_the_gap_loading_i
     let q = p.gap_loading.unwrap();
     assert!(q < 1.0, "the plates' gap loading |q| = {q}");
     let (gb, gp) = (b.apparent.unwrap(), p.corrected.unwrap());
-    eprintln!("bulk G′ {:.5e} G″ {:.5e}; plates (|q| {q:.2}, corrected) G′ {:.5e} G″ {:.5e}", gb.g_storage, gb.g_loss, gp.g_storage, gp.g_loss);
+    eprintln!(
+        "bulk G′ {:.5e} G″ {:.5e}; plates (|q| {q:.2}, corrected) G′ {:.5e} G″ {:.5e}",
+        gb.g_storage, gb.g_loss, gp.g_storage, gp.g_loss
+    );
     // 5 %: the bound for plates against bulk. The plates' own error is the boundary
     // layer a wall makes in a lattice eight spacings across (G′ −4 % at 2 mm, −8 % at 1 mm).
     for (name, plates, bulk) in [("G′", gp.g_storage, gb.g_storage), ("G″", gp.g_loss, gb.g_loss)] {
