@@ -122,7 +122,7 @@ fn tan_delta_is_the_ratio_of_the_moduli_it_is_printed_beside() {
     // The summary prints each tan δ under the name of its own moduli.
     let summary = report.result.readout().summary();
     let value = |name: &str| match summary.iter().find(|f| f.name == name).map(|f| &f.value) {
-        Some(scene::Quantity::Number(v, _)) => *v,
+        Some(scene::Quantity::Number { value, .. }) => *value,
         other => panic!("{name}: {other:?}"),
     };
     assert_eq!(value("tan δ corrected"), value("G″ corrected") / value("G′ corrected"));
