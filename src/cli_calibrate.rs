@@ -68,6 +68,8 @@ fn figure(result: &Calibrated, name: &str, measured: &[Measured]) -> String {
                 i3_i1: None,
                 clean: true,
                 corrected: true,
+                n1: None,
+                n1_second_harmonic: None,
             }
         })
         .collect();

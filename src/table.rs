@@ -38,11 +38,16 @@ pub struct Modulus {
     pub clean: bool,
     /// Whether G′, G″ are corrected for fluid inertia (else apparent).
     pub corrected: bool,
+    /// Mean first normal stress difference N1 = σ_xx − σ_yy (Pa) of a bulk (Lees–Edwards)
+    /// run over its fitted periods; null between plates, which cannot see σ_xx.
+    pub n1: Option<f64>,
+    /// Amplitude of N1's 2ω harmonic (Pa) of a bulk run; null between plates.
+    pub n1_second_harmonic: Option<f64>,
 }
 
 impl Modulus {
     /// The CSV header: the fields in order, each with its unit.
-    pub const CSV_HEADER: [&'static str; 14] = [
+    pub const CSV_HEADER: [&'static str; 16] = [
         "run_id",
         "gamma0 (-)",
         "omega (rad/s)",
@@ -57,6 +62,8 @@ impl Modulus {
         "I3/I1 (-)",
         "clean",
         "corrected",
+        "N1 (Pa)",
+        "N1 2omega amplitude (Pa)",
     ];
 }
 

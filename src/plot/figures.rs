@@ -95,6 +95,28 @@ pub fn moduli(rows: &[Modulus], against: &str, overlay: Overlay<'_>) -> Figure {
                 .collect();
             f.series.push(Series::new(&format!("{name}{suffix}"), Style::LineAndMarkers, points));
         }
+        // A bulk (Lees–Edwards) run's mean N1, a stress on the same axis (∝ γ0² at small
+        // strain); a log axis shows the positive ones.
+        let n1: Vec<Point> = group
+            .iter()
+            .filter_map(|r| r.n1.filter(|&n| n > 0.0).map(|n| (r, n)))
+            .map(|(r, n)| Point {
+                label: Some(format!(
+                    "run {}: γ0 = {}, ω = {} rad/s, N1 = {} Pa",
+                    r.run_id,
+                    number(r.gamma0),
+                    number(r.omega),
+                    number(n)
+                )),
+                href: Some(format!("/run.html?id={}", r.run_id)),
+                data: vec![("run".into(), r.run_id.to_string())],
+                ..Point::at(x_of(r), n)
+            })
+            .collect();
+        if !n1.is_empty() {
+            f.y = Axis::log("G′, G″, N1 (Pa)");
+            f.series.push(Series::new(&format!("N1 (mean){suffix}"), Style::Markers, n1));
+        }
         let clean: Vec<&&Modulus> = group.iter().filter(|r| r.clean).collect();
         let x: Vec<f64> = clean.iter().map(|r| x_of(r)).collect();
         let g1: Vec<f64> = clean.iter().filter_map(|r| r.g_storage).collect();
@@ -440,6 +462,31 @@ mod tests {
         let svg = moduli(&rows, "gamma0", Overlay::default()).to_svg();
         assert!(svg.contains("linear limit γ0"), "{svg}");
         assert_eq!(svg.matches(r#"href="/run.html?id=3""#).count(), 2);
+    }
+
+    #[test]
+    fn a_bulk_amplitude_sweep_draws_its_n1_beside_the_moduli() {
+        let rows: Vec<Modulus> = [(0.01, Some(1e-6)), (0.1, Some(1e-4)), (0.3, None)]
+            .iter()
+            .enumerate()
+            .map(|(k, &(gamma0, n1))| Modulus {
+                run_id: k as i64 + 1,
+                gamma0,
+                omega: 40.0,
+                g_storage: Some(1.0),
+                g_loss: Some(0.5),
+                n1,
+                ..Modulus::default()
+            })
+            .collect();
+        let f = moduli(&rows, "gamma0", Overlay::default());
+        let n1 = f.series.iter().find(|s| s.name == "N1 (mean)").expect("an N1 series");
+        assert_eq!(n1.points.len(), 2);
+        assert_eq!(f.y.label, "G′, G″, N1 (Pa)");
+        // Between plates (no N1 anywhere) the figure is as it was.
+        let plates: Vec<Modulus> = rows.iter().map(|r| Modulus { n1: None, ..r.clone() }).collect();
+        let f = moduli(&plates, "gamma0", Overlay::default());
+        assert!(f.series.iter().all(|s| !s.name.starts_with("N1")) && f.y.label == "G′, G″ (Pa)");
     }
 
     #[test]

@@ -778,6 +778,8 @@ impl Readout for Result {
             i3_i1: self.i3_i1,
             clean: self.clean,
             corrected: moduli.is_some_and(|(_, c)| c),
+            n1: self.bulk.as_ref().and_then(|b| b.n1),
+            n1_second_harmonic: self.bulk.as_ref().and_then(|b| b.n1_second_harmonic),
         };
         Tables { moduli: vec![row], ..Tables::default() }
     }

@@ -192,6 +192,9 @@ fn an_elastic_box_has_the_lattice_s_affine_modulus_and_normal_stress() {
             );
         }
         assert!(b.n1.is_some() && b.n1_second_harmonic.is_some_and(|a| a > 0.0));
+        // The rheometer table's row carries them (its CSV's N1 columns).
+        let row = &report.result.readout().tables().moduli[0];
+        assert_eq!((row.n1, row.n1_second_harmonic), (b.n1, b.n1_second_harmonic));
         peaks.push((first.iter().map(|&k| s.n1[k]).fold(0.0, f64::max), n1_affine(gamma0)));
     }
     // Over a decade of γ0 N1 grows as γ0²: the affine lattice's by 100.4 times, the run's the

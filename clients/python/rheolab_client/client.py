@@ -408,7 +408,8 @@ class Run:
         """The run's row of the rheometer table, columns as the server's CSV names them with
         their units (``gamma0 (-)``, ``omega (rad/s)``, ``G' (Pa)``, ``G'' (Pa)``, their
         standard errors (Pa), ``tan_delta (-)``, ``delta (deg)``, ``|G*| (Pa)``,
-        ``|eta*| (Pa s)``, ``I3/I1 (-)``, ``clean``, ``corrected``); empty until an
+        ``|eta*| (Pa s)``, ``I3/I1 (-)``, ``clean``, ``corrected``, and for a bulk box
+        ``N1 (Pa)`` and ``N1 2omega amplitude (Pa)``, NaN between plates); empty until an
         oscillatory run ends."""
         return _table(self._lab._request("GET", "/api/v1/runs/{id}/moduli", params={"format": "csv"}, id=self.id).text)
 
@@ -502,7 +503,8 @@ class Sweep:
         server's CSV: columns as it names them with their units (``run_id``,
         ``gamma0 (-)``, ``omega (rad/s)``, ``G' (Pa)``, ``G'' (Pa)``, ``G' standard error
         (Pa)``, ``G'' standard error (Pa)``, ``tan_delta (-)``, ``delta (deg)``,
-        ``|G*| (Pa)``, ``|eta*| (Pa s)``, ``I3/I1 (-)``, ``clean``, ``corrected``); a value
+        ``|G*| (Pa)``, ``|eta*| (Pa s)``, ``I3/I1 (-)``, ``clean``, ``corrected``, and for a bulk box
+        ``N1 (Pa)`` and ``N1 2omega amplitude (Pa)``, NaN between plates); a value
         the run has not (an unstable run's moduli) is NaN."""
         return _table(self._lab._request("GET", "/api/v1/sweeps/{id}/moduli", params={"format": "csv"}, id=self.id).text)
 

@@ -12,7 +12,7 @@ impl Store {
         let rows = sqlx::query(
             "SELECT m.run_id, m.gamma0, m.omega, m.g_storage, m.g_loss, m.g_storage_se, m.g_loss_se, m.tan_delta, m.phase_angle_deg, \
              m.g_complex_abs, m.eta_complex_abs, m.i3_i1, CAST(m.clean AS INTEGER) AS clean, \
-             CAST(m.corrected AS INTEGER) AS corrected FROM moduli m JOIN runs r ON r.id = m.run_id \
+             CAST(m.corrected AS INTEGER) AS corrected, m.n1, m.n1_second_harmonic FROM moduli m JOIN runs r ON r.id = m.run_id \
              WHERE (CAST($1 AS BIGINT) IS NULL OR m.run_id = $1) AND (CAST($2 AS BIGINT) IS NULL OR r.sweep_id = $2) \
              ORDER BY m.run_id",
         )
@@ -37,6 +37,8 @@ impl Store {
                 i3_i1: r.get("i3_i1"),
                 clean: flag(r, "clean"),
                 corrected: flag(r, "corrected"),
+                n1: r.get("n1"),
+                n1_second_harmonic: r.get("n1_second_harmonic"),
             })
             .collect())
     }
@@ -80,8 +82,8 @@ pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, re
     for m in &results.moduli {
         sqlx::query(
             "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, \
-                 phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) \
-                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14)",
+                 phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected, n1, n1_second_harmonic) \
+                 VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14, $15, $16)",
         )
         .bind(id)
         .bind(m.gamma0)
@@ -97,6 +99,8 @@ pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, re
         .bind(m.i3_i1)
         .bind(m.clean)
         .bind(m.corrected)
+        .bind(m.n1)
+        .bind(m.n1_second_harmonic)
         .execute(&mut **tx)
         .await?;
     }
@@ -132,9 +136,9 @@ pub(super) async fn write(tx: &mut sqlx::Transaction<'_, sqlx::Any>, id: i64, re
 pub(super) async fn copy(tx: &mut sqlx::Transaction<'_, sqlx::Any>, from: i64, to: i64) -> sqlx::Result<()> {
     for copy in [
         "INSERT INTO moduli (run_id, gamma0, omega, g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, \
-             phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected) SELECT $1, gamma0, omega, \
-             g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, phase_angle_deg, g_complex_abs, eta_complex_abs, \
-             i3_i1, clean, corrected FROM moduli WHERE run_id = $2",
+             phase_angle_deg, g_complex_abs, eta_complex_abs, i3_i1, clean, corrected, n1, n1_second_harmonic) \
+             SELECT $1, gamma0, omega, g_storage, g_loss, g_storage_se, g_loss_se, tan_delta, phase_angle_deg, \
+             g_complex_abs, eta_complex_abs, i3_i1, clean, corrected, n1, n1_second_harmonic FROM moduli WHERE run_id = $2",
         "INSERT INTO profile (run_id, r, u, u_std, n) SELECT $1, r, u, u_std, n FROM profile WHERE run_id = $2",
         "INSERT INTO energy (run_id, t, kinetic, gravitational, internal, elastic, total) \
              SELECT $1, t, kinetic, gravitational, internal, elastic, total FROM energy WHERE run_id = $2",
