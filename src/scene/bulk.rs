@@ -19,9 +19,12 @@ use super::slab::Plates;
 use crate::analysis::numbers::numbers;
 use crate::model::virial::{Stress, Tensor};
 use crate::model::{paper, Domain, Kind, Motion, Particles, Region, System, WallModel};
-use crate::plot::svg::{Axis, Figure, Series, Style};
+use crate::plot::svg::{number, Axis, Figure, Series, Style};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::Plan;
+
+/// Where a bulk run reads its stress (a result's `stress_wall`).
+pub const STRESS_READ: &str = "box-averaged σ_yx (Lees–Edwards box), +x";
 
 /// The kind of a bulk geometry: its one value, `lees_edwards`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -303,7 +306,8 @@ impl Bulk {
             Start::Affine => "affine",
             Start::Rest => "rest",
         };
-        super::Fact::text("geometry", format!("Lees–Edwards box {x:e} × {y:e} × {z:e} m, start {start}"))
+        let [x, y, z] = [x, y, z].map(number);
+        super::Fact::text("geometry", format!("Lees–Edwards box {x} × {y} × {z} m, start {start}"))
     }
 
     /// The report of `sampler`'s samples of a run along strain path `strain(t)` (–), with

@@ -229,6 +229,6 @@ scenes! {
     "collapse" => collapse::Collapse { geometry: collapse::Geometry, drive: collapse::Drive },
     "channel" => channel::Channel { geometry: slab::Plates, drive: channel::Drive },
     "steady_shear" => steady_shear::SteadyShear { geometry: bulk::ShearGeometry, drive: steady_shear::Drive },
-    "stress_relaxation" => stress_relaxation::StressRelaxation { geometry: slab::Plates, drive: stress_relaxation::Drive },
+    "stress_relaxation" => stress_relaxation::StressRelaxation { geometry: bulk::ShearGeometry, drive: stress_relaxation::Drive },
     "creep" => creep::Creep { geometry: slab::Plates, drive: creep::Drive },
 }

@@ -386,7 +386,7 @@ impl Probe for Rheometer {
             normal_stress: None,
             gap_loading: None,
             fit_r2: None,
-            stress_wall: if self.bulk.is_some() { BULK_STRESS } else { "fixed bottom wall, +x" }.into(),
+            stress_wall: if self.bulk.is_some() { bulk::STRESS_READ } else { "fixed bottom wall, +x" }.into(),
             affine_modulus: self.elastic_estimate,
             gap: self.gap,
             walls: self.walls,
@@ -623,9 +623,6 @@ pub struct Result {
     pub bulk: Option<Box<Bulk>>,
 }
 
-/// Where a bulk run reads its stress.
-const BULK_STRESS: &str = "box-averaged σ_yx (Lees–Edwards box), +x";
-
 impl Result {
     /// The moduli a rheometer table shows: the corrected ones where they exist, else the
     /// apparent ones; and whether they are the corrected ones.
@@ -798,7 +795,8 @@ impl Readout for Result {
                 Fact::number(if apparent { "|η*| apparent" } else { "|η*| corrected" }, m.eta_complex_abs, "Pa s"),
             ]);
         }
-        if self.apparent.is_some() && self.corrected.is_none() {
+        // A bulk box needs no inertia correction (the streaming flow is imposed).
+        if self.apparent.is_some() && self.corrected.is_none() && self.bulk.is_none() {
             out.push(Fact::text("corrected", "none (no unique inertia correction)"));
         }
         if let Some(l) = self.laos.as_deref() {

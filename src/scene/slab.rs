@@ -38,9 +38,9 @@ impl Plates {
             ck.fail(
                 "geometry.kind",
                 kind,
-                "a lees_edwards (bulk) box is offered by steady_shear and oscillatory_shear only: this scene runs \
-                 between plates (creep controls the stress on a plate, and a box has none: its slide would have to \
-                 follow a stress, a control problem of its own); leave kind out for plates",
+                "a lees_edwards (bulk) box is offered by steady_shear, oscillatory_shear and stress_relaxation only: \
+                 this scene runs between plates (creep controls the stress on a plate, and a box has none: its slide \
+                 would have to follow a stress, a control problem of its own); leave kind out for plates",
             );
             return None;
         }

@@ -262,7 +262,7 @@ impl Probe for Shear {
             steady_from: part.as_ref().map(|p| p.from),
             steady_state,
             overshoot,
-            stress_wall: if bulk.is_some() { BULK_STRESS } else { "fixed bottom wall, +x" }.into(),
+            stress_wall: if bulk.is_some() { bulk::STRESS_READ } else { "fixed bottom wall, +x" }.into(),
             gap: self.gap,
             walls: self.walls,
             clean: complete && part.is_some(),
@@ -329,9 +329,6 @@ pub struct Result {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bulk: Option<Box<Bulk>>,
 }
-
-/// Where a bulk run reads its stress.
-const BULK_STRESS: &str = "box-averaged σ_yx (Lees–Edwards box), +x";
 
 impl Result {
     /// The start-up wall stress against time, with the steady stress and the steady part.

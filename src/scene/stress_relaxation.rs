@@ -13,11 +13,16 @@
 //! relaxation times. Over the ramp, σ against γ̇ gives a viscosity: for a Newtonian fluid
 //! σ = μ γ̇ (the exact answer when the ramp is slow against the viscous time H²/ν) and it
 //! relaxes to zero in the hold.
+//!
+//! With `"geometry": {"kind": "lees_edwards", …}` the sample is a wall-free box
+//! ([`bulk`](super::bulk)) whose image above slides along x by the same strain path times
+//! L_y: the stress is the box's σ_yx, the shear is homogeneous at any ramp speed (so σ = μ γ̇
+//! over the ramp is exact for a Newtonian fluid), and the report adds the tensor and N1.
 
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
 
-use super::slab::Plates;
+use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::{setup, Fact, Probe, Readout, Scene};
 use crate::analysis::analytic::Reference;
 use crate::analysis::numbers::{number as nan_if_null, numbers};
@@ -42,10 +47,10 @@ pub struct Drive {
     pub hold: f64,
 }
 
-/// Stress relaxation: its plates and drive.
+/// Stress relaxation: its plates or bulk box, and drive.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StressRelaxation {
-    pub geometry: Plates,
+    pub geometry: ShearGeometry,
     pub drive: Drive,
 }
 
@@ -59,7 +64,7 @@ const SERIES_POINTS: usize = 400;
 
 /// Parses the scene parts of a `stress_relaxation` spec.
 pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Checker) -> Option<Box<dyn Scene>> {
-    let geometry = Plates::parse(geometry, lattice, ck);
+    let geometry = ShearGeometry::parse(geometry, lattice, ck);
     let d: Drive = ck.part("drive", drive)?;
     ck.range("drive.strain", d.strain, 0.0, false, 10.0);
     super::setup::resolvable_strain("drive.strain", d.strain, ck);
@@ -107,21 +112,33 @@ impl Scene for StressRelaxation {
     }
 
     fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>) {
-        let (slabs, gap) = self.geometry.slabs(spec);
-        let rho0 = spec.fluid.rho0;
         let d = self.drive;
-        let mut particles = Particles::default();
-        slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
-        slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
-        slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
-        let motion = Motion::Ramp { displacement: [d.strain * gap, 0.0, 0.0], rise: d.rise_time };
-        let model = setup::model(spec, self.body_force());
-        let system = setup::system(particles, slabs.domain(gap), model, motion, plan);
-        let lat = slabs.lattice;
+        let ramp = |span: f64| Motion::Ramp { displacement: [d.strain * span, 0.0, 0.0], rise: d.rise_time };
+        let (system, gap, area, bulk) = match &self.geometry {
+            ShearGeometry::Plates(plates) => {
+                let (slabs, gap) = plates.slabs(spec);
+                let rho0 = spec.fluid.rho0;
+                let mut particles = Particles::default();
+                slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
+                slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
+                slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
+                let model = setup::model(spec, self.body_force());
+                (setup::system(particles, slabs.domain(gap), model, ramp(gap), plan), gap, slabs.lx * slabs.lz, None)
+            }
+            ShearGeometry::LeesEdwards(b) => {
+                // The ramp starts at rest (its rate is zero at t = 0): affine and rest agree.
+                let (system, built) = b.system(spec, plan, ramp, Start::Rest);
+                let l = built.lengths;
+                (system, l[1], l[0] * l[2], Some((TensorSampler::new(plan.steps, 0, 0), built)))
+            }
+        };
+        let motion = system.motion;
+        let lat = setup::lattice(&spec.lattice);
         let probe = Relaxometer {
             drive: d,
             gap,
-            area: slabs.lx * slabs.lz,
+            area,
+            bulk,
             mu: spec.dynamic_viscosity(),
             elastic_estimate: system.model.elastic.map_or(0.0, |e| born::elastic_modulus(&lat, &e)),
             newtonian: spec.fluid.eps_cs == 0.0,
@@ -134,11 +151,14 @@ impl Scene for StressRelaxation {
     }
 }
 
-/// What the relaxation measures: the bottom wall's stress over time.
+/// What the relaxation measures: the bottom wall's stress over time; in a bulk box, the box's
+/// σ_yx.
 struct Relaxometer {
     drive: Drive,
     gap: f64,
     area: f64,
+    /// The bulk box's tensor sampler and the box; `None` between plates.
+    bulk: Option<(TensorSampler, Built)>,
     mu: f64,
     elastic_estimate: f64,
     newtonian: bool,
@@ -162,8 +182,15 @@ impl Probe for Relaxometer {
     }
 
     fn sample(&mut self, system: &System) {
+        let stress = match &mut self.bulk {
+            Some((sampler, _)) => match sampler.sample(system) {
+                Some(s) => bulk::shear(&s.total()),
+                None => return,
+            },
+            None => system.force_on(Kind::Wall)[0] / self.area,
+        };
         self.t.push(system.time());
-        self.stress.push(system.force_on(Kind::Wall)[0] / self.area);
+        self.stress.push(stress);
     }
 
     fn finish(&mut self, _system: &System, complete: bool) -> (super::Result, Option<Reference>) {
@@ -204,12 +231,18 @@ impl Probe for Relaxometer {
             None => (None, Some("the run stopped before the hold".into())),
         };
         let predicted = self.elastic_estimate;
+        let bulk = self.bulk.as_ref().map(|(sampler, built)| {
+            let motion = self.motion;
+            let span = built.lengths[1];
+            // N1's mean over the hold.
+            Box::new(Bulk::of(*built, Start::Rest, sampler, |t| motion.displacement(t)[0] / span, Some(rise)))
+        });
         let modulus_difference = equilibrium_modulus.filter(|_| predicted > 0.0).map(|g| (g - predicted) / predicted);
         let result = Result {
             strain: gamma0,
             rise_time: rise,
             hold: self.drive.hold,
-            stress_wall: "fixed bottom wall, +x".into(),
+            stress_wall: if bulk.is_some() { bulk::STRESS_READ } else { "fixed bottom wall, +x" }.into(),
             gap: self.gap,
             walls: self.walls,
             equilibrium_modulus,
@@ -228,10 +261,17 @@ impl Probe for Relaxometer {
                 .filter(|&k| self.t[k] <= rise)
                 .map(|k| RampPoint { t: self.t[k], shear_rate: self.shear_rate(self.t[k]), stress: self.stress[k] })
                 .collect(),
+            bulk,
         };
-        // The Newtonian exact answer: σ = μ γ̇ over the ramp.
+        // The Newtonian exact answer: σ = μ γ̇ over the ramp (between plates where the ramp is
+        // slow against H²/ν; in a bulk box at any speed, the shear being homogeneous).
+        let name = if self.bulk.is_some() {
+            "newtonian ramp stress σ = μ γ̇ (homogeneous shear, Lees–Edwards)"
+        } else {
+            "newtonian ramp stress σ = μ γ̇ (quasi-steady Couette)"
+        };
         let reference = (self.newtonian && complete).then(|| Reference {
-            name: "newtonian ramp stress σ = μ γ̇ (quasi-steady Couette)".into(),
+            name: name.into(),
             error: ramp_viscosity.map_or(f64::NAN, |eta| (eta - self.mu).abs() / self.mu),
         });
         (super::Result::StressRelaxation(result), reference)
@@ -300,6 +340,10 @@ pub struct Result {
     pub series: RelaxationSeries,
     /// Shear rate and stress over the ramp, downsampled.
     pub ramp: Vec<RampPoint>,
+    /// A bulk (Lees–Edwards) run's stress tensor and normal stress differences, their means
+    /// over the hold; absent between plates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk: Option<Box<Bulk>>,
 }
 
 impl Result {
@@ -357,13 +401,18 @@ impl Result {
 
 impl Readout for Result {
     fn figure_names(&self) -> Vec<String> {
-        vec!["modulus".into(), "ramp".into()]
+        let mut names = vec!["modulus".to_string(), "ramp".into()];
+        if self.bulk.is_some() {
+            names.push(bulk::TENSOR_FIGURE.into());
+        }
+        names
     }
 
     fn figure(&self, name: &str) -> Option<Figure> {
         match name {
             "modulus" => Some(self.modulus_figure()),
             "ramp" => Some(self.ramp_figure()),
+            bulk::TENSOR_FIGURE => self.bulk.as_ref().map(|b| b.figure()),
             _ => None,
         }
     }
@@ -392,8 +441,20 @@ impl Readout for Result {
             (None, Some(reason)) => out.push(Fact::text("relaxation time", format!("none: {reason}"))),
             (None, None) => {}
         }
-        out.push(Fact::number("gap", self.gap, "m"));
-        out.push(Fact::text("walls", self.walls.name()));
+        match &self.bulk {
+            Some(b) => {
+                for (name, value) in [("N1 (mean over the hold)", b.n1), ("N2 (mean over the hold)", b.n2)] {
+                    if let Some(v) = value {
+                        out.push(Fact::number(name, v, "Pa"));
+                    }
+                }
+                out.push(b.geometry_fact());
+            }
+            None => {
+                out.push(Fact::number("gap", self.gap, "m"));
+                out.push(Fact::text("walls", self.walls.name()));
+            }
+        }
         out.push(Fact::text("clean", if self.clean { "yes" } else { "no" }));
         out.push(Fact::text("steady state", self.steady_state.summary()));
         out

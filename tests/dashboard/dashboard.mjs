@@ -1,13 +1,13 @@
 // Drives the dashboard in Debian's chromium against a running rheolab server that holds a
 // finished sweep, finished pipe and collapse runs and water's oscillatory run
-// (cases/newtonian_oscillatory.json); every page kind is checked for its plots and
+// (cases/newtonian_oscillatory.json) and water's in a Lees–Edwards box; every page kind is checked for its plots and
 // screenshotted. Usage:
-// node dashboard.mjs SITE_URL OUT_DIR SWEEP_ID OSC_RUN PIPE_RUN COLLAPSE_RUN WATER_RUN
+// node dashboard.mjs SITE_URL OUT_DIR SWEEP_ID OSC_RUN PIPE_RUN COLLAPSE_RUN WATER_RUN BULK_RUN
 // Prints one JSON line of what it saw; exits non-zero on the first failed check.
 import { chromium } from 'playwright-core';
 import { mkdirSync } from 'node:fs';
 
-const [site, out, sweep, oscRun, pipeRun, collapseRun, waterRun] = process.argv.slice(2);
+const [site, out, sweep, oscRun, pipeRun, collapseRun, waterRun, bulkRun] = process.argv.slice(2);
 mkdirSync(out, { recursive: true });
 const seen = { pages: {}, foreign: [] };
 const host = new URL(site).host;
@@ -100,7 +100,7 @@ try {
 
   // A run of each scene: its plots carry data; the verdict and the error are shown.
   for (const [name, run, figures] of [['oscillatory', oscRun, ['stress', 'lissajous-elastic', 'lissajous-viscous']], ['pipe', pipeRun, ['profile']],
-    ['collapse', collapseRun, ['energy', 'front', 'snapshot-0']]]) {
+    ['collapse', collapseRun, ['energy', 'front', 'snapshot-0']], ['bulk', bulkRun, ['stress', 'tensor']]]) {
     await page.goto(`${site}/run.html?id=${run}`);
     for (const f of figures) await page.waitForSelector(`svg[data-plot="${f}"] path, svg[data-plot="${f}"] circle.point`);
     await page.waitForSelector('#stable');
@@ -128,6 +128,15 @@ try {
   check(/: v3\/v1 = -?\d/.test(waterViscous), `water's viscous Lissajous curve gives v3/v1 (${waterViscous})`);
   seen.pages.water = { elastic: water, viscous: waterViscous, sweepPoint: elastic };
   await shot('run-water');
+  // The bulk run's facts come from its scene's summary: the box and its normal stresses.
+  await page.goto(`${site}/run.html?id=${bulkRun}`);
+  await page.waitForSelector('#facts');
+  const facts = await page.locator('#facts').textContent();
+  check(facts.includes('Lees–Edwards box') && facts.includes('N1 (mean) (Pa)') && facts.includes('G′ apparent (Pa)'),
+    `the bulk run's facts name the box, N1 and G′ (${facts})`);
+  const tensorSeries = await page.locator('svg[data-plot="tensor"] path').count();
+  check(tensorSeries >= 3, `the tensor figure draws σ_yx, N1 and N2 (${tensorSeries} paths)`);
+  seen.pages.bulk = { ...seen.pages.bulk, tensorSeries };
 
   // The form: check (pre-flight shown), submit, follow the new sweep to its end, find it in the list.
   await page.goto(`${site}/new.html`);

@@ -322,6 +322,63 @@ fn the_gel_in_plates_and_in_the_bulk_has_the_same_moduli_where_the_gap_loading_i
     assert!(b.steady_state.value.is_some(), "the bulk run judges its last two periods: {:?}", b.steady_state);
 }
 
+fn relaxation(report: &Report) -> &rheolab::scene::stress_relaxation::Result {
+    match &report.result {
+        scene::Result::StressRelaxation(r) => r,
+        other => panic!("a relaxation result, not {}", other.scene()),
+    }
+}
+
+#[test]
+fn a_bulk_box_relaxes_a_step_strain_newtonian_to_zero_and_elastic_to_the_affine_lattice() {
+    // Water: a 0.05 s ramp to γ0 = 0.05 (a peak rate of 1.6 /s), held 0.05 s. The ramp
+    // stress is μ γ̇ whatever the ramp's speed (the shear is homogeneous), and none is left
+    // in the hold.
+    let mut water = newtonian(
+        "stress_relaxation",
+        json!({"model": "morris", "mu": 1e-3}),
+        json!({"strain": 0.05, "rise_time": 0.05, "hold": 0.05}),
+    );
+    water["run"] = json!({});
+    let report = execute(water);
+    let r = relaxation(&report);
+    let eta = r.ramp_viscosity.unwrap();
+    eprintln!(
+        "bulk relaxation, water: ramp η {eta:e} Pa s, G_eq {:?} Pa, {:?}",
+        r.equilibrium_modulus, report.reference
+    );
+    // 1 %: the bound for a Newtonian bulk viscosity (measured −0.85 %, the lattice
+    // sum S = 0.991 the oscillating box shows as well).
+    assert!((eta / 1e-3 - 1.0).abs() < 0.01, "ramp viscosity {eta}");
+    let peak = 1e-3 * 0.05 * std::f64::consts::PI / (2.0 * 0.05);
+    // The hold's stress against the ramp's peak: what is left is the sampled noise.
+    assert!(r.equilibrium_modulus.unwrap().abs() * 0.05 < 0.01 * peak, "G_eq = {:?}", r.equilibrium_modulus);
+    assert!(r.bulk.is_some() && r.stress_wall.contains("Lees–Edwards"));
+
+    // The gel at μ = 10 mPa s (its elastic mode grows at 0.37 /s): a 0.2 s ramp to γ0 = 0.05,
+    // held 1 s. The box is the affine lattice, so the plateau is its affine stress at γ0 over
+    // γ0, and N1 in the hold its affine N1 at γ0.
+    let mut gel_spec = gel(0.05, 1.0, 1e-2);
+    gel_spec["scene"] = json!("stress_relaxation");
+    gel_spec["drive"] = json!({"strain": 0.05, "rise_time": 0.2, "hold": 1.0});
+    let report = execute(gel_spec.clone());
+    assert_eq!(report.status, Status::Completed, "{:?}", report.stability);
+    let r = relaxation(&report);
+    let (_, n1_affine) = affine_prediction(&gel_spec, 0.05);
+    let spec = Spec::from_value(gel_spec).unwrap();
+    let elastic = setup::model(&spec, [0.0; 3]).elastic.unwrap();
+    let affine = born::affine_stress(&setup::lattice(&spec.lattice), &elastic, 0.05)[1][0] / 0.05;
+    let (g_eq, n1) = (r.equilibrium_modulus.unwrap(), r.bulk.as_ref().unwrap().n1.unwrap());
+    eprintln!(
+        "bulk relaxation, gel: G_eq {g_eq:e} against the affine {affine:e} (Born {:e}); N1 {n1:e} against {:e}",
+        r.predicted_modulus,
+        n1_affine(0.05)
+    );
+    // 2 %: the bound for the elastic box against the lattice's own prediction.
+    assert!((g_eq / affine - 1.0).abs() < 0.02, "G_eq = {g_eq} against the affine {affine}");
+    assert!((n1 / n1_affine(0.05) - 1.0).abs() < 0.02, "N1 = {n1} against {}", n1_affine(0.05));
+}
+
 #[test]
 fn a_bulk_box_refuses_what_it_cannot_do_by_name() {
     let errors = |v: Value| Spec::from_value(v).expect_err("refused").to_string();

@@ -38,10 +38,21 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     let water: Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("cases/newtonian_oscillatory.json")).unwrap()).unwrap();
     let (_, water) = server.post_json("/experiments", &water);
+    // Water in a Lees–Edwards box at ω = 40 rad/s (the bulk tests' Newtonian box): its run
+    // page shows the tensor figure and the box's facts.
+    let bulk = json!({
+        "scene": "oscillatory_shear",
+        "fluid": {"rho0": 1000.0, "c": 0.1, "viscosity": {"model": "morris", "mu": 1e-3}, "eps_cs": 0.0},
+        "lattice": {"kind": "fcc", "dl": 5e-5},
+        "geometry": {"kind": "lees_edwards", "length_x": 3e-4, "length_y": 6e-4, "length_z": 2e-4},
+        "drive": {"strain_amplitude": 0.01, "angular_frequency": 40.0, "periods": 2, "discard_periods": 1}
+    });
+    let (status, bulk) = server.post_json("/experiments", &bulk);
+    assert_eq!(status, 201, "{bulk}");
     let (pipe, collapse) = (pipe["id"].as_i64().unwrap(), collapse["id"].as_i64().unwrap());
-    let water = water["id"].as_i64().unwrap();
+    let (water, bulk) = (water["id"].as_i64().unwrap(), bulk["id"].as_i64().unwrap());
     server.wait(&format!("/sweeps/{sweep_id}"), |v| v["state"] == "completed");
-    for run in [pipe, collapse, water] {
+    for run in [pipe, collapse, water, bulk] {
         server.wait(&format!("/runs/{run}"), ended);
     }
     // A measured table for the calibration page: two points near the small cell's moduli.
@@ -53,7 +64,7 @@ fn dashboard_pages_render_their_plots_in_chromium() {
     let output = Command::new("node")
         .arg(&script)
         .args([&site, out.to_str().unwrap()])
-        .args([sweep_id, osc, pipe, collapse, water].map(|n| n.to_string()))
+        .args([sweep_id, osc, pipe, collapse, water, bulk].map(|n| n.to_string()))
         .output()
         .expect("node runs (Node.js is on the rust machine image)");
     let (stdout, stderr) = (String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr));
@@ -72,6 +83,7 @@ fn dashboard_pages_render_their_plots_in_chromium() {
         "run-pipe",
         "run-collapse",
         "run-water",
+        "run-bulk",
         "form",
         "calibration",
         "paper",
