@@ -4,7 +4,7 @@
 //! periodic in x and z ([`super::slab`]).
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::slab::Plates;
 use super::{setup, Fact, Probe, Readout, Scene};
@@ -69,25 +69,7 @@ impl Channel {
 }
 
 impl Scene for Channel {
-    fn name(&self) -> &'static str {
-        "channel"
-    }
-
-    fn geometry(&self) -> Value {
-        json!(self.geometry)
-    }
-
-    fn drive(&self) -> Value {
-        json!(self.drive)
-    }
-
-    fn periodic_lengths(&self, lattice: &LatticeSpec) -> Vec<(&'static str, f64)> {
-        self.geometry.periodic_lengths(lattice)
-    }
-
-    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
-        self.geometry.estimated_particles(lattice)
-    }
+    super::plate_parts!("channel");
 
     fn default_t_end(&self, nu: f64) -> f64 {
         0.2 * self.geometry.gap * self.geometry.gap / nu.max(f64::MIN_POSITIVE)

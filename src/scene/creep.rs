@@ -16,7 +16,7 @@
 //! frequency of that oscillation is reported where it is seen.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::slab::Plates;
 use super::{setup, Fact, Probe, Readout, Scene};
@@ -87,25 +87,7 @@ pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Ch
 }
 
 impl Scene for Creep {
-    fn name(&self) -> &'static str {
-        "creep"
-    }
-
-    fn geometry(&self) -> Value {
-        json!(self.geometry)
-    }
-
-    fn drive(&self) -> Value {
-        json!(self.drive)
-    }
-
-    fn periodic_lengths(&self, lattice: &LatticeSpec) -> Vec<(&'static str, f64)> {
-        self.geometry.periodic_lengths(lattice)
-    }
-
-    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
-        self.geometry.estimated_particles(lattice)
-    }
+    super::plate_parts!("creep");
 
     fn default_t_end(&self, _nu: f64) -> f64 {
         self.drive.duration + self.drive.recovery

@@ -163,6 +163,34 @@ impl Fact {
     }
 }
 
+/// The [`Scene`] methods a shear cell (plates, or a bulk box) takes from its `geometry` and
+/// `drive` fields: its name, both parts as the normalised spec shows them, and the geometry's
+/// periodic lengths and particle estimate.
+macro_rules! plate_parts {
+    ($name:literal) => {
+        fn name(&self) -> &'static str {
+            $name
+        }
+
+        fn geometry(&self) -> serde_json::Value {
+            serde_json::json!(self.geometry)
+        }
+
+        fn drive(&self) -> serde_json::Value {
+            serde_json::json!(self.drive)
+        }
+
+        fn periodic_lengths(&self, lattice: &crate::spec::LatticeSpec) -> Vec<(&'static str, f64)> {
+            self.geometry.periodic_lengths(lattice)
+        }
+
+        fn estimated_particles(&self, lattice: &crate::spec::LatticeSpec) -> f64 {
+            self.geometry.estimated_particles(lattice)
+        }
+    };
+}
+use plate_parts;
+
 /// A scene's parser of the spec's `geometry` and `drive` on a lattice: errors go to the
 /// checker, `None` when the parts are invalid.
 pub type Parse = fn(&Value, &Value, &LatticeSpec, &mut Checker) -> Option<Box<dyn Scene>>;

@@ -19,7 +19,7 @@
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::slab::StressSeries;
@@ -97,25 +97,7 @@ impl OscillatoryShear {
 }
 
 impl Scene for OscillatoryShear {
-    fn name(&self) -> &'static str {
-        "oscillatory_shear"
-    }
-
-    fn geometry(&self) -> Value {
-        json!(self.geometry)
-    }
-
-    fn drive(&self) -> Value {
-        json!(self.drive)
-    }
-
-    fn periodic_lengths(&self, lattice: &LatticeSpec) -> Vec<(&'static str, f64)> {
-        self.geometry.periodic_lengths(lattice)
-    }
-
-    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
-        self.geometry.estimated_particles(lattice)
-    }
+    super::plate_parts!("oscillatory_shear");
 
     fn default_t_end(&self, _nu: f64) -> f64 {
         self.periods() as f64 * 2.0 * std::f64::consts::PI / self.drive.angular_frequency

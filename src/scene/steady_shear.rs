@@ -16,7 +16,7 @@
 //! (`docs/validation.md` §4.1), whose fixed-wall stress is averaged over the same samples.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::slab::StressSeries;
@@ -82,25 +82,7 @@ const THRESHOLD: f64 = 0.02;
 const CURVE_BLOCKS: usize = 200;
 
 impl Scene for SteadyShear {
-    fn name(&self) -> &'static str {
-        "steady_shear"
-    }
-
-    fn geometry(&self) -> Value {
-        json!(self.geometry)
-    }
-
-    fn drive(&self) -> Value {
-        json!(self.drive)
-    }
-
-    fn periodic_lengths(&self, lattice: &LatticeSpec) -> Vec<(&'static str, f64)> {
-        self.geometry.periodic_lengths(lattice)
-    }
-
-    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
-        self.geometry.estimated_particles(lattice)
-    }
+    super::plate_parts!("steady_shear");
 
     fn default_t_end(&self, nu: f64) -> f64 {
         let gap = self.geometry.span();

@@ -20,7 +20,7 @@
 //! over the ramp is exact for a Newtonian fluid), and the report adds the tensor and N1.
 
 use serde::{Deserialize, Serialize};
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::{setup, Fact, Probe, Readout, Scene};
@@ -74,25 +74,7 @@ pub fn parse(geometry: &Value, drive: &Value, lattice: &LatticeSpec, ck: &mut Ch
 }
 
 impl Scene for StressRelaxation {
-    fn name(&self) -> &'static str {
-        "stress_relaxation"
-    }
-
-    fn geometry(&self) -> Value {
-        json!(self.geometry)
-    }
-
-    fn drive(&self) -> Value {
-        json!(self.drive)
-    }
-
-    fn periodic_lengths(&self, lattice: &LatticeSpec) -> Vec<(&'static str, f64)> {
-        self.geometry.periodic_lengths(lattice)
-    }
-
-    fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
-        self.geometry.estimated_particles(lattice)
-    }
+    super::plate_parts!("stress_relaxation");
 
     fn default_t_end(&self, _nu: f64) -> f64 {
         self.drive.rise_time + self.drive.hold
