@@ -30,7 +30,7 @@ use crate::analysis::numbers::number as nan_if_null;
 use crate::analysis::oscillation::{self, Wall};
 use crate::analysis::predicted::{self, Predicted};
 use crate::analysis::{born, steady};
-use crate::model::{Kind, Motion, Particles, System, WallModel};
+use crate::model::{Kind, Motion, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Series, Style};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
@@ -143,13 +143,8 @@ impl Scene for OscillatoryShear {
         let path = |span: f64| Motion::Sinusoid { amplitude: [gamma0 * span, 0.0, 0.0], omega };
         let (system, gap, area, bulk) = match &self.geometry {
             ShearGeometry::Plates(plates) => {
-                let (slabs, gap) = plates.slabs(spec);
-                let mut particles = Particles::default();
-                slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
-                slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
-                slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
-                let model = setup::model(spec, self.body_force());
-                (setup::system(particles, slabs.domain(gap), model, path(gap), plan), gap, slabs.lx * slabs.lz, None)
+                let (system, gap, area) = plates.cell(spec, plan, path);
+                (system, gap, area, None)
             }
             ShearGeometry::LeesEdwards(b) => {
                 let start = d.start.unwrap_or_default();

@@ -18,6 +18,7 @@ use crate::model::{
     ViscosityModel, WallModel,
 };
 use crate::spec::{Checker, LatticeSpec, Spec};
+use crate::stability::Plan;
 
 /// The geometry of the plate scenes: a fluid gap between two wall slabs, periodic in x and z.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
@@ -64,6 +65,20 @@ impl Plates {
     pub fn estimated_particles(&self, lattice: &LatticeSpec) -> f64 {
         let wall = paper::wall_thickness(lattice.h, lattice.dl);
         self.length_x * self.length_z * (self.gap + 2.0 * wall) / setup::site_volume(lattice)
+    }
+
+    /// The plate cell of `spec` for the run `plan`: the fixed wall slab, the fluid gap and the
+    /// driven wall slab, the driven one moving along `path(H)` (the strain path times the built
+    /// gap H, m), no body force. Returns the system, H (m) and the plate area (m²).
+    pub fn cell(&self, spec: &Spec, plan: &Plan, path: impl Fn(f64) -> Motion) -> (System, f64, f64) {
+        let (slabs, gap) = self.slabs(spec);
+        let rho0 = spec.fluid.rho0;
+        let mut particles = Particles::default();
+        slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
+        slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
+        slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
+        let model = setup::model(spec, [0.0; 3]);
+        (setup::system(particles, slabs.domain(gap), model, path(gap), plan), gap, slabs.lx * slabs.lz)
     }
 
     /// The slabs of these plates for `spec` and the gap (m), in whole lattice cells.

@@ -20,11 +20,11 @@ use serde_json::Value;
 
 use super::bulk::{self, Built, Bulk, ShearGeometry, Start, TensorSampler};
 use super::slab::StressSeries;
-use super::{setup, Fact, Probe, Readout, Scene};
+use super::{Fact, Probe, Readout, Scene};
 use crate::analysis::analytic::Reference;
 use crate::analysis::steady::SteadyState;
 use crate::analysis::{analytic, start_up};
-use crate::model::{Kind, Motion, Particles, System, WallModel};
+use crate::model::{Kind, Motion, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Mark, Series, Style};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
@@ -91,21 +91,14 @@ impl Scene for SteadyShear {
 
     fn build(&self, spec: &Spec, plan: &Plan) -> (System, Box<dyn Probe>) {
         let rate = self.drive.shear_rate;
+        let path = |span: f64| Motion::Steady { velocity: [rate * span, 0.0, 0.0] };
         let (system, gap, area, bulk) = match &self.geometry {
             ShearGeometry::Plates(plates) => {
-                let (slabs, gap) = plates.slabs(spec);
-                let rho0 = spec.fluid.rho0;
-                let mut particles = Particles::default();
-                slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
-                slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
-                slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
-                let motion = Motion::Steady { velocity: [rate * gap, 0.0, 0.0] };
-                let model = setup::model(spec, self.body_force());
-                (setup::system(particles, slabs.domain(gap), model, motion, plan), gap, slabs.lx * slabs.lz, None)
+                let (system, gap, area) = plates.cell(spec, plan, path);
+                (system, gap, area, None)
             }
             ShearGeometry::LeesEdwards(b) => {
                 let start = self.drive.start.unwrap_or_default();
-                let path = |ly: f64| Motion::Steady { velocity: [rate * ly, 0.0, 0.0] };
                 let (system, built) = b.system(spec, plan, path, start);
                 let l = built.lengths;
                 (system, l[1], l[0] * l[2], Some((TensorSampler::new(plan.steps, 0, 0), built, start)))

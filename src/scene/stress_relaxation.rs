@@ -29,7 +29,7 @@ use crate::analysis::numbers::{number as nan_if_null, numbers};
 use crate::analysis::predicted::Predicted;
 use crate::analysis::relaxation::{self, RelaxationFit};
 use crate::analysis::{born, steady};
-use crate::model::{Kind, Motion, Particles, System, WallModel};
+use crate::model::{Kind, Motion, System, WallModel};
 use crate::plot::svg::{number, Axis, Figure, Series, Style};
 use crate::spec::{Checker, LatticeSpec, Spec};
 use crate::stability::{Plan, Scales};
@@ -98,14 +98,8 @@ impl Scene for StressRelaxation {
         let ramp = |span: f64| Motion::Ramp { displacement: [d.strain * span, 0.0, 0.0], rise: d.rise_time };
         let (system, gap, area, bulk) = match &self.geometry {
             ShearGeometry::Plates(plates) => {
-                let (slabs, gap) = plates.slabs(spec);
-                let rho0 = spec.fluid.rho0;
-                let mut particles = Particles::default();
-                slabs.fill(&mut particles, Kind::Wall, -slabs.wall, 0.0, |_| rho0);
-                slabs.fill(&mut particles, Kind::Fluid, 0.0, gap, |_| rho0);
-                slabs.fill(&mut particles, Kind::Driven, gap, gap + slabs.wall, |_| rho0);
-                let model = setup::model(spec, self.body_force());
-                (setup::system(particles, slabs.domain(gap), model, ramp(gap), plan), gap, slabs.lx * slabs.lz, None)
+                let (system, gap, area) = plates.cell(spec, plan, ramp);
+                (system, gap, area, None)
             }
             ShearGeometry::LeesEdwards(b) => {
                 // The ramp starts at rest (its rate is zero at t = 0): affine and rest agree.
