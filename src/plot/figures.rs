@@ -74,45 +74,28 @@ pub fn moduli(rows: &[Modulus], against: &str, overlay: Overlay<'_>) -> Figure {
             _ if by_omega => format!(", γ0 = {}", number(group[0].gamma0)),
             _ => format!(", ω = {} rad/s", number(group[0].omega)),
         };
+        // A run's stress `name` (Pa) at its γ0 or ω.
+        let point = |r: &Modulus, name: &str, stress: f64| {
+            let label = format!(
+                "run {}: γ0 = {}, ω = {} rad/s, {name} = {} Pa",
+                r.run_id,
+                number(r.gamma0),
+                number(r.omega),
+                number(stress)
+            );
+            Point::of_run(r.run_id, x_of(r), stress, label)
+        };
         for (name, pick) in [("G′ storage", 0), ("G″ loss", 1)] {
             let points = group
                 .iter()
-                .map(|r| {
-                    let g = if pick == 0 { r.g_storage } else { r.g_loss }.unwrap_or(f64::NAN);
-                    Point {
-                        label: Some(format!(
-                            "run {}: γ0 = {}, ω = {} rad/s, {name} = {} Pa",
-                            r.run_id,
-                            number(r.gamma0),
-                            number(r.omega),
-                            number(g)
-                        )),
-                        href: Some(format!("/run.html?id={}", r.run_id)),
-                        data: vec![("run".into(), r.run_id.to_string())],
-                        ..Point::at(x_of(r), g)
-                    }
-                })
+                .map(|r| point(r, name, if pick == 0 { r.g_storage } else { r.g_loss }.unwrap_or(f64::NAN)))
                 .collect();
             f.series.push(Series::new(&format!("{name}{suffix}"), Style::LineAndMarkers, points));
         }
         // A bulk (Lees–Edwards) run's mean N1, a stress on the same axis (∝ γ0² at small
         // strain); a log axis shows the positive ones.
-        let n1: Vec<Point> = group
-            .iter()
-            .filter_map(|r| r.n1.filter(|&n| n > 0.0).map(|n| (r, n)))
-            .map(|(r, n)| Point {
-                label: Some(format!(
-                    "run {}: γ0 = {}, ω = {} rad/s, N1 = {} Pa",
-                    r.run_id,
-                    number(r.gamma0),
-                    number(r.omega),
-                    number(n)
-                )),
-                href: Some(format!("/run.html?id={}", r.run_id)),
-                data: vec![("run".into(), r.run_id.to_string())],
-                ..Point::at(x_of(r), n)
-            })
-            .collect();
+        let n1: Vec<Point> =
+            group.iter().filter_map(|r| r.n1.filter(|&n| n > 0.0).map(|n| point(r, "N1", n))).collect();
         if !n1.is_empty() {
             f.y = Axis::log("G′, G″, N1 (Pa)");
             f.series.push(Series::new(&format!("N1 (mean){suffix}"), Style::Markers, n1));
@@ -193,18 +176,12 @@ pub fn phase_map(points: &[MapPoint], x: &str, y: &str, colour: &str) -> Figure 
         axis(y, positive(|p| p.y)),
     );
     f.empty_note = "no points yet".into();
-    let point = |p: &MapPoint, value: Option<f64>| Point {
-        label: Some(format!(
-            "run {}: {x} = {}, {y} = {}, {colour} = {}",
-            p.run_id,
-            number(p.x),
-            number(p.y),
-            text(&p.colour)
-        )),
-        href: Some(format!("/run.html?id={}", p.run_id)),
-        data: vec![("run".into(), p.run_id.to_string()), ("colour".into(), text(&p.colour))],
-        value,
-        ..Point::at(p.x, p.y)
+    let point = |p: &MapPoint, value: Option<f64>| {
+        let label =
+            format!("run {}: {x} = {}, {y} = {}, {colour} = {}", p.run_id, number(p.x), number(p.y), text(&p.colour));
+        let mut point = Point { value, ..Point::of_run(p.run_id, p.x, p.y, label) };
+        point.data.push(("colour".into(), text(&p.colour)));
+        point
     };
     if points.iter().any(|p| p.colour.is_number()) {
         let all = points.iter().map(|p| point(p, p.colour.as_f64())).collect();
@@ -237,18 +214,8 @@ pub fn convergence(runs: &[SweepRun<'_>]) -> Figure {
             let report = r.report?;
             let (time, error) = (num(report, "wall_time_s")?, num(&report["reference"], "error")?);
             let dl = num(&r.spec["lattice"], "dl").unwrap_or(f64::NAN);
-            Some(Point {
-                label: Some(format!(
-                    "run {}: dL = {} m, {} s, error {}",
-                    r.id,
-                    number(dl),
-                    number(time),
-                    number(error)
-                )),
-                href: Some(format!("/run.html?id={}", r.id)),
-                data: vec![("run".into(), r.id.to_string())],
-                ..Point::at(time, error)
-            })
+            let label = format!("run {}: dL = {} m, {} s, error {}", r.id, number(dl), number(time), number(error));
+            Some(Point::of_run(r.id, time, error, label))
         })
         .collect();
     f.series.push(Series::new("runs", Style::LineAndMarkers, points));
@@ -264,16 +231,10 @@ pub fn flow_curve(points: &[FlowPoint], fits: &Fits, beside: &SameMaterial) -> F
         Figure::new("flow-curve", "Flow curve", Axis::log("shear rate γ̇ (1/s)"), Axis::log("shear stress σ (Pa)"));
     f.y2 = Some(Axis::log("viscosity η (Pa s)"));
     f.empty_note = "no steady-shear results yet".into();
-    let point = |p: &FlowPoint, y: f64, what: &str| Point {
-        label: Some(format!(
-            "run {}: γ̇ = {} 1/s, {what}{}",
-            p.run_id,
-            number(p.shear_rate),
-            if p.steady { "" } else { " (not steady)" }
-        )),
-        href: Some(format!("/run.html?id={}", p.run_id)),
-        data: vec![("run".into(), p.run_id.to_string())],
-        ..Point::at(p.shear_rate, y)
+    let point = |p: &FlowPoint, y: f64, what: &str| {
+        let steady = if p.steady { "" } else { " (not steady)" };
+        let label = format!("run {}: γ̇ = {} 1/s, {what}{steady}", p.run_id, number(p.shear_rate));
+        Point::of_run(p.run_id, p.shear_rate, y, label)
     };
     for steady in [true, false] {
         let chosen: Vec<&FlowPoint> = points.iter().filter(|p| p.steady == steady).collect();
@@ -329,17 +290,15 @@ pub fn flow_curve(points: &[FlowPoint], fits: &Fits, beside: &SameMaterial) -> F
         let eta_star = beside
             .cox_merz
             .iter()
-            .map(|p| Point {
-                label: Some(format!(
+            .map(|p| {
+                let label = format!(
                     "run {}: ω = {} rad/s, γ0 = {}, |η*| = {} Pa s",
                     p.run_id,
                     number(p.angular_frequency),
                     number(p.strain_amplitude),
                     number(p.eta_complex_abs)
-                )),
-                href: Some(format!("/run.html?id={}", p.run_id)),
-                data: vec![("run".into(), p.run_id.to_string())],
-                ..Point::at(p.angular_frequency, p.eta_complex_abs)
+                );
+                Point::of_run(p.run_id, p.angular_frequency, p.eta_complex_abs, label)
             })
             .collect();
         let mut eta_star = Series::new("|η*|(ω), Cox–Merz", Style::Markers, eta_star);
@@ -389,12 +348,8 @@ pub fn laos(runs: &[SweepRun<'_>]) -> Figure {
             .clone()
             .filter_map(|(id, gamma0, y)| {
                 let y = y?;
-                Some(Point {
-                    label: Some(format!("run {id}: γ0 = {}, {name} = {}", number(gamma0), number(y))),
-                    href: Some(format!("/run.html?id={id}")),
-                    data: vec![("run".into(), id.to_string())],
-                    ..Point::at(gamma0, y)
-                })
+                let label = format!("run {id}: γ0 = {}, {name} = {}", number(gamma0), number(y));
+                Some(Point::of_run(id, gamma0, y, label))
             })
             .collect();
         let undefined = ratios.filter(|r| r.2.is_none()).count();

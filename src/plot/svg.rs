@@ -59,6 +59,17 @@ impl Point {
     pub fn at(x: f64, y: f64) -> Point {
         Point { x, y, ..Point::default() }
     }
+
+    /// A point of run `run` at (x, y) with its hover `label`, linking to the run's page and
+    /// marked with its id (`data-run`).
+    pub fn of_run(run: i64, x: f64, y: f64, label: String) -> Point {
+        Point {
+            label: Some(label),
+            href: Some(format!("/run.html?id={run}")),
+            data: vec![("run".into(), run.to_string())],
+            ..Point::at(x, y)
+        }
+    }
 }
 
 /// How a series is drawn.
