@@ -131,6 +131,8 @@ try {
   // The bulk run's facts come from its scene's summary: the box and its normal stresses.
   await page.goto(`${site}/run.html?id=${bulkRun}`);
   await page.waitForSelector('#facts');
+  // The figures load after the facts: wait for the tensor figure's lines before counting them.
+  await page.waitForSelector('svg[data-plot="tensor"] path');
   const facts = await page.locator('#facts').textContent();
   check(facts.includes('Lees–Edwards box') && facts.includes('N1 (mean) (Pa)') && facts.includes('G′ apparent (Pa)'),
     `the bulk run's facts name the box, N1 and G′ (${facts})`);
